@@ -1,0 +1,152 @@
+/*
+ * job.c - the paper's case as defaults, and ownership of the job's arrays.
+ * Every default below is the paper's value (Table 1, section 3) read as
+ * NUMERICS.md section 6 decides.
+ */
+#include "job.h"
+#include "qc_error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+double qc_road_class_gd(char c)
+{
+    /* ISO 8608 Table 1 geometric means, 16e-6 * 4^k for A..H. */
+    if (c < 'A' || c > 'H')
+        return 0.0;
+    return 16e-6 * pow(4.0, (double)(c - 'A'));
+}
+
+void qc_job_defaults(qc_job *j)
+{
+    memset(j, 0, sizeof *j);
+    strcpy(j->name, "");
+    j->problem = QC_PROBLEM_SUSPENSION;
+    j->dimensions = 0;
+
+    const double lo[QC_NDESIGN] = {1000, 50000, 500, 10000};
+    const double hi[QC_NDESIGN] = {4000, 150000, 2000, 40000};
+    const double nominal[QC_NDESIGN] = {2500, 100000, 1250, 30000};
+    for (int i = 0; i < QC_NDESIGN; i++) {
+        j->bounds_lo[i] = lo[i];
+        j->bounds_hi[i] = hi[i];
+        j->nominal[i] = nominal[i];
+        j->design_std[i] = 0.0;
+    }
+    j->cv = 0.04;
+    j->ws_crit = 0.3;
+    j->reliability = 0.90;
+    j->ws_reference = QC_WS_UNLOADED;
+    j->weighting = QC_WEIGHTING_FILTER;
+    j->seed = 1;
+
+    j->road.duration = 5.0;
+    j->road.seed = 1;
+    j->road.amplitude = QC_AMPLITUDE_PAPER;
+    j->road.road_class = 'C';
+    j->road.speed = 20.0;
+    j->road.psd.gd_n0 = qc_road_class_gd('C');
+    j->road.psd.gd_n0_set = 0;
+    j->road.psd.n0 = 0.1;
+    j->road.psd.w1 = 2.0;
+    j->road.psd.w2 = 2.0;
+    j->road.psd.n_min = 0.011;
+    j->road.psd.n_max = 2.83;
+    j->road.psd.lines = 1000;
+
+    j->model.dt = 1e-3;
+    j->model.m1 = 75.5;
+    j->model.cp1 = 0.0;
+    j->model.g = 9.81;
+
+    j->ms = (qc_normal_spec){730.0, 37.5};
+    j->mc = (qc_normal_spec){75.0, 6.25};
+    j->kp1 = (qc_normal_spec){175500.0, 1250.0};
+    j->taylor_step = 1e-3;
+
+    j->robust = (qc_moqpso_spec){.particles = 40,
+                                 .budget = 200460,
+                                 .beta_min = 0.3,
+                                 .beta_max = 1.3,
+                                 .guide_perc = 0.15,
+                                 .guide_prox = 0.30,
+                                 .extreme_guide = 0.30,
+                                 .mutation = 0.12,
+                                 .cluster_tol = 1e-6,
+                                 .archive = 100};
+    j->deterministic = (qc_pso_spec){.particles = 100,
+                                     .budget = 200460,
+                                     .inertia = 0.9,
+                                     .c1 = 2.01,
+                                     .c2 = 2.01,
+                                     .turbulence = 0.8,
+                                     .turbulence_decay = 0.99,
+                                     .tol = 1e-3,
+                                     .tol_window = 50,
+                                     .stall = 5};
+    j->monte_carlo.samples = 10000;
+    j->monte_carlo.sampling = QC_SAMPLING_LHS;
+    j->monte_carlo.bins = 40;
+    j->utility_weights[0] = 0.5;
+    j->utility_weights[1] = 0.5;
+}
+
+void qc_job_clear(qc_job *j)
+{
+    free(j->road.lines);
+    j->road.lines = NULL;
+    j->road.nlines = 0;
+    free(j->road.profile.z);
+    j->road.profile.z = NULL;
+    j->road.profile.n = 0;
+}
+
+int qc_job_copy(qc_job *dst, const qc_job *src)
+{
+    *dst = *src;
+    dst->road.lines = NULL;
+    dst->road.profile.z = NULL;
+    if (src->road.lines && src->road.nlines) {
+        dst->road.lines = malloc(src->road.nlines * sizeof *dst->road.lines);
+        if (!dst->road.lines)
+            goto nomem;
+        memcpy(dst->road.lines, src->road.lines, src->road.nlines * sizeof *dst->road.lines);
+    }
+    if (src->road.profile.z && src->road.profile.n) {
+        dst->road.profile.z = malloc(src->road.profile.n * sizeof(double));
+        if (!dst->road.profile.z)
+            goto nomem;
+        memcpy(dst->road.profile.z, src->road.profile.z, src->road.profile.n * sizeof(double));
+    }
+    return QC_OK;
+nomem:
+    free(dst->road.lines);
+    dst->road.lines = NULL;
+    dst->road.nlines = 0;
+    dst->road.profile.n = 0;
+    return QC_ENOMEM;
+}
+
+long qc_job_steps(const qc_job *j)
+{
+    if (!(j->model.dt > 0) || !(j->road.duration > 0))
+        return 0;
+    return lround(j->road.duration / j->model.dt);
+}
+
+int qc_job_nvars(const qc_job *j)
+{
+    switch (j->problem) {
+    case QC_PROBLEM_SUSPENSION:
+        return QC_NDESIGN;
+    case QC_PROBLEM_ZDT1:
+    case QC_PROBLEM_ZDT2:
+    case QC_PROBLEM_ZDT3:
+        return j->dimensions > 0 ? j->dimensions : 30;
+    case QC_PROBLEM_ZDT4:
+    case QC_PROBLEM_ZDT6:
+        return j->dimensions > 0 ? j->dimensions : 10;
+    }
+    return 0;
+}

@@ -1,0 +1,173 @@
+/*
+ * job.h - the job: every input of one robust-design run, as a plain struct.
+ *
+ * server/jobspec fills it from JSON (defaults first, then the user's fields)
+ * and validates it; core/ only reads it. qc_job_defaults() gives the paper's
+ * case (NUMERICS.md section 6). The struct owns its two variable-size arrays
+ * (road.lines, road.profile.z); release them with qc_job_clear().
+ *
+ * Design variables are always in the order QC_CSS, QC_KSS, QC_CS1, QC_KS1;
+ * the uncertain vector is (ms, mc, kp1, css, kss, cs1, ks1), QC_X_*.
+ */
+#ifndef QC_JOB_H
+#define QC_JOB_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "limits.h"
+
+enum { QC_CSS = 0, QC_KSS = 1, QC_CS1 = 2, QC_KS1 = 3, QC_NDESIGN = 4 };
+enum {
+    QC_X_MS = 0,
+    QC_X_MC = 1,
+    QC_X_KP1 = 2,
+    QC_X_CSS = 3,
+    QC_X_KSS = 4,
+    QC_X_CS1 = 5,
+    QC_X_KS1 = 6,
+    QC_NX = 7
+};
+
+typedef enum qc_problem {
+    QC_PROBLEM_SUSPENSION = 0,
+    QC_PROBLEM_ZDT1 = 1,
+    QC_PROBLEM_ZDT2 = 2,
+    QC_PROBLEM_ZDT3 = 3,
+    QC_PROBLEM_ZDT4 = 4,
+    QC_PROBLEM_ZDT6 = 6
+} qc_problem;
+
+typedef enum qc_amplitude {
+    QC_AMPLITUDE_PAPER = 0, /* A_i = sqrt(Gd * dn): eq. 2 as printed */
+    QC_AMPLITUDE_ISO = 1    /* A_i = sqrt(2 Gd * dn): variance = PSD integral */
+} qc_amplitude;
+
+typedef enum qc_ws_reference {
+    QC_WS_UNLOADED = 0,   /* working space counts the static deflection (ms+mc)g/ks1 */
+    QC_WS_EQUILIBRIUM = 1 /* travel about static equilibrium */
+} qc_ws_reference;
+
+typedef enum qc_weighting {
+    QC_WEIGHTING_FILTER = 0, /* ISO 2631-1 Annex A filter, bilinear at fs = 1/dt */
+    QC_WEIGHTING_BANDS = 1   /* paper eq. 4: one-third-octave bands, Table 3 factors */
+} qc_weighting;
+
+typedef enum qc_sampling {
+    QC_SAMPLING_LHS = 0,   /* Latin hypercube */
+    QC_SAMPLING_RANDOM = 1 /* plain independent draws */
+} qc_sampling;
+
+typedef struct qc_road_line {
+    double n;         /* spatial frequency, cycle/m */
+    double amplitude; /* m */
+    double phase;     /* rad */
+} qc_road_line;
+
+typedef struct qc_road_spec {
+    double duration; /* T, s */
+    uint64_t seed;   /* phases of the synthesised road */
+    qc_amplitude amplitude;
+    char road_class;      /* 'A'..'H'; sets psd.gd_n0 unless psd.gd_n0_set */
+    double speed;         /* m/s */
+    struct {
+        double gd_n0; /* m^3, class value when !gd_n0_set */
+        int gd_n0_set;
+        double n0, w1, w2, n_min, n_max;
+        int lines;
+    } psd;
+    qc_road_line *lines; /* explicit lines (owned), or NULL */
+    size_t nlines;
+    struct {
+        double dx;
+        double *z; /* owned, or NULL */
+        size_t n;
+    } profile;
+} qc_road_spec;
+
+typedef struct qc_normal_spec {
+    double mean, std;
+} qc_normal_spec;
+
+typedef struct qc_moqpso_spec {
+    int particles;
+    long budget; /* simulations */
+    double beta_min, beta_max;
+    double guide_perc, guide_prox, extreme_guide;
+    double mutation;
+    double cluster_tol;
+    int archive;
+} qc_moqpso_spec;
+
+typedef struct qc_pso_spec {
+    int particles;
+    long budget; /* simulations */
+    double inertia, c1, c2;
+    double turbulence, turbulence_decay;
+    double tol;
+    int tol_window; /* iterations over which the relative change must stay < tol */
+    int stall;      /* iterations without pbest improvement that trigger turbulence */
+} qc_pso_spec;
+
+typedef struct qc_job {
+    char name[QC_MAX_NAME + 1];
+    qc_problem problem;
+    int dimensions; /* benchmark problems: decision variables (0 = standard) */
+
+    double bounds_lo[QC_NDESIGN], bounds_hi[QC_NDESIGN];
+    double cv;                    /* design-variable coefficient of variation */
+    double design_std[QC_NDESIGN]; /* absolute sigma overriding cv; 0 = use cv */
+    double ws_crit;               /* m */
+    double reliability;           /* required P(ws_max <= ws_crit) */
+    qc_ws_reference ws_reference;
+    qc_weighting weighting;
+    uint64_t seed; /* optimizers and Monte Carlo */
+
+    qc_road_spec road;
+
+    struct {
+        double dt; /* s */
+        double m1; /* kg */
+        double cp1; /* N s/m */
+        double g;  /* m/s^2, for the static deflection */
+    } model;
+
+    qc_normal_spec ms, mc, kp1; /* uncertain parameters */
+    double taylor_step;        /* relative central-difference step */
+
+    double nominal[QC_NDESIGN]; /* reference design */
+
+    qc_moqpso_spec robust;
+    qc_pso_spec deterministic;
+
+    struct {
+        long samples;
+        qc_sampling sampling;
+        int bins;
+    } monte_carlo;
+
+    double utility_weights[2];
+} qc_job;
+
+/* Fill *job with the paper's case (every default of ARCHITECTURE.md). */
+void qc_job_defaults(qc_job *job);
+
+/* Release the arrays the job owns and leave it as qc_job_defaults() made it
+ * without them. Safe on a job that owns nothing. */
+void qc_job_clear(qc_job *job);
+
+/* Deep copy: *dst receives its own arrays. Returns QC_OK or QC_ENOMEM (then
+ * *dst owns nothing). */
+int qc_job_copy(qc_job *dst, const qc_job *src);
+
+/* Number of time steps N = round(T/dt); the record has N+1 samples. */
+long qc_job_steps(const qc_job *job);
+
+/* ISO 8608 geometric-mean Gd(n0) of a class 'A'..'H' (m^3), or 0 for another
+ * letter. */
+double qc_road_class_gd(char road_class);
+
+/* Number of decision variables of the job's problem (4 for the suspension). */
+int qc_job_nvars(const qc_job *job);
+
+#endif

@@ -1,0 +1,139 @@
+/*
+ * pipeline.h - the whole robust-design run as one steppable object.
+ *
+ * Phases, in order (suspension problem):
+ *   robust        MOQPSO on Taylor moments: f1 = mean a_w, f2 = Var a_w,
+ *                 constraint mu_ws + z_R sigma_ws <= ws_crit  -> Pareto front, A
+ *   deterministic PSO on a_w at the mean parameters, ws_max <= ws_crit  -> B
+ *   monte_carlo   Taylor and Monte Carlo at the reference design, A and B,
+ *                 in chunks, then histograms on shared edges
+ *   done
+ * Benchmark problems (zdt*) run the robust phase on plain objectives only.
+ *
+ * The caller drives it: qc_pipeline_step() does a bounded piece of work (one
+ * optimizer iteration or one Monte Carlo chunk) and returns QC_CONTINUE, QC_OK
+ * when the result is ready, or an error. Between steps the caller reports
+ * progress, checks for cancellation and may save a checkpoint; a pipeline
+ * loaded from a checkpoint finishes with exactly the same result as one never
+ * interrupted. Within a step, exec->cancelled is polled between chunks: a
+ * cancelled step returns QC_ECANCELLED and leaves the state as it was before
+ * the step (so a checkpoint taken after it is still valid).
+ * Results never depend on exec's thread count.
+ */
+#ifndef QC_PIPELINE_H
+#define QC_PIPELINE_H
+
+#include <stddef.h>
+
+#include "buf.h"
+#include "exec.h"
+#include "job.h"
+#include "qc_error.h"
+
+typedef enum qc_phase {
+    QC_PHASE_ROBUST = 0,
+    QC_PHASE_DETERMINISTIC = 1,
+    QC_PHASE_MONTE_CARLO = 2,
+    QC_PHASE_DONE = 3
+} qc_phase;
+
+/* "robust", "deterministic", "monte_carlo", "done". */
+const char *qc_phase_name(qc_phase ph);
+
+typedef struct qc_progress {
+    qc_phase phase;
+    double fraction;  /* 0..1 of the whole run, by simulations */
+    long simulations; /* done so far */
+    long budget;      /* planned in total */
+} qc_progress;
+
+typedef struct qc_moments {
+    double aw_mean, aw_std, ws_mean, ws_std;
+    double p_fail; /* normal approximation of P(ws_max > ws_crit) */
+} qc_moments;
+
+typedef struct qc_mc_stats {
+    double aw_mean, aw_std, ws_mean, ws_std; /* sample mean and std (n - 1) */
+    double p_fail;                           /* failures / samples */
+    double p_fail_lo, p_fail_hi;             /* 95 % Wilson interval */
+    long samples, failures;
+    double aw_min, aw_max, ws_min, ws_max;
+} qc_mc_stats;
+
+enum { QC_DESIGN_REFERENCE = 0, QC_DESIGN_ROBUST = 1, QC_DESIGN_DETERMINISTIC = 2, QC_NDESIGNS = 3 };
+
+typedef struct qc_design_result {
+    double design[QC_NDESIGN];
+    double aw, ws_max; /* deterministic values at the mean parameters */
+    qc_moments taylor;
+    qc_mc_stats mc;
+    long *hist_aw, *hist_ws; /* bins counts each, on the result's shared edges */
+    double utility;          /* robust design only: its utility value */
+    double violation;        /* Taylor constraint violation (0 = feasible) */
+} qc_design_result;
+
+typedef struct qc_history_row {
+    long iteration;
+    long simulations;
+    double hypervolume; /* of the archive, normalised by the first archive's ranges */
+    long front_size;
+} qc_history_row;
+
+typedef struct qc_result {
+    qc_problem problem;
+    int dim; /* decision variables */
+
+    /* Pareto front (the final archive), sorted by f1 ascending. */
+    size_t npareto;
+    double *pareto_x;    /* npareto x dim */
+    double *pareto_f;    /* npareto x 2 (f1 = mean a_w, f2 = Var a_w for the suspension) */
+    double *pareto_ws;   /* npareto x 2: ws mean, ws std (suspension only, else NULL) */
+    double *pareto_viol; /* npareto */
+    long robust_index;   /* index of design A in the front, -1 if none */
+
+    /* Suspension problem only (has_designs = 1). */
+    int has_designs;
+    qc_design_result designs[QC_NDESIGNS];
+    int bins;
+    double *edges_aw, *edges_ws; /* bins + 1 each, shared by the three designs */
+    long pso_iterations;
+    int pso_converged;
+
+    /* Indicators. */
+    double hypervolume; /* suspension: normalised front, reference (1.1, 1.1);
+                           zdt: raw objectives, reference (1, 1) */
+    double hypervolume_ref[2];
+    double igd; /* zdt only, against a 1000-point true front; NAN otherwise */
+    size_t nhistory;
+    qc_history_row *history;
+
+    long simulations; /* model simulations (or benchmark evaluations) run */
+} qc_result;
+
+typedef struct qc_pipeline qc_pipeline;
+
+/* Build the pipeline for a validated job (copied; the caller keeps its own).
+ * exec may be NULL (serial); it is borrowed and must outlive the pipeline. */
+int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err);
+void qc_pipeline_free(qc_pipeline *p);
+
+int qc_pipeline_step(qc_pipeline *p, qc_error *err);
+qc_progress qc_pipeline_progress(const qc_pipeline *p);
+
+/* The result once a step returned QC_OK; NULL before. Borrowed: lives as
+ * long as the pipeline. */
+const qc_result *qc_pipeline_result(const qc_pipeline *p);
+
+/* Checkpoint: the whole state at a step boundary, appended to b. load checks
+ * that the checkpoint belongs to the same job (QC_EFORMAT otherwise). */
+int qc_pipeline_save(const qc_pipeline *p, qc_buf *b);
+int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, size_t len,
+                     qc_pipeline **out, qc_error *err);
+
+/* One design on the job's road: the deterministic aw/ws_max at the mean
+ * parameters, and when asked the Taylor moments and an mc_samples-sample Monte
+ * Carlo (sampling and seed from the job; no histograms). *out owns nothing. */
+int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
+                       int taylor, long mc_samples, qc_design_result *out, qc_error *err);
+
+#endif

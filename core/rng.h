@@ -1,0 +1,34 @@
+/*
+ * rng.h - the seeded pseudo-random generator of core/.
+ *
+ * xoshiro256** (Blackman & Vigna, 2018): 256 bits of state, period 2^256 - 1,
+ * passes BigCrush. The state is seeded from one 64-bit seed by SplitMix64 so
+ * that nearby seeds give unrelated streams. The state is a plain struct the
+ * caller owns; it serialises as four 64-bit words (checkpoints store it).
+ * No global state: two generators with the same seed give the same stream.
+ */
+#ifndef QC_RNG_H
+#define QC_RNG_H
+
+#include <stdint.h>
+
+typedef struct qc_rng {
+    uint64_t s[4];
+} qc_rng;
+
+/* Seed the generator; every seed (0 included) gives a valid, distinct state. */
+void qc_rng_seed(qc_rng *r, uint64_t seed);
+
+/* Next 64 random bits. */
+uint64_t qc_rng_next(qc_rng *r);
+
+/* Uniform double in [0, 1) with 53 random bits. */
+double qc_rng_uniform(qc_rng *r);
+
+/* Uniform double in (0, 1): never 0, for logarithms. */
+double qc_rng_uniform_pos(qc_rng *r);
+
+/* Uniform integer in [0, n), n >= 1, without modulo bias. */
+uint64_t qc_rng_below(qc_rng *r, uint64_t n);
+
+#endif

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Install what qcar needs on Debian 12, only what is missing.
+# Usage: scripts/deps.sh [build] [test]   (build is always implied)
+set -euo pipefail
+
+need_node=0
+want=(cmake make gcc pkg-config libjansson-dev libsqlite3-dev libmicrohttpd-dev sqlite3 curl)
+for what in "$@"; do
+  case "$what" in
+    build) ;;
+    test) want+=(clang llvm libclang-rt-14-dev chromium wrk); need_node=1 ;;
+    *) echo "deps.sh: unknown set '$what'" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+if [ "${need_node:-0}" = 1 ]; then
+  # Node.js may come from Debian (nodejs + npm) or another Debian-format
+  # package that bundles npm: ask for the commands, not the package names.
+  command -v node >/dev/null || want+=(nodejs)
+  command -v npm >/dev/null || want+=(npm)
+fi
+for p in "${want[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "deps.sh: installing ${missing[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

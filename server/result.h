@@ -1,0 +1,31 @@
+/*
+ * result.h - the result document (ARCHITECTURE.md) from a qc_result, shared by
+ * qcar and qcard so that a job gives the same bytes from both.
+ */
+#ifndef QC_RESULT_H
+#define QC_RESULT_H
+
+#include <jansson.h>
+
+#include "job.h"
+#include "pipeline.h"
+
+typedef struct qc_cost {
+    long simulations;
+    double wall_seconds;
+    int threads;
+} qc_cost;
+
+/* The whole document: job (normalised, with conventions), pareto, designs,
+ * indicators, history, cost. New reference. */
+json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost);
+
+/* One design's deterministic, Taylor and Monte Carlo numbers, as `qcar eval`
+ * and POST /api/v1/evaluate print them. New reference. */
+json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
+
+/* Serialise with the project's fixed flags (sorted keys no, compact no,
+ * 17 significant digits). Caller frees with free(). */
+char *qc_json_dump(const json_t *v);
+
+#endif
