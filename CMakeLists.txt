@@ -32,6 +32,9 @@ file(GLOB QCAR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.c)
 add_library(qccore STATIC ${QCAR_CORE_SOURCES})
 target_include_directories(qccore PUBLIC ${CMAKE_SOURCE_DIR}/core)
 target_link_libraries(qccore PUBLIC m)
+# The simulation kernel: full optimisation and FMA contraction (the kernel's
+# x86-64-v3/v4 clones use FMA; see core/model.c).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/core/model.c PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=fast")
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
@@ -50,12 +53,13 @@ target_link_libraries(qcserver PUBLIC qccore PkgConfig::JANSSON Threads::Threads
 target_compile_definitions(qcserver PUBLIC QCAR_VERSION="${PROJECT_VERSION}")
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/server/qcar_main.c)
-  add_executable(qcar ${CMAKE_SOURCE_DIR}/server/qcar_main.c)
+  add_executable(qcar ${CMAKE_SOURCE_DIR}/server/qcar_main.c ${CMAKE_SOURCE_DIR}/server/bench.c)
   target_link_libraries(qcar PRIVATE qcserver)
   set_target_properties(qcar PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 
-if(EXISTS ${CMAKE_SOURCE_DIR}/server/qcard.cmake)
+option(QCAR_WITH_DAEMON "Build the qcard daemon" ON)
+if(QCAR_WITH_DAEMON AND EXISTS ${CMAKE_SOURCE_DIR}/server/qcard.cmake)
   include(${CMAKE_SOURCE_DIR}/server/qcard.cmake)
 endif()
 

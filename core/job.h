@@ -68,8 +68,8 @@ typedef struct qc_road_spec {
     double duration; /* T, s */
     uint64_t seed;   /* phases of the synthesised road */
     qc_amplitude amplitude;
-    char road_class;      /* 'A'..'H'; sets psd.gd_n0 unless psd.gd_n0_set */
-    double speed;         /* m/s */
+    char road_class; /* 'A'..'H'; sets psd.gd_n0 unless psd.gd_n0_set */
+    double speed;    /* m/s */
     struct {
         double gd_n0; /* m^3, class value when !gd_n0_set */
         int gd_n0_set;
@@ -115,10 +115,10 @@ typedef struct qc_job {
     int dimensions; /* benchmark problems: decision variables (0 = standard) */
 
     double bounds_lo[QC_NDESIGN], bounds_hi[QC_NDESIGN];
-    double cv;                    /* design-variable coefficient of variation */
+    double cv;                     /* design-variable coefficient of variation */
     double design_std[QC_NDESIGN]; /* absolute sigma overriding cv; 0 = use cv */
-    double ws_crit;               /* m */
-    double reliability;           /* required P(ws_max <= ws_crit) */
+    double ws_crit;                /* m */
+    double reliability;            /* required P(ws_max <= ws_crit) */
     qc_ws_reference ws_reference;
     qc_weighting weighting;
     uint64_t seed; /* optimizers and Monte Carlo */
@@ -126,14 +126,14 @@ typedef struct qc_job {
     qc_road_spec road;
 
     struct {
-        double dt; /* s */
-        double m1; /* kg */
+        double dt;  /* s */
+        double m1;  /* kg */
         double cp1; /* N s/m */
-        double g;  /* m/s^2, for the static deflection */
+        double g;   /* m/s^2, for the static deflection */
     } model;
 
     qc_normal_spec ms, mc, kp1; /* uncertain parameters */
-    double taylor_step;        /* relative central-difference step */
+    double taylor_step;         /* relative central-difference step */
 
     double nominal[QC_NDESIGN]; /* reference design */
 
@@ -147,6 +147,10 @@ typedef struct qc_job {
     } monte_carlo;
 
     double utility_weights[2];
+    /* How design A is chosen from the front: 0 = the paper's UF = w1 f1 + w2 f2
+     * on the raw objectives (as printed; reproduces Table 2), 1 = each
+     * objective first scaled to [0, 1] over the front. */
+    int utility_normalise;
 } qc_job;
 
 /* Fill *job with the paper's case (every default of ARCHITECTURE.md). */

@@ -9,16 +9,19 @@
 #ifndef QC_LIMITS_H
 #define QC_LIMITS_H
 
-#define QC_MAX_STEPS         200000   /* time steps per simulation, round(T/dt) */
-#define QC_MAX_LINES         20000    /* spectral lines of a road */
-#define QC_MAX_PROFILE       200000   /* points of a sampled road profile */
-#define QC_MAX_PARTICLES     1000     /* particles of either optimizer */
-#define QC_MAX_BUDGET        20000000 /* simulations per optimizer */
-#define QC_MAX_MC_SAMPLES    1000000  /* Monte Carlo samples per design */
-#define QC_MAX_BINS          1000     /* histogram bins */
-#define QC_MAX_ARCHIVE       1000     /* MOQPSO archive cap */
-#define QC_MAX_DIMENSIONS    100      /* decision variables of a benchmark problem */
-#define QC_MAX_NAME          200      /* bytes of a job name */
-#define QC_MAX_WORK_PER_SIMS 1.0e12   /* budget x steps: bounds one job's total work */
+#define QC_MAX_STEPS      200000   /* time steps per simulation, round(T/dt) */
+#define QC_MAX_LINES      20000    /* spectral lines of a road */
+#define QC_MAX_PROFILE    200000   /* points of a sampled road profile */
+#define QC_MAX_PARTICLES  1000     /* particles of either optimizer */
+#define QC_MAX_BUDGET     20000000 /* simulations per optimizer */
+#define QC_MAX_MC_SAMPLES 1000000  /* Monte Carlo samples per design */
+#define QC_MAX_BINS       1000     /* histogram bins */
+#define QC_MAX_ARCHIVE    1000     /* MOQPSO archive cap */
+#define QC_MAX_DIMENSIONS 100      /* decision variables of a benchmark problem */
+#define QC_MAX_NAME       200      /* bytes of a job name */
+#define QC_MAX_WORK_PER_SIMS                                                                       \
+    1.0e11 /* (robust.budget + deterministic.budget                                                \
+              + 3 (mc.samples + 15)) x steps (x 1 for zdt):                                        \
+              bounds one job's total work */
 
 #endif

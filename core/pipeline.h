@@ -60,7 +60,12 @@ typedef struct qc_mc_stats {
     double aw_min, aw_max, ws_min, ws_max;
 } qc_mc_stats;
 
-enum { QC_DESIGN_REFERENCE = 0, QC_DESIGN_ROBUST = 1, QC_DESIGN_DETERMINISTIC = 2, QC_NDESIGNS = 3 };
+enum {
+    QC_DESIGN_REFERENCE = 0,
+    QC_DESIGN_ROBUST = 1,
+    QC_DESIGN_DETERMINISTIC = 2,
+    QC_NDESIGNS = 3
+};
 
 typedef struct qc_design_result {
     double design[QC_NDESIGN];

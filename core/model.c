@@ -1,0 +1,466 @@
+/*
+ * model.c - the quarter car: setup, the reference Newmark loop and the
+ * batched kernel (see model.h for the formulation).
+ *
+ * Kernel layout. A batch of QC_MODEL_BATCH designs is two groups of eight
+ * lanes held in GCC vector types (qv, eight doubles): two independent groups
+ * give the out-of-order core two dependency chains to overlap, since each
+ * time step depends on the one before. Per-design coefficients (P, Q, r
+ * scaled by kp1 and cp1, the seat row) are vectors; the Wk biquad
+ * coefficients are scalars shared by every lane. Every lane runs the same
+ * operations whatever its neighbours, so a design's numbers do not depend on
+ * the batch it lands in (padding lanes repeat the last design).
+ * On x86-64 the kernel is compiled three times (baseline, x86-64-v3 with
+ * AVX2+FMA, x86-64-v4 with AVX-512) and the loader picks the best the CPU
+ * has; the default build needs no -march.
+ */
+#include "model.h"
+
+#include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+int qc_model_init(qc_model *m, const qc_job *job, qc_error *err)
+{
+    memset(m, 0, sizeof *m);
+    int rc = qc_road_build(job, &m->road, err);
+    if (rc != QC_OK)
+        return rc;
+    m->nsteps = m->road.nsteps;
+    m->dt = job->model.dt;
+    m->m1 = job->model.m1;
+    m->cp1 = job->model.cp1;
+    m->g = job->model.g;
+    m->ws_reference = job->ws_reference;
+    m->weighting = job->weighting;
+    qc_wk_filter_init(&m->wk, m->dt);
+    m->S = malloc((size_t)m->nsteps * sizeof *m->S);
+    m->D = malloc((size_t)m->nsteps * sizeof *m->D);
+    if (!m->S || !m->D) {
+        qc_model_free(m);
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the model");
+    }
+    for (long k = 0; k < m->nsteps; k++) {
+        m->S[k] = m->road.xi[k] + m->road.xi[k + 1];
+        m->D[k] = m->road.xidot[k] + m->road.xidot[k + 1];
+    }
+    return QC_OK;
+}
+
+void qc_model_free(qc_model *m)
+{
+    qc_road_free(&m->road);
+    free(m->S);
+    free(m->D);
+    m->S = m->D = NULL;
+}
+
+double qc_model_static_offset(const qc_model *m, const double *x)
+{
+    if (m->ws_reference == QC_WS_EQUILIBRIUM)
+        return 0.0;
+    return (x[QC_X_MS] + x[QC_X_MC]) * m->g / x[QC_X_KS1];
+}
+
+static int valid_design(const qc_model *m, const double *x)
+{
+    for (int i = 0; i < QC_NX; i++)
+        if (!isfinite(x[i]))
+            return 0;
+    return m->m1 > 0 && x[QC_X_MS] > 0 && x[QC_X_MC] > 0 && x[QC_X_KP1] > 0 && x[QC_X_KSS] > 0 &&
+           x[QC_X_KS1] > 0 && x[QC_X_CSS] >= 0 && x[QC_X_CS1] >= 0 && m->cp1 >= 0;
+}
+
+/* The system matrices of design x (eq. 5-7): dofs z1, zs, zc. */
+static void matrices(const qc_model *m, const double *x, double M[3], double C[3][3],
+                     double K[3][3])
+{
+    double kp1 = x[QC_X_KP1], ks1 = x[QC_X_KS1], kss = x[QC_X_KSS];
+    double cp1 = m->cp1, cs1 = x[QC_X_CS1], css = x[QC_X_CSS];
+    M[0] = m->m1;
+    M[1] = x[QC_X_MS];
+    M[2] = x[QC_X_MC];
+    double k[3][3] = {{kp1 + ks1, -ks1, 0}, {-ks1, ks1 + kss, -kss}, {0, -kss, kss}};
+    double c[3][3] = {{cp1 + cs1, -cs1, 0}, {-cs1, cs1 + css, -css}, {0, -css, css}};
+    memcpy(K, k, sizeof k);
+    memcpy(C, c, sizeof c);
+}
+
+/* Inverse of a symmetric positive definite 3x3 matrix by cofactors. */
+static int inverse3(const double A[3][3], double R[3][3])
+{
+    double c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+    double c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+    double c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+    double det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
+    if (!(fabs(det) > 0) || !isfinite(det))
+        return -1;
+    double id = 1.0 / det;
+    R[0][0] = c00 * id;
+    R[1][0] = c01 * id;
+    R[2][0] = c02 * id;
+    R[0][1] = (A[0][2] * A[2][1] - A[0][1] * A[2][2]) * id;
+    R[1][1] = (A[0][0] * A[2][2] - A[0][2] * A[2][0]) * id;
+    R[2][1] = (A[0][1] * A[2][0] - A[0][0] * A[2][1]) * id;
+    R[0][2] = (A[0][1] * A[1][2] - A[0][2] * A[1][1]) * id;
+    R[1][2] = (A[0][2] * A[1][0] - A[0][0] * A[1][2]) * id;
+    R[2][2] = (A[0][0] * A[1][1] - A[0][1] * A[1][0]) * id;
+    return 0;
+}
+
+int qc_model_reference(const qc_model *m, const double *x, double *aw, double *ws_max,
+                       const qc_history *h)
+{
+    *aw = *ws_max = NAN;
+    if (!valid_design(m, x))
+        return QC_ENUMERIC;
+    double M[3], C[3][3], K[3][3], Kh[3][3], Ki[3][3];
+    matrices(m, x, M, C, K);
+    const double dt = m->dt, c0 = 4.0 / (dt * dt), c1 = 4.0 / dt, c2 = 2.0 / dt;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            Kh[i][j] = K[i][j] + c2 * C[i][j] + (i == j ? c0 * M[i] : 0.0);
+    if (inverse3(Kh, Ki) != 0)
+        return QC_ENUMERIC;
+
+    const double kp1 = x[QC_X_KP1], s = qc_model_static_offset(m, x);
+    const double *xi = m->road.xi, *xid = m->road.xidot;
+    double u[3] = {0, 0, 0}, v[3] = {0, 0, 0}, a[3];
+    /* Start at rest: a(0) = M^-1 Fe(0). */
+    double f0 = kp1 * xi[0] + m->cp1 * xid[0];
+    a[0] = f0 / M[0];
+    a[1] = a[2] = 0.0;
+
+    double fs1[4] = {0}, fs2[4] = {0};
+    double sumsq = 0.0, wmax = fabs(0.0 - s);
+    for (long k = 0; k <= m->nsteps; k++) {
+        if (k > 0) {
+            double f = kp1 * xi[k] + m->cp1 * xid[k];
+            double rhs[3], un[3], an[3];
+            for (int i = 0; i < 3; i++) {
+                rhs[i] = (i == 0 ? f : 0.0) + M[i] * (c0 * u[i] + c1 * v[i] + a[i]);
+                for (int j = 0; j < 3; j++)
+                    rhs[i] += C[i][j] * (c2 * u[j] + v[j]);
+            }
+            for (int i = 0; i < 3; i++)
+                un[i] = Ki[i][0] * rhs[0] + Ki[i][1] * rhs[1] + Ki[i][2] * rhs[2];
+            for (int i = 0; i < 3; i++) {
+                an[i] = c0 * (un[i] - u[i]) - c1 * v[i] - a[i];
+                v[i] += 0.5 * dt * (a[i] + an[i]);
+                u[i] = un[i];
+                a[i] = an[i];
+            }
+            double w = fabs(u[1] - u[0] - s);
+            if (w > wmax)
+                wmax = w;
+        }
+        /* Wk filter on the seat acceleration, sample k. */
+        double y = a[2];
+        for (int i = 0; i < QC_WK_SECTIONS; i++) {
+            const qc_biquad *q = &m->wk.s[i];
+            double out = q->b0 * y + fs1[i];
+            fs1[i] = q->b1 * y - q->a1 * out + fs2[i];
+            fs2[i] = q->b2 * y - q->a2 * out;
+            y = out;
+        }
+        sumsq += y * y;
+        if (h) {
+            if (h->z1)
+                h->z1[k] = u[0];
+            if (h->zs)
+                h->zs[k] = u[1];
+            if (h->zc)
+                h->zc[k] = u[2];
+            if (h->zc_ddot)
+                h->zc_ddot[k] = a[2];
+            if (h->zc_ddot_wk)
+                h->zc_ddot_wk[k] = y;
+        }
+    }
+    *aw = sqrt(sumsq / (double)(m->nsteps + 1));
+    *ws_max = wmax;
+    return isfinite(*aw) && isfinite(*ws_max) ? QC_OK : QC_ENUMERIC;
+}
+
+/* ---- the batched kernel ------------------------------------------------ */
+
+/* The vector helpers are static inline and never cross an ABI boundary. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+#define VL 8 /* lanes per vector */
+typedef double qv __attribute__((vector_size(VL * sizeof(double))));
+typedef long long qm __attribute__((vector_size(VL * sizeof(double))));
+
+typedef struct lanes {
+    double P[3][3][QC_MODEL_BATCH], Q[3][3][QC_MODEL_BATCH];
+    double rk[3][QC_MODEL_BATCH], rc[3][QC_MODEL_BATCH]; /* r kp1, r cp1 */
+    double sc[QC_MODEL_BATCH], sk[QC_MODEL_BATCH];       /* css/mc, kss/mc */
+    double s[QC_MODEL_BATCH];                            /* working-space offset */
+} lanes;
+
+/* Per-design coefficients; returns 0, or -1 for an invalid design. */
+static int lane_setup(const qc_model *m, const double *x, lanes *L, int l)
+{
+    if (!valid_design(m, x))
+        return -1;
+    double M[3], C[3][3], K[3][3], Kh[3][3], Ki[3][3];
+    matrices(m, x, M, C, K);
+    const double dt = m->dt, c0 = 4.0 / (dt * dt), c1 = 4.0 / dt, c2 = 2.0 / dt;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            Kh[i][j] = K[i][j] + c2 * C[i][j] + (i == j ? c0 * M[i] : 0.0);
+    if (inverse3(Kh, Ki) != 0)
+        return -1;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            /* P = Ki (c0 M + c2 C - K), Q = c1 Ki M */
+            double p = 0;
+            for (int q = 0; q < 3; q++)
+                p += Ki[i][q] * ((q == j ? c0 * M[q] : 0.0) + c2 * C[q][j] - K[q][j]);
+            L->P[i][j][l] = p;
+            L->Q[i][j][l] = c1 * Ki[i][j] * M[j];
+        }
+        L->rk[i][l] = Ki[i][0] * x[QC_X_KP1];
+        L->rc[i][l] = Ki[i][0] * m->cp1;
+    }
+    L->sc[l] = x[QC_X_CSS] / x[QC_X_MC];
+    L->sk[l] = x[QC_X_KSS] / x[QC_X_MC];
+    L->s[l] = qc_model_static_offset(m, x);
+    return 0;
+}
+
+static inline qv vload(const double *p)
+{
+    qv v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline qv vsplat(double d)
+{
+    return (qv){d, d, d, d, d, d, d, d};
+}
+
+static inline qv vabs(qv a)
+{
+    const qm mask = (qm){0} + 0x7fffffffffffffffLL;
+    return (qv)((qm)a & mask);
+}
+
+static inline qv vmax(qv a, qv b)
+{
+    qm gt = a > b;
+    return (qv)((gt & (qm)a) | (~gt & (qm)b));
+}
+
+/* One group of eight lanes: the state, the filter state and accumulators. */
+#define GROUP_DECL(G, IDX)                                                                         \
+    qv G##u0 = vsplat(0), G##u1 = vsplat(0), G##u2 = vsplat(0);                                    \
+    qv G##v0 = vsplat(0), G##v1 = vsplat(0), G##v2 = vsplat(0);                                    \
+    qv G##f1[QC_WK_SECTIONS], G##f2[QC_WK_SECTIONS];                                               \
+    for (int i_ = 0; i_ < QC_WK_SECTIONS; i_++)                                                    \
+        G##f1[i_] = G##f2[i_] = vsplat(0);                                                         \
+    const int G##o = (IDX)*VL;                                                                     \
+    qv G##P00 = vload(&L->P[0][0][G##o]), G##P01 = vload(&L->P[0][1][G##o]),                       \
+       G##P02 = vload(&L->P[0][2][G##o]);                                                          \
+    qv G##P10 = vload(&L->P[1][0][G##o]), G##P11 = vload(&L->P[1][1][G##o]),                       \
+       G##P12 = vload(&L->P[1][2][G##o]);                                                          \
+    qv G##P20 = vload(&L->P[2][0][G##o]), G##P21 = vload(&L->P[2][1][G##o]),                       \
+       G##P22 = vload(&L->P[2][2][G##o]);                                                          \
+    qv G##Q00 = vload(&L->Q[0][0][G##o]), G##Q01 = vload(&L->Q[0][1][G##o]),                       \
+       G##Q02 = vload(&L->Q[0][2][G##o]);                                                          \
+    qv G##Q10 = vload(&L->Q[1][0][G##o]), G##Q11 = vload(&L->Q[1][1][G##o]),                       \
+       G##Q12 = vload(&L->Q[1][2][G##o]);                                                          \
+    qv G##Q20 = vload(&L->Q[2][0][G##o]), G##Q21 = vload(&L->Q[2][1][G##o]),                       \
+       G##Q22 = vload(&L->Q[2][2][G##o]);                                                          \
+    qv G##rk0 = vload(&L->rk[0][G##o]), G##rk1 = vload(&L->rk[1][G##o]),                           \
+       G##rk2 = vload(&L->rk[2][G##o]);                                                            \
+    qv G##rc0 = vload(&L->rc[0][G##o]), G##rc1 = vload(&L->rc[1][G##o]),                           \
+       G##rc2 = vload(&L->rc[2][G##o]);                                                            \
+    qv G##sc = vload(&L->sc[G##o]), G##sk = vload(&L->sk[G##o]), G##s = vload(&L->s[G##o]);        \
+    qv G##acc = vsplat(0), G##wmax = vabs(G##s)
+
+/* Advance group G one step with input sums Sk, Dk; leaves the new seat
+ * acceleration in G##a3. */
+#define GROUP_STEP(G)                                                                              \
+    qv G##n0 = G##P00 * G##u0 + G##P01 * G##u1 + G##P02 * G##u2 + G##Q00 * G##v0 +                 \
+               G##Q01 * G##v1 + G##Q02 * G##v2 + G##rk0 * Sk + G##rc0 * Dk;                        \
+    qv G##n1 = G##P10 * G##u0 + G##P11 * G##u1 + G##P12 * G##u2 + G##Q10 * G##v0 +                 \
+               G##Q11 * G##v1 + G##Q12 * G##v2 + G##rk1 * Sk + G##rc1 * Dk;                        \
+    qv G##n2 = G##P20 * G##u0 + G##P21 * G##u1 + G##P22 * G##u2 + G##Q20 * G##v0 +                 \
+               G##Q21 * G##v1 + G##Q22 * G##v2 + G##rk2 * Sk + G##rc2 * Dk;                        \
+    G##v0 = c2 * (G##n0 - G##u0) - G##v0;                                                          \
+    G##v1 = c2 * (G##n1 - G##u1) - G##v1;                                                          \
+    G##v2 = c2 * (G##n2 - G##u2) - G##v2;                                                          \
+    G##u0 = G##n0;                                                                                 \
+    G##u1 = G##n1;                                                                                 \
+    G##u2 = G##n2;                                                                                 \
+    G##wmax = vmax(G##wmax, vabs(G##u1 - G##u0 - G##s));                                           \
+    qv G##a3 = G##sc * (G##v1 - G##v2) + G##sk * (G##u1 - G##u2)
+
+#define GROUP_FILTER(G)                                                                            \
+    do {                                                                                           \
+        qv y_ = G##a3;                                                                             \
+        for (int i_ = 0; i_ < QC_WK_SECTIONS; i_++) {                                              \
+            qv o_ = bq[i_].b0 * y_ + G##f1[i_];                                                    \
+            G##f1[i_] = bq[i_].b1 * y_ - bq[i_].a1 * o_ + G##f2[i_];                               \
+            G##f2[i_] = bq[i_].b2 * y_ - bq[i_].a2 * o_;                                           \
+            y_ = o_;                                                                               \
+        }                                                                                          \
+        G##acc += y_ * y_;                                                                         \
+    } while (0)
+
+/* The hot loop over time for a full batch. a3 (QC_MODEL_BATCH x (N + 1),
+ * lane-major) receives the seat accelerations when non-NULL (band method);
+ * otherwise the Wk filter runs inline. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QCAR_NO_CLONES)
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
+void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double *wmax_out,
+                      double *a3_out);
+
+void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double *wmax_out,
+                      double *a3_out)
+{
+    const long N = m->nsteps;
+    const double c2 = 2.0 / m->dt;
+    const qc_biquad *bq = m->wk.s;
+    const double *S = m->S, *D = m->D;
+    GROUP_DECL(g0, 0);
+    GROUP_DECL(g1, 1);
+    if (!a3_out) {
+        for (long k = 0; k < N; k++) {
+            const double Sk = S[k], Dk = D[k];
+            GROUP_STEP(g0);
+            GROUP_STEP(g1);
+            GROUP_FILTER(g0);
+            GROUP_FILTER(g1);
+        }
+    } else {
+        for (int l = 0; l < QC_MODEL_BATCH; l++)
+            a3_out[(size_t)l * (size_t)(N + 1)] = 0.0;
+        for (long k = 0; k < N; k++) {
+            const double Sk = S[k], Dk = D[k];
+            GROUP_STEP(g0);
+            GROUP_STEP(g1);
+            for (int l = 0; l < VL; l++) {
+                a3_out[(size_t)l * (size_t)(N + 1) + (size_t)k + 1] = g0a3[l];
+                a3_out[(size_t)(l + VL) * (size_t)(N + 1) + (size_t)k + 1] = g1a3[l];
+            }
+        }
+    }
+    memcpy(acc_out, &g0acc, sizeof(qv));
+    memcpy(acc_out + VL, &g1acc, sizeof(qv));
+    memcpy(wmax_out, &g0wmax, sizeof(qv));
+    memcpy(wmax_out + VL, &g1wmax, sizeof(qv));
+}
+
+size_t qc_model_work_size(const qc_model *m)
+{
+    if (m->weighting != QC_WEIGHTING_BANDS)
+        return 0;
+    size_t n = (size_t)m->nsteps + 1;
+    return QC_MODEL_BATCH * n + qc_wk_bands_work_size(n);
+}
+
+void qc_model_simulate_batch(const qc_model *m, size_t n, const double *x, double *aw,
+                             double *ws_max, double *work)
+{
+    lanes L;
+    int bad[QC_MODEL_BATCH] = {0};
+    int first_ok = -1;
+    if (n == 0)
+        return;
+    if (n > QC_MODEL_BATCH)
+        n = QC_MODEL_BATCH;
+    for (size_t l = 0; l < n; l++) {
+        bad[l] = lane_setup(m, x + l * QC_NX, &L, (int)l) != 0;
+        if (!bad[l] && first_ok < 0)
+            first_ok = (int)l;
+    }
+    if (first_ok < 0) {
+        for (size_t l = 0; l < n; l++)
+            aw[l] = ws_max[l] = NAN;
+        return;
+    }
+    /* Padding and invalid lanes run a copy of a valid design. */
+    for (size_t l = 0; l < QC_MODEL_BATCH; l++)
+        if (l >= n || bad[l])
+            lane_setup(m, x + (size_t)first_ok * QC_NX, &L, (int)l);
+    double acc[QC_MODEL_BATCH], wmax[QC_MODEL_BATCH];
+    size_t npts = (size_t)m->nsteps + 1;
+    double *a3 = m->weighting == QC_WEIGHTING_BANDS ? work : NULL;
+    qcx_model_kernel(m, &L, acc, wmax, a3);
+    for (size_t l = 0; l < n; l++) {
+        if (bad[l]) {
+            aw[l] = ws_max[l] = NAN;
+            continue;
+        }
+        if (a3)
+            aw[l] = qc_wk_bands_aw(a3 + l * npts, npts, m->dt, work + QC_MODEL_BATCH * npts);
+        else
+            aw[l] = sqrt(acc[l] / (double)npts);
+        ws_max[l] = wmax[l];
+    }
+}
+
+typedef struct sim_task {
+    const qc_model *m;
+    const qc_exec *exec;
+    const double *x;
+    double *aw, *ws;
+    size_t n;
+    atomic_int cancelled;
+    atomic_int nomem;
+} sim_task;
+
+static void sim_chunk(void *arg, size_t begin, size_t end)
+{
+    sim_task *t = arg;
+    size_t wsize = qc_model_work_size(t->m);
+    double *work = NULL;
+    if (wsize) {
+        work = malloc(wsize * sizeof *work);
+        if (!work) {
+            atomic_store(&t->nomem, 1);
+            for (size_t i = begin; i < end; i++)
+                t->aw[i] = t->ws[i] = NAN;
+            return;
+        }
+    }
+    for (size_t b = begin; b < end; b += QC_MODEL_BATCH) {
+        if (atomic_load(&t->cancelled) || qc_exec_cancelled(t->exec)) {
+            atomic_store(&t->cancelled, 1);
+            break;
+        }
+        size_t cnt = end - b < QC_MODEL_BATCH ? end - b : QC_MODEL_BATCH;
+        qc_model_simulate_batch(t->m, cnt, t->x + b * QC_NX, t->aw + b, t->ws + b, work);
+    }
+    free(work);
+}
+
+int qc_model_simulate(const qc_model *m, const qc_exec *exec, size_t n, const double *x, double *aw,
+                      double *ws_max)
+{
+    sim_task t = {.m = m, .exec = exec, .x = x, .aw = aw, .ws = ws_max, .n = n};
+    atomic_init(&t.cancelled, 0);
+    atomic_init(&t.nomem, 0);
+    /* Chunks of whole batches, a few per thread, so that both cores stay busy
+     * to the end and the cancel check runs every few milliseconds. */
+    size_t batches = (n + QC_MODEL_BATCH - 1) / QC_MODEL_BATCH;
+    int threads = exec && exec->threads > 0 ? exec->threads : 1;
+    size_t per = batches / ((size_t)threads * 4);
+    if (per < 1)
+        per = 1;
+    if (per > 8)
+        per = 8;
+    qc_exec_run(exec, n, per * QC_MODEL_BATCH, sim_chunk, &t);
+    if (atomic_load(&t.cancelled))
+        return QC_ECANCELLED;
+    if (atomic_load(&t.nomem))
+        return QC_ENOMEM;
+    return QC_OK;
+}

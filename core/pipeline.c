@@ -1,0 +1,1098 @@
+/*
+ * pipeline.c - the robust-design run as a resumable state machine.
+ *
+ * DESIGN. The job's seed feeds one generator that draws three stream seeds
+ * at creation: MOQPSO, PSO and Monte Carlo each get their own stream, so a
+ * phase's draws never depend on how many another phase made. Model
+ * evaluations run through qc_model_simulate (parallel, no random draws), so
+ * results do not depend on the thread count. A step is one optimizer
+ * iteration or one Monte Carlo chunk; a cancelled step changes nothing
+ * (the optimizers are told only after a complete evaluation, and Monte Carlo
+ * progress advances only after a complete chunk).
+ *
+ * Checkpoint layout (native byte order, see buf.h): magic, version, the
+ * job's hash, phase, counters, stream generator states, history, then the
+ * phase's own state: the MOQPSO blob (robust), or the front and design A
+ * plus the PSO blob (deterministic), or the front, A, B, the Taylor moments
+ * and the Monte Carlo outputs done so far (monte_carlo). The Monte Carlo
+ * sample matrix is not stored: it is redrawn from its stream seed.
+ */
+#include "pipeline.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model.h"
+#include "moqpso.h"
+#include "pareto.h"
+#include "pso.h"
+#include "rng.h"
+#include "uq.h"
+#include "zdt.h"
+
+#define CKPT_MAGIC   UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
+#define CKPT_VERSION 1
+#define MC_CHUNK     2048
+#define NAUX         2 /* ws mean, ws std carried with each robust point */
+
+struct qc_pipeline {
+    qc_job job; /* own copy */
+    const qc_exec *exec;
+    int zdt, dim;
+    qc_model model; /* suspension only */
+    double z_r;
+    uint64_t seed_mo, seed_pso, seed_mc;
+
+    qc_phase phase;
+    long sims, budget_total;
+    long robust_sims, det_sims; /* simulations each optimizer used, once finished */
+
+    qc_moqpso *mo;
+    qc_pso *pso;
+
+    /* Evaluation buffers, sized for the larger swarm. */
+    double *x, *aw, *ws, *f, *viol, *aux;
+
+    /* History of the robust phase. */
+    qc_history_row *hist;
+    size_t nhist, caphist;
+    int hv_set;
+    double hv_lo[2], hv_scale[2];
+
+    /* The front, kept once the robust phase ends. */
+    size_t nfront;
+    double *front_x, *front_f, *front_viol, *front_aux;
+    long a_index;
+    double design[QC_NDESIGNS][QC_NDESIGN];
+    double pso_f, pso_viol;
+    long pso_iterations;
+    int pso_converged;
+
+    /* Monte Carlo. */
+    qc_moments taylor[QC_NDESIGNS];
+    double taylor_viol[QC_NDESIGNS];
+    int mc_design; /* design in progress */
+    long mc_done;  /* samples of that design done */
+    double *mc_z;  /* samples x QC_NX standard normals */
+    double *mc_aw[QC_NDESIGNS], *mc_ws[QC_NDESIGNS];
+
+    int have_result;
+    qc_result res;
+};
+
+const char *qc_phase_name(qc_phase ph)
+{
+    switch (ph) {
+    case QC_PHASE_ROBUST:
+        return "robust";
+    case QC_PHASE_DETERMINISTIC:
+        return "deterministic";
+    case QC_PHASE_MONTE_CARLO:
+        return "monte_carlo";
+    case QC_PHASE_DONE:
+        return "done";
+    }
+    return "unknown";
+}
+
+/* ---- small helpers ------------------------------------------------------ */
+
+static uint64_t fnv1a(const unsigned char *p, size_t n)
+{
+    uint64_t h = UINT64_C(0xcbf29ce484222325);
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= UINT64_C(0x100000001b3);
+    }
+    return h;
+}
+
+/* Hash of every input field, so that a checkpoint is never resumed under
+ * another job. */
+static uint64_t job_hash(const qc_job *j)
+{
+    qc_buf b;
+    qc_buf_init(&b);
+    qc_buf_put_i64(&b, j->problem);
+    qc_buf_put_i64(&b, qc_job_nvars(j));
+    qc_buf_put_f64s(&b, j->bounds_lo, QC_NDESIGN);
+    qc_buf_put_f64s(&b, j->bounds_hi, QC_NDESIGN);
+    qc_buf_put_f64s(&b, j->design_std, QC_NDESIGN);
+    qc_buf_put_f64s(&b, j->nominal, QC_NDESIGN);
+    const double sc[] = {j->cv,
+                         j->ws_crit,
+                         j->reliability,
+                         j->road.duration,
+                         j->road.speed,
+                         j->road.psd.gd_n0,
+                         j->road.psd.n0,
+                         j->road.psd.w1,
+                         j->road.psd.w2,
+                         j->road.psd.n_min,
+                         j->road.psd.n_max,
+                         j->model.dt,
+                         j->model.m1,
+                         j->model.cp1,
+                         j->model.g,
+                         j->ms.mean,
+                         j->ms.std,
+                         j->mc.mean,
+                         j->mc.std,
+                         j->kp1.mean,
+                         j->kp1.std,
+                         j->taylor_step,
+                         j->utility_weights[0],
+                         j->utility_weights[1],
+                         (double)j->utility_normalise};
+    qc_buf_put_f64s(&b, sc, sizeof sc / sizeof sc[0]);
+    const int64_t ints[] = {
+        j->ws_reference,    j->weighting,      (int64_t)j->seed,       (int64_t)j->road.seed,
+        j->road.amplitude,  j->road.psd.lines, j->monte_carlo.samples, j->monte_carlo.sampling,
+        j->monte_carlo.bins};
+    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
+        qc_buf_put_i64(&b, ints[i]);
+    qc_buf_put(&b, &j->robust, sizeof j->robust);
+    qc_buf_put(&b, &j->deterministic, sizeof j->deterministic);
+    if (j->road.lines)
+        qc_buf_put(&b, j->road.lines, j->road.nlines * sizeof *j->road.lines);
+    if (j->road.profile.z) {
+        qc_buf_put_f64(&b, j->road.profile.dx);
+        qc_buf_put_f64s(&b, j->road.profile.z, j->road.profile.n);
+    }
+    uint64_t h = b.failed ? 0 : fnv1a(b.data, b.len);
+    qc_buf_free(&b);
+    return h;
+}
+
+static void *xcalloc(size_t n, size_t sz, int *fail)
+{
+    void *p = calloc(n ? n : 1, sz);
+    if (!p)
+        *fail = 1;
+    return p;
+}
+
+static qc_moqpso_params mo_params(const qc_pipeline *p, double *lo, double *hi)
+{
+    if (p->zdt) {
+        qc_zdt_bounds(p->job.problem, p->dim, lo, hi);
+    } else {
+        memcpy(lo, p->job.bounds_lo, sizeof(double) * QC_NDESIGN);
+        memcpy(hi, p->job.bounds_hi, sizeof(double) * QC_NDESIGN);
+    }
+    qc_moqpso_params mp = {.dim = p->dim,
+                           .lo = lo,
+                           .hi = hi,
+                           .spec = p->job.robust,
+                           .cost = p->zdt ? 1 : QC_TAYLOR_POINTS,
+                           .naux = p->zdt ? 0 : NAUX};
+    return mp;
+}
+
+static qc_pso_params pso_params(const qc_pipeline *p)
+{
+    qc_pso_params pp = {.dim = QC_NDESIGN,
+                        .lo = p->job.bounds_lo,
+                        .hi = p->job.bounds_hi,
+                        .spec = p->job.deterministic,
+                        .cost = 1};
+    return pp;
+}
+
+static void history_push(qc_pipeline *p, const qc_history_row *row)
+{
+    if (p->nhist == p->caphist) {
+        size_t cap = p->caphist ? 2 * p->caphist : 64;
+        qc_history_row *h = realloc(p->hist, cap * sizeof *h);
+        if (!h)
+            return; /* history is informative: drop a row rather than fail the run */
+        p->hist = h;
+        p->caphist = cap;
+    }
+    p->hist[p->nhist++] = *row;
+}
+
+/* Hypervolume of the feasible points of f (n x 2) after (f - lo) / scale,
+ * against ref. */
+static double normalised_hv(const double *f, const double *viol, size_t n, const double lo[2],
+                            const double scale[2], const double ref[2])
+{
+    double *g = malloc((n ? n : 1) * 2 * sizeof *g);
+    if (!g)
+        return NAN;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (viol[i] > 0)
+            continue;
+        g[2 * k] = (f[2 * i] - lo[0]) / scale[0];
+        g[2 * k + 1] = (f[2 * i + 1] - lo[1]) / scale[1];
+        k++;
+    }
+    double hv = qc_pareto_hypervolume(g, k, ref);
+    free(g);
+    return hv;
+}
+
+static void feasible_range(const double *f, const double *viol, size_t n, double lo[2],
+                           double scale[2], int *any)
+{
+    double hi[2] = {-INFINITY, -INFINITY};
+    lo[0] = lo[1] = INFINITY;
+    *any = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (viol[i] > 0)
+            continue;
+        *any = 1;
+        for (int o = 0; o < 2; o++) {
+            lo[o] = fmin(lo[o], f[2 * i + o]);
+            hi[o] = fmax(hi[o], f[2 * i + o]);
+        }
+    }
+    for (int o = 0; o < 2; o++) {
+        scale[o] = hi[o] - lo[o];
+        if (!(scale[o] > 0))
+            scale[o] = fabs(lo[o]) > 0 ? fabs(lo[o]) : 1.0;
+    }
+}
+
+static void record_history(qc_pipeline *p)
+{
+    size_t k = qc_moqpso_archive_size(p->mo);
+    const double *f = qc_moqpso_archive_f(p->mo), *v = qc_moqpso_archive_viol(p->mo);
+    qc_history_row row = {
+        .iteration = qc_moqpso_iteration(p->mo), .simulations = p->sims, .front_size = (long)k};
+    double ref[2];
+    if (p->zdt) {
+        const double lo[2] = {0, 0}, sc[2] = {1, 1};
+        ref[0] = ref[1] = 1.0;
+        row.hypervolume = normalised_hv(f, v, k, lo, sc, ref);
+    } else {
+        if (!p->hv_set) {
+            int any;
+            feasible_range(f, v, k, p->hv_lo, p->hv_scale, &any);
+            p->hv_set = any;
+        }
+        ref[0] = ref[1] = 1.1;
+        row.hypervolume = p->hv_set ? normalised_hv(f, v, k, p->hv_lo, p->hv_scale, ref) : 0.0;
+    }
+    history_push(p, &row);
+}
+
+/* Robust objectives of n designs (n x 4) -> f (n x 2), viol, aux. */
+static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        double mu[QC_NX], sd[QC_NX];
+        qc_uq_mean_std(&p->job, designs + i * QC_NDESIGN, mu, sd);
+        qc_taylor_points(mu, p->job.taylor_step, p->x + i * QC_TAYLOR_POINTS * QC_NX);
+    }
+    size_t ns = n * QC_TAYLOR_POINTS;
+    int rc = qc_model_simulate(&p->model, p->exec, ns, p->x, p->aw, p->ws);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    for (size_t i = 0; i < n; i++) {
+        double mu[QC_NX], sd[QC_NX];
+        qc_moments m;
+        qc_uq_mean_std(&p->job, designs + i * QC_NDESIGN, mu, sd);
+        qc_taylor_moments(mu, sd, p->job.taylor_step, p->aw + i * QC_TAYLOR_POINTS,
+                          p->ws + i * QC_TAYLOR_POINTS, p->job.ws_crit, &m);
+        if (!isfinite(m.aw_mean) || !isfinite(m.aw_std) || !isfinite(m.ws_mean) ||
+            !isfinite(m.ws_std))
+            return qc_fail(err, QC_ENUMERIC, NULL,
+                           "the simulation of design (%g, %g, %g, %g) is not finite",
+                           designs[i * QC_NDESIGN], designs[i * QC_NDESIGN + 1],
+                           designs[i * QC_NDESIGN + 2], designs[i * QC_NDESIGN + 3]);
+        p->f[2 * i] = m.aw_mean;
+        p->f[2 * i + 1] = m.aw_std * m.aw_std;
+        p->viol[i] = qc_taylor_violation(&m, p->z_r, p->job.ws_crit);
+        p->aux[NAUX * i] = m.ws_mean;
+        p->aux[NAUX * i + 1] = m.ws_std;
+    }
+    p->sims += (long)ns;
+    return QC_OK;
+}
+
+/* ---- creation and teardown ---------------------------------------------- */
+
+static int alloc_buffers(qc_pipeline *p)
+{
+    int fail = 0;
+    size_t np = (size_t)p->job.robust.particles;
+    size_t nd = (size_t)p->job.deterministic.particles;
+    size_t nsim = np * QC_TAYLOR_POINTS > nd ? np * QC_TAYLOR_POINTS : nd;
+    if (nsim < MC_CHUNK)
+        nsim = MC_CHUNK;
+    size_t nev = np > nd ? np : nd;
+    size_t dim = (size_t)p->dim;
+    p->x = xcalloc(nsim * (QC_NX > dim ? QC_NX : dim), sizeof(double), &fail);
+    p->aw = xcalloc(nsim, sizeof(double), &fail);
+    p->ws = xcalloc(nsim, sizeof(double), &fail);
+    p->f = xcalloc(nev * 2, sizeof(double), &fail);
+    p->viol = xcalloc(nev, sizeof(double), &fail);
+    p->aux = xcalloc(nev * NAUX, sizeof(double), &fail);
+    return fail ? QC_ENOMEM : QC_OK;
+}
+
+static int alloc_mc(qc_pipeline *p)
+{
+    int fail = 0;
+    size_t n = (size_t)p->job.monte_carlo.samples;
+    p->mc_z = xcalloc(n * QC_NX, sizeof(double), &fail);
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        p->mc_aw[d] = xcalloc(n, sizeof(double), &fail);
+        p->mc_ws[d] = xcalloc(n, sizeof(double), &fail);
+    }
+    if (fail)
+        return QC_ENOMEM;
+    qc_rng r;
+    qc_rng_seed(&r, p->seed_mc);
+    return qc_uq_sample(&r, p->job.monte_carlo.sampling, n, QC_NX, p->mc_z);
+}
+
+static void result_free(qc_result *r)
+{
+    free(r->pareto_x);
+    free(r->pareto_f);
+    free(r->pareto_ws);
+    free(r->pareto_viol);
+    free(r->edges_aw);
+    free(r->edges_ws);
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        free(r->designs[d].hist_aw);
+        free(r->designs[d].hist_ws);
+    }
+    memset(r, 0, sizeof *r);
+}
+
+void qc_pipeline_free(qc_pipeline *p)
+{
+    if (!p)
+        return;
+    qc_moqpso_free(p->mo);
+    qc_pso_free(p->pso);
+    qc_model_free(&p->model);
+    free(p->x);
+    free(p->aw);
+    free(p->ws);
+    free(p->f);
+    free(p->viol);
+    free(p->aux);
+    free(p->hist);
+    free(p->front_x);
+    free(p->front_f);
+    free(p->front_viol);
+    free(p->front_aux);
+    free(p->mc_z);
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        free(p->mc_aw[d]);
+        free(p->mc_ws[d]);
+    }
+    result_free(&p->res);
+    qc_job_clear(&p->job);
+    free(p);
+}
+
+/* Everything but the optimizer objects; shared by create and load. */
+static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
+{
+    *out = NULL;
+    qc_pipeline *p = calloc(1, sizeof *p);
+    if (!p)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the pipeline");
+    if (qc_job_copy(&p->job, job) != QC_OK) {
+        free(p);
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the job");
+    }
+    p->exec = exec;
+    p->zdt = job->problem != QC_PROBLEM_SUSPENSION;
+    p->dim = qc_job_nvars(job);
+    p->a_index = -1;
+    if (p->dim < 1 || p->dim > QC_MAX_DIMENSIONS) {
+        qc_pipeline_free(p);
+        return qc_fail(err, QC_EINVAL, "/dimensions", "dimensions must be 1..%d",
+                       QC_MAX_DIMENSIONS);
+    }
+    if (!p->zdt) {
+        if (!(job->reliability >= 0.5 && job->reliability < 1)) {
+            qc_pipeline_free(p);
+            return qc_fail(err, QC_EINVAL, "/reliability", "must be in [0.5, 1)");
+        }
+        if (job->monte_carlo.samples < 2 || job->monte_carlo.samples > QC_MAX_MC_SAMPLES ||
+            job->monte_carlo.bins < 1 || job->monte_carlo.bins > QC_MAX_BINS) {
+            qc_pipeline_free(p);
+            return qc_fail(err, QC_ELIMIT, "/monte_carlo", "samples 2..%d and bins 1..%d",
+                           QC_MAX_MC_SAMPLES, QC_MAX_BINS);
+        }
+        p->z_r = qc_normal_ppf(job->reliability);
+        int rc = qc_model_init(&p->model, &p->job, err);
+        if (rc != QC_OK) {
+            qc_pipeline_free(p);
+            return rc;
+        }
+    }
+    qc_rng r;
+    qc_rng_seed(&r, job->seed);
+    p->seed_mo = qc_rng_next(&r);
+    p->seed_pso = qc_rng_next(&r);
+    p->seed_mc = qc_rng_next(&r);
+    if (alloc_buffers(p) != QC_OK) {
+        qc_pipeline_free(p);
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation buffers");
+    }
+    *out = p;
+    return QC_OK;
+}
+
+/* The planned total: what each optimizer will use (exact once it is done),
+ * plus the Taylor and Monte Carlo evaluations of the three designs. */
+static void plan_budget(qc_pipeline *p)
+{
+    long det_plan = p->job.deterministic.budget / p->job.deterministic.particles *
+                    p->job.deterministic.particles;
+    p->budget_total = p->mo ? qc_moqpso_budget_used_max(p->mo) : p->robust_sims;
+    if (p->zdt)
+        return;
+    if (p->pso)
+        p->budget_total += qc_pso_budget_used_max(p->pso);
+    else
+        p->budget_total += p->phase > QC_PHASE_DETERMINISTIC ? p->det_sims : det_plan;
+    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS + p->job.monte_carlo.samples);
+}
+
+int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
+{
+    qc_pipeline *p;
+    int rc = pipeline_base(job, exec, &p, err);
+    if (rc != QC_OK)
+        return rc;
+    double lo[QC_MAX_DIMENSIONS], hi[QC_MAX_DIMENSIONS];
+    qc_moqpso_params mp = mo_params(p, lo, hi);
+    rc = qc_moqpso_create(&mp, p->seed_mo, &p->mo, err);
+    if (rc != QC_OK) {
+        qc_pipeline_free(p);
+        return rc;
+    }
+    p->phase = QC_PHASE_ROBUST;
+    plan_budget(p);
+    *out = p;
+    return QC_OK;
+}
+
+/* ---- phases --------------------------------------------------------------- */
+
+/* Copy the archive out as the front, sorted by f1, and choose A. */
+static int keep_front(qc_pipeline *p, qc_error *err)
+{
+    size_t k = qc_moqpso_archive_size(p->mo);
+    const double *ax = qc_moqpso_archive_x(p->mo), *af = qc_moqpso_archive_f(p->mo);
+    const double *av = qc_moqpso_archive_viol(p->mo), *aa = qc_moqpso_archive_aux(p->mo);
+    int fail = 0;
+    size_t dim = (size_t)p->dim;
+    p->front_x = xcalloc(k * dim, sizeof(double), &fail);
+    p->front_f = xcalloc(k * 2, sizeof(double), &fail);
+    p->front_viol = xcalloc(k, sizeof(double), &fail);
+    p->front_aux = xcalloc(k * NAUX, sizeof(double), &fail);
+    size_t *order = xcalloc(k, sizeof(size_t), &fail);
+    if (fail) {
+        free(order);
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the front");
+    }
+    for (size_t i = 0; i < k; i++)
+        order[i] = i;
+    /* Insertion sort by (f1, f2): the archive holds at most a few hundred. */
+    for (size_t i = 1; i < k; i++) {
+        size_t t = order[i], j = i;
+        while (j > 0 &&
+               (af[2 * order[j - 1]] > af[2 * t] ||
+                (af[2 * order[j - 1]] == af[2 * t] && af[2 * order[j - 1] + 1] > af[2 * t + 1]))) {
+            order[j] = order[j - 1];
+            j--;
+        }
+        order[j] = t;
+    }
+    for (size_t i = 0; i < k; i++) {
+        size_t s = order[i];
+        memcpy(p->front_x + i * dim, ax + s * dim, dim * sizeof(double));
+        memcpy(p->front_f + 2 * i, af + 2 * s, 2 * sizeof(double));
+        p->front_viol[i] = av[s];
+        if (aa)
+            memcpy(p->front_aux + NAUX * i, aa + NAUX * s, NAUX * sizeof(double));
+    }
+    free(order);
+    p->nfront = k;
+
+    if (p->zdt || k == 0)
+        return QC_OK;
+    /* A = argmin of the utility w1 f1 + w2 f2 over the feasible front, on the
+     * raw objectives (the paper's UF) or scaled to [0, 1] over the front;
+     * with no feasible point, the least violating one. */
+    double lo[2] = {0, 0}, sc[2] = {1, 1};
+    int any;
+    if (p->job.utility_normalise) {
+        feasible_range(p->front_f, p->front_viol, k, lo, sc, &any);
+    } else {
+        double l2[2], s2[2];
+        feasible_range(p->front_f, p->front_viol, k, l2, s2, &any);
+    }
+    long best = -1;
+    double bu = INFINITY;
+    for (size_t i = 0; i < k; i++) {
+        double u;
+        if (any) {
+            if (p->front_viol[i] > 0)
+                continue;
+            u = p->job.utility_weights[0] * (p->front_f[2 * i] - lo[0]) / sc[0] +
+                p->job.utility_weights[1] * (p->front_f[2 * i + 1] - lo[1]) / sc[1];
+        } else {
+            u = p->front_viol[i];
+        }
+        if (u < bu) {
+            bu = u;
+            best = (long)i;
+        }
+    }
+    p->a_index = best;
+    memcpy(p->design[QC_DESIGN_ROBUST], p->front_x + (size_t)best * dim,
+           QC_NDESIGN * sizeof(double));
+    p->res.designs[QC_DESIGN_ROBUST].utility = bu;
+    return QC_OK;
+}
+
+static int step_robust(qc_pipeline *p, qc_error *err)
+{
+    size_t n;
+    const double *x = qc_moqpso_ask(p->mo, &n);
+    int rc;
+    if (p->zdt) {
+        if (qc_exec_cancelled(p->exec))
+            return qc_fail(err, QC_ECANCELLED, NULL, "cancelled");
+        for (size_t i = 0; i < n; i++) {
+            qc_zdt_eval(p->job.problem, p->dim, x + i * (size_t)p->dim, p->f + 2 * i);
+            p->viol[i] = 0;
+        }
+        p->sims += (long)n;
+    } else {
+        rc = eval_robust(p, x, n, err);
+        if (rc != QC_OK)
+            return rc;
+    }
+    rc = qc_moqpso_tell(p->mo, p->f, p->viol, p->zdt ? NULL : p->aux, err);
+    if (rc != QC_CONTINUE && rc != QC_OK)
+        return rc;
+    record_history(p);
+    if (rc == QC_CONTINUE)
+        return QC_CONTINUE;
+    rc = keep_front(p, err);
+    if (rc != QC_OK)
+        return rc;
+    qc_moqpso_free(p->mo);
+    p->mo = NULL;
+    p->robust_sims = p->sims;
+    if (p->zdt) {
+        p->phase = QC_PHASE_DONE;
+        return QC_OK;
+    }
+    qc_pso_params pp = pso_params(p);
+    rc = qc_pso_create(&pp, p->seed_pso, &p->pso, err);
+    if (rc != QC_OK)
+        return rc;
+    p->phase = QC_PHASE_DETERMINISTIC;
+    plan_budget(p);
+    return QC_CONTINUE;
+}
+
+static int step_deterministic(qc_pipeline *p, qc_error *err)
+{
+    size_t n;
+    const double *x = qc_pso_ask(p->pso, &n);
+    for (size_t i = 0; i < n; i++) {
+        double mu[QC_NX], sd[QC_NX];
+        qc_uq_mean_std(&p->job, x + i * QC_NDESIGN, mu, sd);
+        memcpy(p->x + i * QC_NX, mu, sizeof mu);
+    }
+    int rc = qc_model_simulate(&p->model, p->exec, n, p->x, p->aw, p->ws);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(p->aw[i]) || !isfinite(p->ws[i]))
+            return qc_fail(err, QC_ENUMERIC, NULL, "a deterministic simulation is not finite");
+        p->f[i] = p->aw[i];
+        p->viol[i] = p->ws[i] > p->job.ws_crit ? p->ws[i] - p->job.ws_crit : 0.0;
+    }
+    p->sims += (long)n;
+    rc = qc_pso_tell(p->pso, p->f, p->viol, err);
+    if (rc == QC_CONTINUE)
+        return QC_CONTINUE;
+    if (rc != QC_OK)
+        return rc;
+    const double *b = qc_pso_best(p->pso, &p->pso_f, &p->pso_viol);
+    memcpy(p->design[QC_DESIGN_DETERMINISTIC], b, QC_NDESIGN * sizeof(double));
+    p->pso_iterations = qc_pso_iteration(p->pso);
+    p->pso_converged = qc_pso_converged(p->pso);
+    qc_pso_free(p->pso);
+    p->pso = NULL;
+    memcpy(p->design[QC_DESIGN_REFERENCE], p->job.nominal, sizeof p->job.nominal);
+    p->det_sims = p->sims - p->robust_sims;
+    p->phase = QC_PHASE_MONTE_CARLO;
+    plan_budget(p); /* the PSO may have stopped early: the plan shrinks */
+    rc = alloc_mc(p);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
+    p->mc_design = 0;
+    p->mc_done = -1; /* -1: Taylor of this design not yet done */
+    return QC_CONTINUE;
+}
+
+static int finish(qc_pipeline *p, qc_error *err);
+
+static int step_mc(qc_pipeline *p, qc_error *err)
+{
+    int d = p->mc_design;
+    double mu[QC_NX], sd[QC_NX];
+    qc_uq_mean_std(&p->job, p->design[d], mu, sd);
+    if (p->mc_done < 0) {
+        qc_taylor_points(mu, p->job.taylor_step, p->x);
+        int rc = qc_model_simulate(&p->model, p->exec, QC_TAYLOR_POINTS, p->x, p->aw, p->ws);
+        if (rc != QC_OK)
+            return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+        qc_taylor_moments(mu, sd, p->job.taylor_step, p->aw, p->ws, p->job.ws_crit, &p->taylor[d]);
+        p->taylor_viol[d] = qc_taylor_violation(&p->taylor[d], p->z_r, p->job.ws_crit);
+        p->res.designs[d].aw = p->aw[0];
+        p->res.designs[d].ws_max = p->ws[0];
+        p->sims += QC_TAYLOR_POINTS;
+        p->mc_done = 0;
+        return QC_CONTINUE;
+    }
+    long n = p->job.monte_carlo.samples;
+    long cnt = n - p->mc_done < MC_CHUNK ? n - p->mc_done : MC_CHUNK;
+    for (long i = 0; i < cnt; i++) {
+        const double *z = p->mc_z + (size_t)(p->mc_done + i) * QC_NX;
+        for (int j = 0; j < QC_NX; j++)
+            p->x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[j];
+    }
+    int rc = qc_model_simulate(&p->model, p->exec, (size_t)cnt, p->x, p->mc_aw[d] + p->mc_done,
+                               p->mc_ws[d] + p->mc_done);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    for (long i = 0; i < cnt; i++) {
+        if (!isfinite(p->mc_aw[d][p->mc_done + i]) || !isfinite(p->mc_ws[d][p->mc_done + i]))
+            return qc_fail(err, QC_ENUMERIC, "/monte_carlo",
+                           "a Monte Carlo sample of the %s design is not finite (a sampled "
+                           "mass, stiffness or damping is not positive: lower the deviations)",
+                           d == 0   ? "reference"
+                           : d == 1 ? "robust"
+                                    : "deterministic");
+    }
+    p->mc_done += cnt;
+    p->sims += cnt;
+    if (p->mc_done < n)
+        return QC_CONTINUE;
+    p->mc_design++;
+    p->mc_done = -1;
+    if (p->mc_design < QC_NDESIGNS)
+        return QC_CONTINUE;
+    return finish(p, err);
+}
+
+/* Assemble the result document's numbers. */
+static int finish(qc_pipeline *p, qc_error *err)
+{
+    qc_result *r = &p->res;
+    int fail = 0;
+    size_t dim = (size_t)p->dim, k = p->nfront;
+    r->problem = p->job.problem;
+    r->dim = p->dim;
+    r->npareto = k;
+    r->pareto_x = xcalloc(k * dim, sizeof(double), &fail);
+    r->pareto_f = xcalloc(k * 2, sizeof(double), &fail);
+    r->pareto_viol = xcalloc(k, sizeof(double), &fail);
+    if (!p->zdt)
+        r->pareto_ws = xcalloc(k * 2, sizeof(double), &fail);
+    if (fail)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the result");
+    memcpy(r->pareto_x, p->front_x, k * dim * sizeof(double));
+    memcpy(r->pareto_f, p->front_f, k * 2 * sizeof(double));
+    memcpy(r->pareto_viol, p->front_viol, k * sizeof(double));
+    if (r->pareto_ws)
+        memcpy(r->pareto_ws, p->front_aux, k * 2 * sizeof(double));
+    r->robust_index = p->a_index;
+    r->hypervolume_ref[0] = r->hypervolume_ref[1] = p->zdt ? 1.0 : 1.1;
+    r->igd = NAN;
+    if (p->zdt) {
+        const double lo[2] = {0, 0}, sc[2] = {1, 1};
+        r->hypervolume = normalised_hv(p->front_f, p->front_viol, k, lo, sc, r->hypervolume_ref);
+        double *tf = xcalloc(1000 * 2, sizeof(double), &fail);
+        if (tf) {
+            qc_zdt_front(p->job.problem, 1000, tf);
+            r->igd = qc_pareto_igd(p->front_f, k, tf, 1000);
+            free(tf);
+        }
+    } else {
+        double lo[2], sc[2];
+        int any;
+        feasible_range(p->front_f, p->front_viol, k, lo, sc, &any);
+        r->hypervolume =
+            any ? normalised_hv(p->front_f, p->front_viol, k, lo, sc, r->hypervolume_ref) : 0;
+    }
+    r->nhistory = p->nhist;
+    r->history = p->hist;
+    r->simulations = p->sims;
+
+    if (!p->zdt) {
+        r->has_designs = 1;
+        r->pso_iterations = p->pso_iterations;
+        r->pso_converged = p->pso_converged;
+        int bins = p->job.monte_carlo.bins;
+        size_t n = (size_t)p->job.monte_carlo.samples;
+        r->bins = bins;
+        r->edges_aw = xcalloc((size_t)bins + 1, sizeof(double), &fail);
+        r->edges_ws = xcalloc((size_t)bins + 1, sizeof(double), &fail);
+        for (int d = 0; d < QC_NDESIGNS; d++) {
+            r->designs[d].hist_aw = xcalloc((size_t)bins, sizeof(long), &fail);
+            r->designs[d].hist_ws = xcalloc((size_t)bins, sizeof(long), &fail);
+        }
+        if (fail)
+            return qc_fail(err, QC_ENOMEM, NULL, "no memory for the histograms");
+        double alo = INFINITY, ahi = -INFINITY, wlo = INFINITY, whi = -INFINITY;
+        for (int d = 0; d < QC_NDESIGNS; d++) {
+            qc_design_result *dr = &r->designs[d];
+            memcpy(dr->design, p->design[d], sizeof dr->design);
+            dr->taylor = p->taylor[d];
+            dr->violation = p->taylor_viol[d];
+            qc_mc_stats_compute(p->mc_aw[d], p->mc_ws[d], n, p->job.ws_crit, &dr->mc);
+            alo = fmin(alo, dr->mc.aw_min);
+            ahi = fmax(ahi, dr->mc.aw_max);
+            wlo = fmin(wlo, dr->mc.ws_min);
+            whi = fmax(whi, dr->mc.ws_max);
+        }
+        qc_hist_edges(alo, ahi, bins, r->edges_aw);
+        qc_hist_edges(wlo, whi, bins, r->edges_ws);
+        for (int d = 0; d < QC_NDESIGNS; d++) {
+            qc_hist_count(p->mc_aw[d], n, r->edges_aw, bins, r->designs[d].hist_aw);
+            qc_hist_count(p->mc_ws[d], n, r->edges_ws, bins, r->designs[d].hist_ws);
+        }
+    }
+    p->phase = QC_PHASE_DONE;
+    p->have_result = 1;
+    return QC_OK;
+}
+
+int qc_pipeline_step(qc_pipeline *p, qc_error *err)
+{
+    switch (p->phase) {
+    case QC_PHASE_ROBUST: {
+        int rc = step_robust(p, err);
+        if (rc == QC_OK && p->zdt)
+            return finish(p, err);
+        return rc;
+    }
+    case QC_PHASE_DETERMINISTIC:
+        return step_deterministic(p, err);
+    case QC_PHASE_MONTE_CARLO:
+        return step_mc(p, err);
+    case QC_PHASE_DONE:
+        return QC_OK;
+    }
+    return qc_fail(err, QC_EINVAL, NULL, "bad pipeline phase");
+}
+
+qc_progress qc_pipeline_progress(const qc_pipeline *p)
+{
+    qc_progress g = {.phase = p->phase, .simulations = p->sims, .budget = p->budget_total};
+    g.fraction = p->phase == QC_PHASE_DONE
+                     ? 1.0
+                     : (p->budget_total > 0 ? (double)p->sims / (double)p->budget_total : 0);
+    if (g.fraction > 1)
+        g.fraction = 1;
+    return g;
+}
+
+const qc_result *qc_pipeline_result(const qc_pipeline *p)
+{
+    return p->have_result ? &p->res : NULL;
+}
+
+/* ---- checkpoints ----------------------------------------------------------- */
+
+static void put_blob(qc_buf *b, const qc_buf *blob)
+{
+    qc_buf_put_u64(b, blob->len);
+    qc_buf_put(b, blob->data, blob->len);
+}
+
+int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
+{
+    qc_buf_put_u64(b, CKPT_MAGIC);
+    qc_buf_put_u64(b, CKPT_VERSION);
+    qc_buf_put_u64(b, job_hash(&p->job));
+    qc_buf_put_i64(b, p->phase);
+    qc_buf_put_i64(b, p->sims);
+    qc_buf_put_i64(b, p->robust_sims);
+    qc_buf_put_i64(b, p->det_sims);
+    qc_buf_put_i64(b, p->hv_set);
+    qc_buf_put_f64s(b, p->hv_lo, 2);
+    qc_buf_put_f64s(b, p->hv_scale, 2);
+    qc_buf_put_u64(b, p->nhist);
+    qc_buf_put(b, p->hist, p->nhist * sizeof *p->hist);
+    if (p->phase == QC_PHASE_ROBUST) {
+        qc_buf blob;
+        qc_buf_init(&blob);
+        int rc = qc_moqpso_save(p->mo, &blob);
+        put_blob(b, &blob);
+        qc_buf_free(&blob);
+        if (rc != QC_OK)
+            return rc;
+        return b->failed ? QC_ENOMEM : QC_OK;
+    }
+    size_t dim = (size_t)p->dim;
+    qc_buf_put_u64(b, p->nfront);
+    qc_buf_put_f64s(b, p->front_x, p->nfront * dim);
+    qc_buf_put_f64s(b, p->front_f, p->nfront * 2);
+    qc_buf_put_f64s(b, p->front_viol, p->nfront);
+    qc_buf_put_f64s(b, p->front_aux, p->nfront * NAUX);
+    qc_buf_put_i64(b, p->a_index);
+    qc_buf_put_f64s(b, &p->design[0][0], QC_NDESIGNS * QC_NDESIGN);
+    qc_buf_put_f64(b, p->res.designs[QC_DESIGN_ROBUST].utility);
+    if (p->zdt)
+        return b->failed ? QC_ENOMEM : QC_OK;
+    if (p->phase == QC_PHASE_DETERMINISTIC) {
+        qc_buf blob;
+        qc_buf_init(&blob);
+        int rc = qc_pso_save(p->pso, &blob);
+        put_blob(b, &blob);
+        qc_buf_free(&blob);
+        if (rc != QC_OK)
+            return rc;
+        return b->failed ? QC_ENOMEM : QC_OK;
+    }
+    qc_buf_put_f64(b, p->pso_f);
+    qc_buf_put_f64(b, p->pso_viol);
+    qc_buf_put_i64(b, p->pso_iterations);
+    qc_buf_put_i64(b, p->pso_converged);
+    qc_buf_put_i64(b, p->mc_design);
+    qc_buf_put_i64(b, p->mc_done);
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        qc_buf_put(b, &p->taylor[d], sizeof p->taylor[d]);
+        qc_buf_put_f64(b, p->taylor_viol[d]);
+        qc_buf_put_f64(b, p->res.designs[d].aw);
+        qc_buf_put_f64(b, p->res.designs[d].ws_max);
+    }
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        long have = d < p->mc_design ? p->job.monte_carlo.samples
+                                     : (d == p->mc_design && p->mc_done > 0 ? p->mc_done : 0);
+        qc_buf_put_f64s(b, p->mc_aw[d], (size_t)have);
+        qc_buf_put_f64s(b, p->mc_ws[d], (size_t)have);
+    }
+    return b->failed ? QC_ENOMEM : QC_OK;
+}
+
+/* A reader over the next length-prefixed blob. */
+static int get_blob(qc_reader *r, qc_reader *blob)
+{
+    uint64_t len = qc_reader_u64(r);
+    if (r->failed || len > r->len - r->pos) {
+        r->failed = 1;
+        return -1;
+    }
+    qc_reader_init(blob, r->data + r->pos, (size_t)len);
+    r->pos += (size_t)len;
+    return 0;
+}
+
+static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
+{
+    const char *bad = "the checkpoint is truncated or does not belong to this job";
+    if (qc_reader_u64(r) != CKPT_MAGIC || qc_reader_u64(r) != CKPT_VERSION ||
+        qc_reader_u64(r) != job_hash(&p->job))
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    int64_t phase = qc_reader_i64(r);
+    if (phase < QC_PHASE_ROBUST || phase > QC_PHASE_DONE)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    p->phase = (qc_phase)phase;
+    p->sims = qc_reader_i64(r);
+    p->robust_sims = qc_reader_i64(r);
+    p->det_sims = qc_reader_i64(r);
+    p->hv_set = (int)qc_reader_i64(r);
+    qc_reader_f64s(r, p->hv_lo, 2);
+    qc_reader_f64s(r, p->hv_scale, 2);
+    uint64_t nh = qc_reader_u64(r);
+    if (r->failed || nh > (r->len - r->pos) / sizeof(qc_history_row))
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (nh) {
+        p->hist = malloc((size_t)nh * sizeof *p->hist);
+        if (!p->hist)
+            return qc_fail(err, QC_ENOMEM, NULL, "no memory for the history");
+        p->caphist = p->nhist = (size_t)nh;
+        qc_reader_get(r, p->hist, (size_t)nh * sizeof *p->hist);
+    }
+    if (p->phase == QC_PHASE_ROBUST) {
+        double lo[QC_MAX_DIMENSIONS], hi[QC_MAX_DIMENSIONS];
+        qc_moqpso_params mp = mo_params(p, lo, hi);
+        qc_reader blob;
+        if (get_blob(r, &blob) != 0)
+            return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+        int rc = qc_moqpso_load(&mp, &blob, &p->mo, err);
+        return rc != QC_OK ? rc : (r->failed ? qc_fail(err, QC_EFORMAT, NULL, "%s", bad) : QC_OK);
+    }
+    size_t dim = (size_t)p->dim;
+    uint64_t k = qc_reader_u64(r);
+    if (r->failed || k > (uint64_t)QC_MAX_ARCHIVE * 4)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    int fail = 0;
+    p->nfront = (size_t)k;
+    p->front_x = xcalloc(p->nfront * dim, sizeof(double), &fail);
+    p->front_f = xcalloc(p->nfront * 2, sizeof(double), &fail);
+    p->front_viol = xcalloc(p->nfront, sizeof(double), &fail);
+    p->front_aux = xcalloc(p->nfront * NAUX, sizeof(double), &fail);
+    if (fail)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the front");
+    qc_reader_f64s(r, p->front_x, p->nfront * dim);
+    qc_reader_f64s(r, p->front_f, p->nfront * 2);
+    qc_reader_f64s(r, p->front_viol, p->nfront);
+    qc_reader_f64s(r, p->front_aux, p->nfront * NAUX);
+    p->a_index = qc_reader_i64(r);
+    qc_reader_f64s(r, &p->design[0][0], QC_NDESIGNS * QC_NDESIGN);
+    p->res.designs[QC_DESIGN_ROBUST].utility = qc_reader_f64(r);
+    if (r->failed)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->zdt)
+        return p->phase == QC_PHASE_DONE ? finish(p, err)
+                                         : qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->phase == QC_PHASE_DETERMINISTIC) {
+        qc_pso_params pp = pso_params(p);
+        qc_reader blob;
+        if (get_blob(r, &blob) != 0)
+            return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+        return qc_pso_load(&pp, &blob, &p->pso, err);
+    }
+    p->pso_f = qc_reader_f64(r);
+    p->pso_viol = qc_reader_f64(r);
+    p->pso_iterations = qc_reader_i64(r);
+    p->pso_converged = (int)qc_reader_i64(r);
+    p->mc_design = (int)qc_reader_i64(r);
+    p->mc_done = qc_reader_i64(r);
+    long n = p->job.monte_carlo.samples;
+    if (r->failed || p->mc_design < 0 || p->mc_design > QC_NDESIGNS || p->mc_done < -1 ||
+        p->mc_done > n)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        qc_reader_get(r, &p->taylor[d], sizeof p->taylor[d]);
+        p->taylor_viol[d] = qc_reader_f64(r);
+        p->res.designs[d].aw = qc_reader_f64(r);
+        p->res.designs[d].ws_max = qc_reader_f64(r);
+    }
+    int rc = alloc_mc(p);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
+    for (int d = 0; d < QC_NDESIGNS; d++) {
+        long have = d < p->mc_design ? n : (d == p->mc_design && p->mc_done > 0 ? p->mc_done : 0);
+        qc_reader_f64s(r, p->mc_aw[d], (size_t)have);
+        qc_reader_f64s(r, p->mc_ws[d], (size_t)have);
+    }
+    if (r->failed)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->phase == QC_PHASE_DONE)
+        return finish(p, err);
+    return QC_OK;
+}
+
+int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, size_t len,
+                     qc_pipeline **out, qc_error *err)
+{
+    qc_pipeline *p;
+    int rc = pipeline_base(job, exec, &p, err);
+    if (rc != QC_OK)
+        return rc;
+    qc_reader r;
+    qc_reader_init(&r, data, len);
+    rc = load_body(p, &r, err);
+    if (rc != QC_OK) {
+        qc_pipeline_free(p);
+        *out = NULL;
+        return rc;
+    }
+    plan_budget(p);
+    *out = p;
+    return QC_OK;
+}
+
+/* ---- one design ------------------------------------------------------------- */
+
+int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
+                       int taylor, long mc_samples, qc_design_result *out, qc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    memcpy(out->design, design, sizeof out->design);
+    if (mc_samples < 0 || mc_samples > QC_MAX_MC_SAMPLES)
+        return qc_fail(err, QC_ELIMIT, "/monte_carlo/samples", "samples must be 0..%d",
+                       QC_MAX_MC_SAMPLES);
+    qc_model m;
+    int rc = qc_model_init(&m, job, err);
+    if (rc != QC_OK)
+        return rc;
+    size_t n = QC_TAYLOR_POINTS > (size_t)mc_samples ? QC_TAYLOR_POINTS : (size_t)mc_samples;
+    double *x = malloc(n * QC_NX * sizeof *x), *aw = malloc(n * sizeof *aw);
+    double *ws = malloc(n * sizeof *ws), *z = NULL;
+    if (!x || !aw || !ws) {
+        rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation");
+        goto done;
+    }
+    double mu[QC_NX], sd[QC_NX];
+    qc_uq_mean_std(job, design, mu, sd);
+    qc_taylor_points(mu, job->taylor_step, x);
+    rc = qc_model_simulate(&m, exec, taylor ? QC_TAYLOR_POINTS : 1, x, aw, ws);
+    if (rc != QC_OK) {
+        rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+        goto done;
+    }
+    if (!isfinite(aw[0]) || !isfinite(ws[0])) {
+        rc = qc_fail(err, QC_ENUMERIC, "/design", "the design's simulation is not finite");
+        goto done;
+    }
+    out->aw = aw[0];
+    out->ws_max = ws[0];
+    if (taylor) {
+        qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, &out->taylor);
+        out->violation =
+            qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
+    }
+    if (mc_samples > 0) {
+        /* The same stream as the pipeline's Monte Carlo phase, so that
+         * `eval --mc N` at a design matches the run's table. */
+        qc_rng r;
+        qc_rng_seed(&r, job->seed);
+        (void)qc_rng_next(&r);
+        (void)qc_rng_next(&r);
+        qc_rng_seed(&r, qc_rng_next(&r));
+        z = malloc((size_t)mc_samples * QC_NX * sizeof *z);
+        if (!z || qc_uq_sample(&r, job->monte_carlo.sampling, (size_t)mc_samples, QC_NX, z)) {
+            rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the samples");
+            goto done;
+        }
+        for (long i = 0; i < mc_samples; i++)
+            for (int j = 0; j < QC_NX; j++)
+                x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
+        rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
+        if (rc != QC_OK) {
+            rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+            goto done;
+        }
+        for (long i = 0; i < mc_samples; i++)
+            if (!isfinite(aw[i]) || !isfinite(ws[i])) {
+                rc = qc_fail(err, QC_ENUMERIC, "/monte_carlo",
+                             "a Monte Carlo sample is not finite (a sampled mass, stiffness or "
+                             "damping is not positive: lower the deviations)");
+                goto done;
+            }
+        qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
+    }
+    rc = QC_OK;
+done:
+    free(x);
+    free(aw);
+    free(ws);
+    free(z);
+    qc_model_free(&m);
+    return rc;
+}

@@ -1,0 +1,37 @@
+/*
+ * road.h - the road input of a job: ISO 8608 synthesis, explicit lines or a
+ * sampled profile, turned into the time signals xi(t_k), xi_dot(t_k) on the
+ * job's grid t_k = k dt, k = 0..N, that every simulation of the job shares.
+ */
+#ifndef QC_ROAD_H
+#define QC_ROAD_H
+
+#include <stddef.h>
+
+#include "job.h"
+#include "qc_error.h"
+
+typedef struct qc_road {
+    long nsteps;   /* N: the signal has N + 1 samples */
+    double dt;     /* s */
+    double *xi;    /* N + 1 road elevations, m (owned) */
+    double *xidot; /* N + 1 road vertical velocities, m/s (owned) */
+} qc_road;
+
+/* Two-slope displacement PSD Gd(n) of the job's road (m^3). */
+double qc_road_psd(const qc_road_spec *spec, double n);
+
+/* Synthesise the spec's spectral lines: psd.lines cells of equal width on
+ * [n_min, n_max], each at its midpoint, amplitude per spec->amplitude, phase
+ * 2 pi U from a generator seeded with spec->seed, drawn in line order.
+ * lines must hold spec->psd.lines entries. */
+void qc_road_synthesise(const qc_road_spec *spec, qc_road_line *lines);
+
+/* Build the time signals of the job's road (explicit profile, explicit lines
+ * or synthesised lines, in that order of precedence). On success *road owns
+ * its arrays (qc_road_free). QC_EINVAL / QC_ELIMIT / QC_ENOMEM on failure. */
+int qc_road_build(const qc_job *job, qc_road *road, qc_error *err);
+
+void qc_road_free(qc_road *road);
+
+#endif

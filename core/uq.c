@@ -1,0 +1,205 @@
+/*
+ * uq.c - normal distribution, Taylor moments, sampling and statistics.
+ *
+ * The inverse normal CDF starts from the Abramowitz & Stegun 26.2.23
+ * rational guess (|error| < 4.5e-4) and takes Halley steps on
+ * Phi(x) - p with Phi from erfc, which is accurate to a few ulps in both
+ * tails; three steps reach full double precision from that guess.
+ */
+#include "uq.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "qcx.h"
+
+double qc_normal_cdf(double x)
+{
+    return 0.5 * erfc(-x / QCX_SQRT2);
+}
+
+double qc_normal_ppf(double p)
+{
+    if (isnan(p) || p < 0 || p > 1)
+        return NAN;
+    if (p == 0)
+        return -INFINITY;
+    if (p == 1)
+        return INFINITY;
+    /* Work in the lower tail, where p itself carries full relative precision. */
+    int upper = p > 0.5;
+    double q = upper ? 1.0 - p : p;
+    double t = sqrt(-2.0 * log(q));
+    double x = -(t - (2.515517 + 0.802853 * t + 0.010328 * t * t) /
+                         (1.0 + 1.432788 * t + 0.189269 * t * t + 0.001308 * t * t * t));
+    for (int i = 0; i < 3; i++) {
+        double e = 0.5 * erfc(-x / QCX_SQRT2) - q;
+        double u = e * sqrt(2.0 * QCX_PI) * exp(0.5 * x * x);
+        x = x - u / (1.0 + 0.5 * x * u);
+    }
+    return upper ? -x : x;
+}
+
+void qc_uq_mean_std(const qc_job *job, const double d[QC_NDESIGN], double mu[QC_NX],
+                    double sd[QC_NX])
+{
+    mu[QC_X_MS] = job->ms.mean;
+    sd[QC_X_MS] = job->ms.std;
+    mu[QC_X_MC] = job->mc.mean;
+    sd[QC_X_MC] = job->mc.std;
+    mu[QC_X_KP1] = job->kp1.mean;
+    sd[QC_X_KP1] = job->kp1.std;
+    for (int i = 0; i < QC_NDESIGN; i++) {
+        mu[QC_X_CSS + i] = d[i];
+        sd[QC_X_CSS + i] = job->design_std[i] > 0 ? job->design_std[i] : job->cv * fabs(d[i]);
+    }
+}
+
+void qc_taylor_points(const double mu[QC_NX], double step, double *x)
+{
+    for (int p = 0; p < QC_TAYLOR_POINTS; p++)
+        memcpy(x + p * QC_NX, mu, QC_NX * sizeof *mu);
+    for (int i = 0; i < QC_NX; i++) {
+        double h = step * fabs(mu[i]);
+        x[(1 + 2 * i) * QC_NX + i] = mu[i] + h;
+        x[(2 + 2 * i) * QC_NX + i] = mu[i] - h;
+    }
+}
+
+void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double step,
+                       const double *aw, const double *ws, double ws_crit, qc_moments *out)
+{
+    double va = 0, vw = 0;
+    for (int i = 0; i < QC_NX; i++) {
+        double h = step * fabs(mu[i]);
+        if (!(h > 0))
+            continue;
+        double ga = (aw[1 + 2 * i] - aw[2 + 2 * i]) / (2 * h);
+        double gw = (ws[1 + 2 * i] - ws[2 + 2 * i]) / (2 * h);
+        va += sd[i] * sd[i] * ga * ga;
+        vw += sd[i] * sd[i] * gw * gw;
+    }
+    out->aw_mean = aw[0];
+    out->aw_std = sqrt(va);
+    out->ws_mean = ws[0];
+    out->ws_std = sqrt(vw);
+    if (out->ws_std > 0)
+        out->p_fail = qc_normal_cdf((out->ws_mean - ws_crit) / out->ws_std);
+    else
+        out->p_fail = out->ws_mean > ws_crit ? 1.0 : 0.0;
+}
+
+double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit)
+{
+    double v = m->ws_mean + z_r * m->ws_std - ws_crit;
+    return v > 0 ? v : 0.0;
+}
+
+int qc_uq_sample(qc_rng *rng, qc_sampling how, size_t n, int d, double *z)
+{
+    if (how == QC_SAMPLING_RANDOM) {
+        for (int j = 0; j < d; j++)
+            for (size_t i = 0; i < n; i++)
+                z[i * (size_t)d + (size_t)j] = qc_normal_ppf(qc_rng_uniform_pos(rng));
+        return QC_OK;
+    }
+    size_t *perm = malloc(n * sizeof *perm);
+    if (!perm)
+        return QC_ENOMEM;
+    for (int j = 0; j < d; j++) {
+        for (size_t i = 0; i < n; i++)
+            perm[i] = i;
+        for (size_t i = n; i > 1; i--) { /* Fisher-Yates */
+            size_t k = (size_t)qc_rng_below(rng, i);
+            size_t t = perm[i - 1];
+            perm[i - 1] = perm[k];
+            perm[k] = t;
+        }
+        for (size_t i = 0; i < n; i++) {
+            double u = ((double)perm[i] + qc_rng_uniform_pos(rng)) / (double)n;
+            z[i * (size_t)d + (size_t)j] = qc_normal_ppf(u);
+        }
+    }
+    free(perm);
+    return QC_OK;
+}
+
+static void mean_std(const double *v, size_t n, double *mean, double *std, double *lo, double *hi)
+{
+    double s = 0, mn = INFINITY, mx = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        s += v[i];
+        mn = fmin(mn, v[i]);
+        mx = fmax(mx, v[i]);
+    }
+    double m = s / (double)n, q = 0;
+    for (size_t i = 0; i < n; i++)
+        q += (v[i] - m) * (v[i] - m);
+    *mean = m;
+    *std = n > 1 ? sqrt(q / (double)(n - 1)) : 0.0;
+    *lo = mn;
+    *hi = mx;
+}
+
+void qc_mc_stats_compute(const double *aw, const double *ws, size_t n, double ws_crit,
+                         qc_mc_stats *out)
+{
+    memset(out, 0, sizeof *out);
+    mean_std(aw, n, &out->aw_mean, &out->aw_std, &out->aw_min, &out->aw_max);
+    mean_std(ws, n, &out->ws_mean, &out->ws_std, &out->ws_min, &out->ws_max);
+    long k = 0;
+    for (size_t i = 0; i < n; i++)
+        k += ws[i] > ws_crit;
+    out->samples = (long)n;
+    out->failures = k;
+    out->p_fail = (double)k / (double)n;
+    qc_wilson(k, (long)n, &out->p_fail_lo, &out->p_fail_hi);
+}
+
+void qc_wilson(long k, long n, double *lo, double *hi)
+{
+    const double z = 1.959963984540054; /* Phi^-1(0.975) */
+    if (n <= 0) {
+        *lo = 0;
+        *hi = 1;
+        return;
+    }
+    double p = (double)k / (double)n, nn = (double)n, z2 = z * z;
+    double den = 1 + z2 / nn;
+    double c = (p + z2 / (2 * nn)) / den;
+    double h = z / den * sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
+    *lo = fmax(0.0, c - h);
+    *hi = fmin(1.0, c + h);
+}
+
+void qc_hist_edges(double lo, double hi, int bins, double *edges)
+{
+    if (!(hi > lo)) {
+        double w = fabs(lo) > 0 ? 1e-6 * fabs(lo) : 1e-12;
+        lo -= w;
+        hi += w;
+    }
+    for (int i = 0; i <= bins; i++)
+        edges[i] = lo + (hi - lo) * (double)i / (double)bins;
+    edges[bins] = hi;
+}
+
+void qc_hist_count(const double *v, size_t n, const double *edges, int bins, long *counts)
+{
+    memset(counts, 0, (size_t)bins * sizeof *counts);
+    double lo = edges[0], w = (edges[bins] - edges[0]) / bins;
+    for (size_t i = 0; i < n; i++) {
+        long b = (long)floor((v[i] - lo) / w);
+        if (b < 0)
+            b = 0;
+        if (b >= bins)
+            b = bins - 1;
+        /* Guard the rounding of (v - lo) / w against the stored edges. */
+        while (b > 0 && v[i] < edges[b])
+            b--;
+        while (b < bins - 1 && v[i] >= edges[b + 1])
+            b++;
+        counts[b]++;
+    }
+}

@@ -1,0 +1,195 @@
+/*
+ * test_uq.c - the uncertainty layer against exact references: the normal
+ * quantile function, Taylor moments of a linear function (exact), Latin
+ * hypercube marginals (Kolmogorov-Smirnov, and one sample per stratum),
+ * the Wilson interval, histograms, and Taylor against a 10,000-sample Monte
+ * Carlo at the paper's nominal design.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job.h"
+#include "pipeline.h"
+#include "qctest.h"
+#include "rng.h"
+#include "uq.h"
+
+static void test_normal(void)
+{
+    /* Reference quantiles: Wichura AS241 (as in Python statistics.NormalDist). */
+    check_rel(qc_normal_ppf(0.975), 1.959963984540054, 1e-15, "ppf(0.975)");
+    check_rel(qc_normal_ppf(0.9), 1.2815515655446004, 1e-15, "ppf(0.9)");
+    check_rel(qc_normal_ppf(0.1), -1.2815515655446004, 1e-15, "ppf(0.1)");
+    check_rel(qc_normal_ppf(1e-10), -6.361340902404056, 1e-14, "ppf(1e-10)");
+    check_rel(qc_normal_ppf(1e-300), -37.0470962993612, 1e-12, "ppf(1e-300)");
+    check_abs(qc_normal_ppf(0.5), 0.0, 1e-16, "ppf(0.5)");
+    check(isinf(qc_normal_ppf(0)) && qc_normal_ppf(0) < 0, "ppf(0) = -inf");
+    check(isnan(qc_normal_ppf(-0.1)) && isnan(qc_normal_ppf(NAN)), "ppf outside [0,1] is NaN");
+    double worst = 0;
+    for (int i = 1; i < 10000; i++) {
+        double p = i / 10000.0;
+        double q = qc_normal_cdf(qc_normal_ppf(p));
+        worst = fmax(worst, fabs(q - p) / fmin(p, 1 - p));
+    }
+    check(worst < 1e-13, "cdf(ppf(p)) = p to 1e-13 relative on (0,1) (worst %.3g)", worst);
+    check_rel(qc_normal_cdf(-8.0), 6.22096057427178e-16, 1e-12, "cdf(-8) lower tail");
+}
+
+static void test_taylor_linear(void)
+{
+    double mu[QC_NX] = {730, 75, 175500, 2500, 100000, 1250, 30000};
+    double sd[QC_NX] = {37.5, 6.25, 1250, 100, 4000, 50, 1200};
+    double c[QC_NX] = {0.3, -2.0, 1e-4, 5e-3, -1e-5, 7e-4, 2e-5};
+    double x[QC_TAYLOR_POINTS * QC_NX], g[QC_TAYLOR_POINTS], w[QC_TAYLOR_POINTS];
+    qc_taylor_points(mu, 1e-3, x);
+    for (int p = 0; p < QC_TAYLOR_POINTS; p++) {
+        g[p] = 1.0;
+        w[p] = 0.25;
+        for (int i = 0; i < QC_NX; i++) {
+            g[p] += c[i] * x[p * QC_NX + i];
+            w[p] += 0.5 * c[i] * x[p * QC_NX + i];
+        }
+    }
+    qc_moments m;
+    qc_taylor_moments(mu, sd, 1e-3, g, w, 0.0, &m);
+    double var = 0, mean = 1.0;
+    for (int i = 0; i < QC_NX; i++) {
+        var += sd[i] * sd[i] * c[i] * c[i];
+        mean += c[i] * mu[i];
+    }
+    check_rel(m.aw_mean, mean, 1e-15, "Taylor mean of a linear function is exact");
+    check_rel(m.aw_std, sqrt(var), 1e-8, "Taylor std of a linear function is exact");
+    check_rel(m.ws_std, 0.5 * sqrt(var), 1e-8, "Taylor std of the second output");
+    /* p_fail under the normal assumption. */
+    qc_moments n = {.ws_mean = 0.29, .ws_std = 0.01};
+    check_rel(qc_taylor_violation(&n, 1.2815515655446004, 0.3), 0.29 + 0.012815515655446004 - 0.3,
+              1e-12, "violation = mu + z sigma - ws_crit");
+    n.ws_mean = 0.25;
+    check(qc_taylor_violation(&n, 1.28, 0.3) == 0.0, "feasible design has no violation");
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Kolmogorov-Smirnov statistic of n values against Phi. */
+static double ks_stat(double *v, size_t n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+    double d = 0;
+    for (size_t i = 0; i < n; i++) {
+        double f = qc_normal_cdf(v[i]);
+        d = fmax(d, fmax(fabs(f - (double)i / n), fabs((double)(i + 1) / n - f)));
+    }
+    return d;
+}
+
+static void test_sampling(void)
+{
+    const size_t n = 2000;
+    const int d = QC_NX;
+    double *z = malloc(n * d * sizeof *z), *col = malloc(n * sizeof *col);
+    int *seen = malloc(n * sizeof *seen);
+    for (int how = 0; how < 2; how++) {
+        qc_rng r;
+        qc_rng_seed(&r, 42);
+        check(qc_uq_sample(&r, how ? QC_SAMPLING_RANDOM : QC_SAMPLING_LHS, n, d, z) == QC_OK,
+              "sampling runs");
+        /* KS at alpha = 0.001: D_crit = 1.95 / sqrt(n). */
+        double crit = 1.95 / sqrt((double)n), worst = 0;
+        int strata_ok = 1;
+        for (int j = 0; j < d; j++) {
+            memset(seen, 0, n * sizeof *seen);
+            for (size_t i = 0; i < n; i++) {
+                col[i] = z[i * d + j];
+                size_t s = (size_t)floor(qc_normal_cdf(col[i]) * (double)n);
+                if (s < n)
+                    seen[s]++;
+            }
+            for (size_t i = 0; i < n; i++)
+                strata_ok &= seen[i] == 1;
+            worst = fmax(worst, ks_stat(col, n));
+        }
+        check(worst < crit, "%s marginals pass KS (D = %.4f < %.4f)", how ? "random" : "LHS", worst,
+              crit);
+        if (!how) {
+            check(strata_ok, "LHS: exactly one sample per stratum and variable");
+            check(worst < 1.5 / (double)n, "LHS marginals are near-exact (D = %.2g)", worst);
+        } else {
+            check(!strata_ok, "random sampling is not stratified (the check can fail)");
+        }
+    }
+    /* Same seed, same samples. */
+    double *z2 = malloc(n * d * sizeof *z2);
+    qc_rng a, b;
+    qc_rng_seed(&a, 9);
+    qc_rng_seed(&b, 9);
+    qc_uq_sample(&a, QC_SAMPLING_LHS, n, d, z);
+    qc_uq_sample(&b, QC_SAMPLING_LHS, n, d, z2);
+    check(memcmp(z, z2, n * d * sizeof *z) == 0, "same seed gives identical LHS");
+    free(z);
+    free(z2);
+    free(col);
+    free(seen);
+}
+
+static void test_stats(void)
+{
+    double lo, hi;
+    qc_wilson(10, 100, &lo, &hi);
+    check_abs(lo, 0.05522914, 1e-7, "Wilson 10/100 lower");
+    check_abs(hi, 0.17436566, 1e-7, "Wilson 10/100 upper");
+    qc_wilson(0, 50, &lo, &hi);
+    check(lo == 0 && hi > 0.07 && hi < 0.072, "Wilson 0/50 = [0, 0.0713]");
+
+    double v[7] = {0.0, 0.1, 0.25, 0.5, 0.75, 0.99, 1.0};
+    double edges[5];
+    long counts[4];
+    qc_hist_edges(0.0, 1.0, 4, edges);
+    qc_hist_count(v, 7, edges, 4, counts);
+    check(counts[0] == 2 && counts[1] == 1 && counts[2] == 1 && counts[3] == 3,
+          "histogram counts [2,1,1,3] (got %ld %ld %ld %ld)", counts[0], counts[1], counts[2],
+          counts[3]);
+
+    double aw[4] = {1, 2, 3, 4}, ws[4] = {0.1, 0.35, 0.2, 0.31};
+    qc_mc_stats s;
+    qc_mc_stats_compute(aw, ws, 4, 0.3, &s);
+    check_rel(s.aw_mean, 2.5, 1e-15, "MC mean");
+    check_rel(s.aw_std, sqrt(5.0 / 3.0), 1e-15, "MC std (n-1)");
+    check(s.failures == 2 && s.p_fail == 0.5, "MC failures counted strictly above ws_crit");
+}
+
+/* Taylor and Monte Carlo agree at the nominal design of the paper's case. */
+static void test_taylor_vs_mc(void)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    qc_design_result r;
+    qc_error err;
+    int rc = qc_evaluate_design(&job, NULL, job.nominal, 1, 10000, &r, &err);
+    check(rc == QC_OK, "evaluate nominal with Taylor and 10,000 MC samples");
+    check_rel(r.taylor.aw_mean, r.mc.aw_mean, 0.01, "Taylor mean a_w ~ MC within 1 %");
+    check_rel(r.taylor.aw_std, r.mc.aw_std, 0.05, "Taylor std a_w ~ MC within 5 %");
+    check_rel(r.taylor.ws_mean, r.mc.ws_mean, 0.01, "Taylor mean ws ~ MC within 1 %");
+    check_rel(r.taylor.ws_std, r.mc.ws_std, 0.05, "Taylor std ws ~ MC within 5 %");
+    check_abs(r.taylor.p_fail, r.mc.p_fail, 0.03, "Taylor Pf ~ MC Pf within 3 points");
+    check(r.mc.p_fail >= r.mc.p_fail_lo && r.mc.p_fail <= r.mc.p_fail_hi, "Pf inside its CI");
+    qc_design_result r2;
+    qc_evaluate_design(&job, NULL, job.nominal, 1, 10000, &r2, &err);
+    check(memcmp(&r.mc, &r2.mc, sizeof r.mc) == 0 &&
+              memcmp(&r.taylor, &r2.taylor, sizeof r.taylor) == 0,
+          "same job and seed: identical numbers");
+}
+
+int main(void)
+{
+    test_normal();
+    test_taylor_linear();
+    test_sampling();
+    test_stats();
+    test_taylor_vs_mc();
+    return check_summary("uq");
+}
