@@ -220,14 +220,19 @@ static int lane_setup(const qc_model *m, const double *x, lanes *L, int l)
             double p = 0;
             for (int q = 0; q < 3; q++)
                 p += Ki[i][q] * ((q == j ? c0 * M[q] : 0.0) + c2 * C[q][j] - K[q][j]);
-            L->P[i][j][l] = p;
-            L->Q[i][j][l] = c1 * Ki[i][j] * M[j];
+            /* In the state (u, w = (2/dt) u + v) the velocity update
+             * v' = (2/dt)(u' - u) - v becomes w' = (4/dt) u' - w, and
+             * u' = (P - (2/dt) Q) u + Q w + r G. */
+            double q = c1 * Ki[i][j] * M[j];
+            L->P[i][j][l] = p - c2 * q;
+            L->Q[i][j][l] = q;
         }
         L->rk[i][l] = Ki[i][0] * x[QC_X_KP1];
         L->rc[i][l] = Ki[i][0] * m->cp1;
     }
+    /* a3 = (css (v2 - v3) + kss (u2 - u3)) / mc in terms of w. */
     L->sc[l] = x[QC_X_CSS] / x[QC_X_MC];
-    L->sk[l] = x[QC_X_KSS] / x[QC_X_MC];
+    L->sk[l] = (x[QC_X_KSS] - c2 * x[QC_X_CSS]) / x[QC_X_MC];
     L->s[l] = qc_model_static_offset(m, x);
     return 0;
 }
@@ -256,6 +261,12 @@ static inline qv vmax(qv a, qv b)
     return (qv)((gt & (qm)a) | (~gt & (qm)b));
 }
 
+static inline qv vmin(qv a, qv b)
+{
+    qm lt = a < b;
+    return (qv)((lt & (qm)a) | (~lt & (qm)b));
+}
+
 /* One group of eight lanes: the state, the filter state and accumulators. */
 #define GROUP_DECL(G, IDX)                                                                         \
     qv G##u0 = vsplat(0), G##u1 = vsplat(0), G##u2 = vsplat(0);                                    \
@@ -281,7 +292,7 @@ static inline qv vmax(qv a, qv b)
     qv G##rc0 = vload(&L->rc[0][G##o]), G##rc1 = vload(&L->rc[1][G##o]),                           \
        G##rc2 = vload(&L->rc[2][G##o]);                                                            \
     qv G##sc = vload(&L->sc[G##o]), G##sk = vload(&L->sk[G##o]), G##s = vload(&L->s[G##o]);        \
-    qv G##acc = vsplat(0), G##wmax = vabs(G##s)
+    qv G##acc = vsplat(0), G##d, G##dmax = vsplat(0), G##dmin = vsplat(0)
 
 /* Advance group G one step with input sums Sk, Dk; leaves the new seat
  * acceleration in G##a3. */
@@ -292,13 +303,15 @@ static inline qv vmax(qv a, qv b)
                G##Q11 * G##v1 + G##Q12 * G##v2 + G##rk1 * Sk + G##rc1 * Dk;                        \
     qv G##n2 = G##P20 * G##u0 + G##P21 * G##u1 + G##P22 * G##u2 + G##Q20 * G##v0 +                 \
                G##Q21 * G##v1 + G##Q22 * G##v2 + G##rk2 * Sk + G##rc2 * Dk;                        \
-    G##v0 = c2 * (G##n0 - G##u0) - G##v0;                                                          \
-    G##v1 = c2 * (G##n1 - G##u1) - G##v1;                                                          \
-    G##v2 = c2 * (G##n2 - G##u2) - G##v2;                                                          \
+    G##v0 = c4 * G##n0 - G##v0;                                                                    \
+    G##v1 = c4 * G##n1 - G##v1;                                                                    \
+    G##v2 = c4 * G##n2 - G##v2;                                                                    \
     G##u0 = G##n0;                                                                                 \
     G##u1 = G##n1;                                                                                 \
     G##u2 = G##n2;                                                                                 \
-    G##wmax = vmax(G##wmax, vabs(G##u1 - G##u0 - G##s));                                           \
+    G##d = G##u1 - G##u0;                                                                          \
+    G##dmax = vmax(G##dmax, G##d);                                                                 \
+    G##dmin = vmin(G##dmin, G##d);                                                                 \
     qv G##a3 = G##sc * (G##v1 - G##v2) + G##sk * (G##u1 - G##u2)
 
 #define GROUP_FILTER(G)                                                                            \
@@ -326,7 +339,7 @@ void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double
                       double *a3_out)
 {
     const long N = m->nsteps;
-    const double c2 = 2.0 / m->dt;
+    const double c4 = 4.0 / m->dt;
     const qc_biquad *bq = m->wk.s;
     const double *S = m->S, *D = m->D;
     GROUP_DECL(g0, 0);
@@ -354,8 +367,11 @@ void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double
     }
     memcpy(acc_out, &g0acc, sizeof(qv));
     memcpy(acc_out + VL, &g1acc, sizeof(qv));
-    memcpy(wmax_out, &g0wmax, sizeof(qv));
-    memcpy(wmax_out + VL, &g1wmax, sizeof(qv));
+    /* ws_max = max_k |ws_k - s|: the extremes of ws_k (0 at rest) decide it. */
+    qv g0w = vmax(vabs(g0dmax - g0s), vabs(g0dmin - g0s));
+    qv g1w = vmax(vabs(g1dmax - g1s), vabs(g1dmin - g1s));
+    memcpy(wmax_out, &g0w, sizeof(qv));
+    memcpy(wmax_out + VL, &g1w, sizeof(qv));
 }
 
 size_t qc_model_work_size(const qc_model *m)

@@ -44,28 +44,46 @@ void qc_road_synthesise(const qc_road_spec *s, qc_road_line *lines)
     }
 }
 
+/* Lines are advanced in blocks of LB side by side, so that the inner loop
+ * over a block is independent work the compiler can vectorise. */
+#define LB 8
+
 static void lines_to_signal(const qc_road_line *lines, size_t m, double v, double dt, long nsteps,
                             double *xi, double *xidot)
 {
     long npts = nsteps + 1;
     memset(xi, 0, (size_t)npts * sizeof *xi);
     memset(xidot, 0, (size_t)npts * sizeof *xidot);
-    for (size_t i = 0; i < m; i++) {
-        double a = lines[i].amplitude, om = 2.0 * QCX_PI * lines[i].n * v;
-        double ph = lines[i].phase;
-        double cr = cos(om * dt), sr = sin(om * dt);
-        double s = 0, c = 0;
-        for (long k = 0; k < npts; k++) {
-            if (k % ANCHOR == 0) {
-                double arg = om * (double)k * dt + ph;
-                s = sin(arg);
-                c = cos(arg);
+    for (size_t i0 = 0; i0 < m; i0 += LB) {
+        double a[LB], aom[LB], om[LB], ph[LB], cr[LB], sr[LB], s[LB], c[LB];
+        for (int l = 0; l < LB; l++) {
+            size_t i = i0 + (size_t)l < m ? i0 + (size_t)l : m - 1;
+            om[l] = 2.0 * QCX_PI * lines[i].n * v;
+            a[l] = i0 + (size_t)l < m ? lines[i].amplitude : 0.0; /* padding lines add 0 */
+            aom[l] = a[l] * om[l];
+            ph[l] = lines[i].phase;
+            cr[l] = cos(om[l] * dt);
+            sr[l] = sin(om[l] * dt);
+        }
+        for (long k0 = 0; k0 < npts; k0 += ANCHOR) {
+            for (int l = 0; l < LB; l++) {
+                double arg = om[l] * (double)k0 * dt + ph[l];
+                s[l] = sin(arg);
+                c[l] = cos(arg);
             }
-            xi[k] += a * s;
-            xidot[k] += a * om * c;
-            double s2 = s * cr + c * sr;
-            c = c * cr - s * sr;
-            s = s2;
+            long k1 = k0 + ANCHOR < npts ? k0 + ANCHOR : npts;
+            for (long k = k0; k < k1; k++) {
+                double zx = 0, zd = 0;
+                for (int l = 0; l < LB; l++) {
+                    zx += a[l] * s[l];
+                    zd += aom[l] * c[l];
+                    double s2 = s[l] * cr[l] + c[l] * sr[l];
+                    c[l] = c[l] * cr[l] - s[l] * sr[l];
+                    s[l] = s2;
+                }
+                xi[k] += zx;
+                xidot[k] += zd;
+            }
         }
     }
 }

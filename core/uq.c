@@ -4,7 +4,8 @@
  * The inverse normal CDF starts from the Abramowitz & Stegun 26.2.23
  * rational guess (|error| < 4.5e-4) and takes Halley steps on
  * Phi(x) - p with Phi from erfc, which is accurate to a few ulps in both
- * tails; three steps reach full double precision from that guess.
+ * tails; two steps reach full double precision from that guess (the
+ * guess's error of 4.5e-4 shrinks cubically: 1e-10, then below 1e-16).
  */
 #include "uq.h"
 
@@ -33,7 +34,7 @@ double qc_normal_ppf(double p)
     double t = sqrt(-2.0 * log(q));
     double x = -(t - (2.515517 + 0.802853 * t + 0.010328 * t * t) /
                          (1.0 + 1.432788 * t + 0.189269 * t * t + 0.001308 * t * t * t));
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 2; i++) {
         double e = 0.5 * erfc(-x / QCX_SQRT2) - q;
         double u = e * sqrt(2.0 * QCX_PI) * exp(0.5 * x * x);
         x = x - u / (1.0 + 0.5 * x * u);

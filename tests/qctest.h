@@ -13,7 +13,7 @@
 
 static int qct_passed, qct_failed, qct_verbose = -1;
 
-static void qct_report(int ok, const char *fmt, va_list ap)
+__attribute__((unused)) static void qct_report(int ok, const char *fmt, va_list ap)
 {
     if (qct_verbose < 0)
         qct_verbose = getenv("QCTEST_VERBOSE") != NULL;
@@ -29,7 +29,7 @@ static void qct_report(int ok, const char *fmt, va_list ap)
 }
 
 /* check(cond, label...) */
-static void check(int cond, const char *fmt, ...)
+__attribute__((unused)) static void check(int cond, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -38,7 +38,7 @@ static void check(int cond, const char *fmt, ...)
 }
 
 /* |got - want| <= tol * |want|, labelled with both values. */
-static void check_rel(double got, double want, double tol, const char *label)
+__attribute__((unused)) static void check_rel(double got, double want, double tol, const char *label)
 {
     int ok = isfinite(got) && fabs(got - want) <= tol * fabs(want);
     char buf[512];
@@ -47,14 +47,14 @@ static void check_rel(double got, double want, double tol, const char *label)
     check(ok, "%s", buf);
 }
 
-static void check_abs(double got, double want, double tol, const char *label)
+__attribute__((unused)) static void check_abs(double got, double want, double tol, const char *label)
 {
     int ok = isfinite(got) && fabs(got - want) <= tol;
     check(ok, "%s: got %.12g want %.12g (abs %.3g, tol %.3g)", label, got, want, fabs(got - want),
           tol);
 }
 
-static int check_summary(const char *suite)
+__attribute__((unused)) static int check_summary(const char *suite)
 {
     printf("%s: %d passed, %d failed\n", suite, qct_passed, qct_failed);
     return qct_failed ? 1 : (qct_passed ? 0 : 1);

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# CLI tests of qcar: exit codes, error paths, reproducibility across runs and
+# thread counts, eval/run consistency. Usage: test_cli.sh PATH/TO/qcar
+set -u
+QCAR=${1:?usage: test_cli.sh QCAR}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); [ -n "${QCTEST_VERBOSE:-}" ] && echo "PASS: $1"; return 0; }
+ko() { fail=$((fail + 1)); echo "FAIL: $1"; }
+strip_cost() { sed 's/,"cost":{[^}]*}//' "$1"; }
+
+# validate: {} is the paper's case, with every default written out.
+if "$QCAR" validate - <<<'{}' >"$tmp/v.json"; then ok "validate {} exits 0"; else ko "validate {} exits 0"; fi
+grep -q '"amplitude":"paper"' "$tmp/v.json" && grep -q '"ws_reference":"unloaded"' "$tmp/v.json" &&
+  grep -q '"ks1":\[10000' "$tmp/v.json" && ok "normalised {} holds the paper's conventions" ||
+  ko "normalised {} holds the paper's conventions"
+# The normalised job validates again to itself.
+"$QCAR" validate "$tmp/v.json" >"$tmp/v2.json" && cmp -s "$tmp/v.json" "$tmp/v2.json" &&
+  ok "normalised job is a fixed point of validate" || ko "normalised job is a fixed point of validate"
+
+# validate: errors name the field by JSON pointer; exit 2.
+"$QCAR" validate - <<<'{"road":{"speed":-1},"bogus":1}' >"$tmp/e.json" 2>"$tmp/e.err"
+rc=$?
+[ $rc -eq 2 ] && ok "invalid job exits 2" || ko "invalid job exits 2 (got $rc)"
+grep -q '"/road/speed"\|"/speed"' "$tmp/e.json" && grep -q '"/bogus"' "$tmp/e.json" &&
+  ok "errors name /speed and /bogus" || ko "errors name the fields: $(cat "$tmp/e.json")"
+"$QCAR" validate - <<<'{"seed": 1,' >/dev/null 2>&1
+[ $? -eq 2 ] && ok "truncated JSON exits 2" || ko "truncated JSON exits 2"
+
+# eval: deterministic and thread-independent, Taylor and Monte Carlo parts.
+job='{"road":{"duration":2}}'
+"$QCAR" eval - --taylor --mc 2000 --threads 1 <<<"$job" >"$tmp/e1.json" &&
+  "$QCAR" eval - --taylor --mc 2000 --threads 2 <<<"$job" >"$tmp/e2.json" &&
+  cmp -s "$tmp/e1.json" "$tmp/e2.json" && ok "eval: --threads 1 and 2 byte-identical" ||
+  ko "eval: --threads 1 and 2 byte-identical"
+for k in '"design"' '"aw"' '"ws_max"' '"taylor"' '"aw_std"' '"p_fail"' '"monte_carlo"' '"p_fail_ci"' '"samples":2000' '"conventions"'; do
+  grep -q "$k" "$tmp/e1.json" || { ko "eval output has $k"; continue; }
+  ok "eval output has $k"
+done
+"$QCAR" eval - --design css=2000,ks1=25000 <<<"$job" >"$tmp/e3.json" &&
+  grep -q '"css":2000' "$tmp/e3.json" && grep -q '"ks1":25000' "$tmp/e3.json" &&
+  grep -q '"kss":100000' "$tmp/e3.json" && ! grep -q '"taylor":{"aw_mean"' "$tmp/e3.json" &&
+  ok "eval --design overrides named variables only" || ko "eval --design: $(cat "$tmp/e3.json")"
+"$QCAR" eval - --design css=-5 <<<"$job" >/dev/null 2>&1
+[ $? -ne 0 ] && ok "eval rejects a negative design value" || ko "eval rejects a negative design value"
+
+# run: same job and seed give the same document whatever the thread count;
+# a different seed gives a different one (the check can fail).
+small='{"road":{"duration":1},"robust":{"particles":10,"budget":3000},"deterministic":{"particles":10,"budget":2000},"monte_carlo":{"samples":500}}'
+"$QCAR" run - --threads 1 --quiet <<<"$small" >"$tmp/r1.json" &&
+  "$QCAR" run - --threads 2 --quiet <<<"$small" >"$tmp/r2.json" &&
+  [ "$(strip_cost "$tmp/r1.json")" = "$(strip_cost "$tmp/r2.json")" ] &&
+  ok "run: --threads 1 and 2 identical (cost aside)" || ko "run: --threads 1 and 2 identical"
+grep -q '"cost":{"simulations":[0-9]*,"wall_seconds":[0-9.e-]*,"threads":2}' "$tmp/r2.json" &&
+  ok "run: cost block" || ko "run: cost block"
+"$QCAR" run - --threads 2 --quiet <<<"${small%\}},\"seed\":7}" >"$tmp/r3.json"
+[ "$(strip_cost "$tmp/r2.json")" != "$(strip_cost "$tmp/r3.json")" ] &&
+  ok "run: another seed, another result" || ko "run: another seed, another result"
+"$QCAR" run - --threads 1 <<<"$small" >/dev/null 2>"$tmp/progress.txt"
+grep -q '^progress phase=robust' "$tmp/progress.txt" && grep -q 'phase=done fraction=1.000' "$tmp/progress.txt" &&
+  ok "run: plain progress lines on a non-terminal stderr" || ko "run: progress lines"
+
+# The Monte Carlo of `eval --mc N` at the nominal design equals the run's
+# reference-design Monte Carlo (same sample stream).
+"$QCAR" eval - --mc 500 <<<"$small" >"$tmp/en.json"
+ref_mc=$(grep -o '"reference":{.*' "$tmp/r1.json" | grep -o '"monte_carlo":{[^}]*}' | head -1)
+ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/en.json" | head -1)
+[ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] && ok "eval --mc at nominal = run's reference Monte Carlo" ||
+  ko "eval --mc at nominal = run's reference Monte Carlo: $ref_mc vs $ev_mc"
+
+echo "cli: $pass passed, $fail failed"
+[ $fail -eq 0 ]
