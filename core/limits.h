@@ -19,9 +19,9 @@
 #define QC_MAX_ARCHIVE    1000     /* MOQPSO archive cap */
 #define QC_MAX_DIMENSIONS 100      /* decision variables of a benchmark problem */
 #define QC_MAX_NAME       200      /* bytes of a job name */
-#define QC_MAX_WORK_PER_SIMS                                                                       \
-    1.0e11 /* (robust.budget + deterministic.budget                                                \
-              + 3 (mc.samples + 15)) x steps (x 1 for zdt):                                        \
-              bounds one job's total work */
+/* Whole-job work, in time steps simulated: (robust.budget + deterministic.budget
+ * + 3 x (monte_carlo.samples + 15)) x round(duration/dt); for zdt problems the
+ * steps factor is 1. server/jobspec.c refuses a job past it. */
+#define QC_MAX_WORK_PER_SIMS 1.0e11
 
 #endif

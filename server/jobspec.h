@@ -23,14 +23,18 @@ typedef struct qc_spec_error {
 } qc_spec_error;
 
 typedef struct qc_spec_errors {
-    size_t n;        /* errors recorded (at most QC_JOBSPEC_MAX_ERRORS) */
-    size_t dropped;  /* errors found past the cap */
+    size_t n;       /* errors recorded (at most QC_JOBSPEC_MAX_ERRORS) */
+    size_t dropped; /* errors found past the cap */
     qc_spec_error e[QC_JOBSPEC_MAX_ERRORS];
 } qc_spec_errors;
 
 /* Parse and validate a job document from text (len bytes, not necessarily
  * NUL-terminated). On success returns 0 and *job owns its arrays (free with
- * qc_job_clear). On failure returns -1, *job owns nothing, errs lists why. */
+ * qc_job_clear). On failure returns -1, *job owns nothing (it holds the
+ * defaults), errs lists why; errs may be NULL. Syntax errors are reported at
+ * path "" with jansson's message, line and column; a duplicate key and a
+ * number that fits no double or integer (1e400) at the pointer of the key or
+ * value. */
 int qc_jobspec_parse(const char *text, size_t len, qc_job *job, qc_spec_errors *errs);
 
 /* Same from an already-parsed JSON value (borrowed). Duplicate keys cannot be
@@ -38,7 +42,12 @@ int qc_jobspec_parse(const char *text, size_t len, qc_job *job, qc_spec_errors *
 int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs);
 
 /* The normalised job: every field with its value (defaults filled in), plus
- * "conventions" describing the NUMERICS.md choices in force. New reference. */
+ * "conventions" describing the NUMERICS.md choices in force. Parsing it gives
+ * back the same job (the parser ignores "conventions"), and rendering that
+ * gives the same bytes. For this the parser normalises two fields: a zdt job
+ * without "dimensions" gets the standard count (30 or 10; the suspension keeps
+ * 0 and renders null), and road.psd.gd_n0_set is 1 only when the given gd_n0
+ * differs from the class value. New reference, NULL when out of memory. */
 json_t *qc_jobspec_to_json(const qc_job *job);
 
 /* The conventions object alone (new reference). */

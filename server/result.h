@@ -17,15 +17,22 @@ typedef struct qc_cost {
 } qc_cost;
 
 /* The whole document: job (normalised, with conventions), pareto, designs,
- * indicators, history, cost. New reference. */
+ * indicators, history, cost (schema/result.schema.json). Non-finite numbers
+ * render as null. cost may be NULL (then simulations from res, 0 s, 0
+ * threads). New reference, NULL when out of memory. */
 json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost);
 
 /* One design's deterministic, Taylor and Monte Carlo numbers, as `qcar eval`
- * and POST /api/v1/evaluate print them. New reference. */
+ * and POST /api/v1/evaluate print them (result.schema.json #/$defs/eval):
+ * "taylor" only when taylor != 0, "monte_carlo" only when mc > 0. New
+ * reference, NULL when out of memory. */
 json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
 
-/* Serialise with the project's fixed flags (sorted keys no, compact no,
- * 17 significant digits). Caller frees with free(). */
+/* Serialise with the project's fixed flags: JSON_COMPACT |
+ * JSON_REAL_PRECISION(17) (every double round-trips), keys in insertion order
+ * (not sorted), any value allowed at the top, and a final "\n". The same value
+ * always gives the same bytes. Caller frees with free(); NULL for a NULL value
+ * or when out of memory. */
 char *qc_json_dump(const json_t *v);
 
 #endif

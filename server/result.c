@@ -1,0 +1,423 @@
+/*
+ * result.c - the result document (ARCHITECTURE.md) and the eval output.
+ *
+ * Rendering only: every number comes from the qc_result the pipeline made,
+ * except two values derived for the reader, each documented where it is
+ * computed: aw_std = sqrt(f2) on the front and the normal-approximation
+ * reliability Phi((ws_crit - ws_mean) / ws_std) of each front point.
+ *
+ * Key order is fixed (jansson keeps insertion order), non-finite doubles are
+ * written as null (jansson cannot encode NaN or Inf), and qc_json_dump uses
+ * one set of flags, so the same inputs always give the same bytes, from qcar
+ * and from qcard alike.
+ *
+ * Ownership: every function returns a new reference or NULL when out of
+ * memory; inputs are borrowed. No global state.
+ */
+#include "result.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jobspec.h"
+
+static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
+
+/* Builder: each set_* steals v; the first failure (v NULL or jansson out of
+ * memory) marks the object bad and later calls do nothing. */
+typedef struct jb {
+    json_t *o;
+    int bad;
+} jb;
+
+static jb jb_new(void)
+{
+    jb b = {json_object(), 0};
+    b.bad = b.o == NULL;
+    return b;
+}
+
+static void jb_set(jb *b, const char *key, json_t *v)
+{
+    if (b->bad || !v) {
+        json_decref(v);
+        b->bad = 1;
+    } else if (json_object_set_new(b->o, key, v)) { /* releases v itself */
+        b->bad = 1;
+    }
+}
+
+/* Take the built object: NULL (and freed) if anything failed. */
+static json_t *jb_take(jb *b)
+{
+    if (b->bad) {
+        json_decref(b->o);
+        return NULL;
+    }
+    return b->o;
+}
+
+static json_t *jreal(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+static json_t *jreals(const double *x, size_t n)
+{
+    json_t *a = json_array();
+    for (size_t i = 0; a && i < n; i++) {
+        if (json_array_append_new(a, jreal(x[i]))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+static json_t *jlongs(const long *x, size_t n)
+{
+    json_t *a = json_array();
+    for (size_t i = 0; a && i < n; i++) {
+        if (json_array_append_new(a, json_integer(x[i]))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+static json_t *design_json(const double d[QC_NDESIGN])
+{
+    jb b = jb_new();
+    for (int i = 0; i < QC_NDESIGN; i++)
+        jb_set(&b, design_keys[i], jreal(d[i]));
+    return jb_take(&b);
+}
+
+static json_t *taylor_json(const qc_moments *m)
+{
+    jb b = jb_new();
+    jb_set(&b, "aw_mean", jreal(m->aw_mean));
+    jb_set(&b, "aw_std", jreal(m->aw_std));
+    jb_set(&b, "ws_mean", jreal(m->ws_mean));
+    jb_set(&b, "ws_std", jreal(m->ws_std));
+    jb_set(&b, "p_fail", jreal(m->p_fail));
+    return jb_take(&b);
+}
+
+static json_t *mc_json(const qc_mc_stats *m)
+{
+    double ci[2] = {m->p_fail_lo, m->p_fail_hi};
+    jb b = jb_new();
+    jb_set(&b, "aw_mean", jreal(m->aw_mean));
+    jb_set(&b, "aw_std", jreal(m->aw_std));
+    jb_set(&b, "ws_mean", jreal(m->ws_mean));
+    jb_set(&b, "ws_std", jreal(m->ws_std));
+    jb_set(&b, "p_fail", jreal(m->p_fail));
+    jb_set(&b, "p_fail_ci", jreals(ci, 2));
+    jb_set(&b, "samples", json_integer(m->samples));
+    jb_set(&b, "failures", json_integer(m->failures));
+    return jb_take(&b);
+}
+
+static json_t *hist_json(const double *edges, const long *counts, int bins)
+{
+    if (bins < 1 || !edges || !counts)
+        return json_null();
+    jb b = jb_new();
+    jb_set(&b, "edges", jreals(edges, (size_t)bins + 1));
+    jb_set(&b, "counts", jlongs(counts, (size_t)bins));
+    return jb_take(&b);
+}
+
+/* D of the brief: design, [extras], aw, ws_max, taylor, monte_carlo,
+ * histograms. which selects the extras (utility and front_index for the
+ * robust design, iterations and converged for the deterministic one). */
+static json_t *design_result_json(const qc_result *r, int which)
+{
+    const qc_design_result *d = &r->designs[which];
+    jb b = jb_new();
+    jb_set(&b, "design", design_json(d->design));
+    if (which == QC_DESIGN_ROBUST) {
+        jb_set(&b, "utility", jreal(d->utility));
+        jb_set(&b, "front_index",
+               r->robust_index >= 0 ? json_integer(r->robust_index) : json_null());
+    } else if (which == QC_DESIGN_DETERMINISTIC) {
+        jb_set(&b, "iterations", json_integer(r->pso_iterations));
+        jb_set(&b, "converged", json_boolean(r->pso_converged));
+    }
+    jb_set(&b, "aw", jreal(d->aw));
+    jb_set(&b, "ws_max", jreal(d->ws_max));
+    jb_set(&b, "taylor", taylor_json(&d->taylor));
+    jb_set(&b, "monte_carlo", mc_json(&d->mc));
+    jb hist = jb_new();
+    jb_set(&hist, "aw", hist_json(r->edges_aw, d->hist_aw, r->bins));
+    jb_set(&hist, "ws", hist_json(r->edges_ws, d->hist_ws, r->bins));
+    jb_set(&b, "histograms", jb_take(&hist));
+    return jb_take(&b);
+}
+
+/* Normal-approximation P(ws_max <= ws_crit) of a front point: 1 or 0 when its
+ * spread is 0, null when the moments are not finite. */
+static json_t *reliability_json(double crit, double mean, double std)
+{
+    if (!isfinite(mean) || !isfinite(std) || std < 0)
+        return json_null();
+    if (std == 0)
+        return json_real(mean <= crit ? 1.0 : 0.0);
+    return jreal(0.5 * erfc(-((crit - mean) / std) / sqrt(2.0)));
+}
+
+static json_t *pareto_json(const qc_job *job, const qc_result *r)
+{
+    json_t *a = json_array();
+    int susp = r->problem == QC_PROBLEM_SUSPENSION;
+    for (size_t i = 0; a && i < r->npareto; i++) {
+        const double *f = r->pareto_f + 2 * i;
+        jb b = jb_new();
+        if (susp) {
+            jb_set(&b, "design", design_json(r->pareto_x + (size_t)QC_NDESIGN * i));
+        } else {
+            jb_set(&b, "x", jreals(r->pareto_x + (size_t)r->dim * i, (size_t)r->dim));
+        }
+        jb_set(&b, "f1", jreal(f[0]));
+        jb_set(&b, "f2", jreal(f[1]));
+        if (susp) {
+            double wm = r->pareto_ws ? r->pareto_ws[2 * i] : NAN;
+            double ws = r->pareto_ws ? r->pareto_ws[2 * i + 1] : NAN;
+            double viol = r->pareto_viol ? r->pareto_viol[i] : NAN;
+            jb_set(&b, "aw_std", f[1] >= 0 ? jreal(sqrt(f[1])) : json_null());
+            jb_set(&b, "ws_mean", jreal(wm));
+            jb_set(&b, "ws_std", jreal(ws));
+            jb_set(&b, "reliability", reliability_json(job->ws_crit, wm, ws));
+            jb_set(&b, "feasible", isnan(viol) ? json_null() : json_boolean(viol == 0));
+        }
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+static json_t *history_json(const qc_result *r)
+{
+    json_t *a = json_array();
+    for (size_t i = 0; a && i < r->nhistory; i++) {
+        const qc_history_row *h = &r->history[i];
+        jb b = jb_new();
+        jb_set(&b, "iteration", json_integer(h->iteration));
+        jb_set(&b, "simulations", json_integer(h->simulations));
+        jb_set(&b, "hypervolume", jreal(h->hypervolume));
+        jb_set(&b, "front_size", json_integer(h->front_size));
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost)
+{
+    int susp = res->problem == QC_PROBLEM_SUSPENSION;
+    jb b = jb_new();
+    jb_set(&b, "job", qc_jobspec_to_json(job));
+    jb_set(&b, "pareto", pareto_json(job, res));
+    if (susp && res->has_designs) {
+        jb d = jb_new();
+        jb_set(&d, "reference", design_result_json(res, QC_DESIGN_REFERENCE));
+        jb_set(&d, "robust", design_result_json(res, QC_DESIGN_ROBUST));
+        jb_set(&d, "deterministic", design_result_json(res, QC_DESIGN_DETERMINISTIC));
+        jb_set(&b, "designs", jb_take(&d));
+    } else if (susp) {
+        jb_set(&b, "designs", json_null()); /* the key is always there for the suspension */
+    }
+    jb ind = jb_new();
+    jb_set(&ind, "hypervolume", jreal(res->hypervolume));
+    jb_set(&ind, "hypervolume_reference", jreals(res->hypervolume_ref, 2));
+    jb_set(&ind, "front_size", json_integer((json_int_t)res->npareto));
+    if (!susp)
+        jb_set(&ind, "igd", jreal(res->igd));
+    jb_set(&b, "indicators", jb_take(&ind));
+    jb_set(&b, "history", history_json(res));
+    jb c = jb_new();
+    jb_set(&c, "simulations", json_integer(cost ? cost->simulations : res->simulations));
+    jb_set(&c, "wall_seconds", jreal(cost ? cost->wall_seconds : 0.0));
+    jb_set(&c, "threads", json_integer(cost ? cost->threads : 0));
+    jb_set(&b, "cost", jb_take(&c));
+    return jb_take(&b);
+}
+
+json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc)
+{
+    jb b = jb_new();
+    jb_set(&b, "design", design_json(d->design));
+    jb_set(&b, "aw", jreal(d->aw));
+    jb_set(&b, "ws_max", jreal(d->ws_max));
+    if (taylor)
+        jb_set(&b, "taylor", taylor_json(&d->taylor));
+    if (mc > 0)
+        jb_set(&b, "monte_carlo", mc_json(&d->mc));
+    jb_set(&b, "conventions", qc_jobspec_conventions(job));
+    return jb_take(&b);
+}
+
+/* ---- serialisation ----------------------------------------------------
+ * Our own compact writer rather than json_dumps: jansson prints every real
+ * with a fixed precision (17 digits turn 0.3 into 0.29999999999999999),
+ * while a reader wants the shortest text that reads back to the same double.
+ * Reals are written with the fewest significant digits (15, 16 or 17) that
+ * round-trip exactly, and keep a ".0" when integral so that they stay reals.
+ * Keys keep jansson's insertion order, so equal values give equal bytes. */
+
+typedef struct sbuf {
+    char *s;
+    size_t n, cap;
+    int bad;
+} sbuf;
+
+static void sb_put(sbuf *b, const char *p, size_t n)
+{
+    if (b->bad)
+        return;
+    if (b->n + n + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < b->n + n + 1)
+            cap *= 2;
+        char *t = realloc(b->s, cap);
+        if (!t) {
+            b->bad = 1;
+            return;
+        }
+        b->s = t;
+        b->cap = cap;
+    }
+    memcpy(b->s + b->n, p, n);
+    b->n += n;
+    b->s[b->n] = 0;
+}
+
+static void sb_str(sbuf *b, const char *p, size_t n)
+{
+    static const char hex[] = "0123456789abcdef";
+    sb_put(b, "\"", 1);
+    size_t run = 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)p[i];
+        if (c >= 0x20 && c != '"' && c != '\\')
+            continue;
+        sb_put(b, p + run, i - run);
+        run = i + 1;
+        char esc[7] = {'\\', 0};
+        switch (c) {
+        case '"':
+            sb_put(b, "\\\"", 2);
+            break;
+        case '\\':
+            sb_put(b, "\\\\", 2);
+            break;
+        case '\n':
+            sb_put(b, "\\n", 2);
+            break;
+        case '\r':
+            sb_put(b, "\\r", 2);
+            break;
+        case '\t':
+            sb_put(b, "\\t", 2);
+            break;
+        default:
+            esc[1] = 'u';
+            esc[2] = '0';
+            esc[3] = '0';
+            esc[4] = hex[c >> 4];
+            esc[5] = hex[c & 15];
+            sb_put(b, esc, 6);
+        }
+    }
+    sb_put(b, p + run, n - run);
+    sb_put(b, "\"", 1);
+}
+
+static void sb_real(sbuf *b, double x)
+{
+    char t[40];
+    if (!isfinite(x)) {
+        sb_put(b, "null", 4);
+        return;
+    }
+    int len = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        len = snprintf(t, sizeof t, "%.*g", prec, x);
+        if (strtod(t, NULL) == x)
+            break;
+    }
+    sb_put(b, t, (size_t)len);
+    if (!strpbrk(t, ".eEn"))
+        sb_put(b, ".0", 2);
+}
+
+static void sb_value(sbuf *b, const json_t *v)
+{
+    char t[32];
+    switch (json_typeof(v)) {
+    case JSON_OBJECT: {
+        sb_put(b, "{", 1);
+        int first = 1;
+        for (void *it = json_object_iter((json_t *)v); it;
+             it = json_object_iter_next((json_t *)v, it)) {
+            if (!first)
+                sb_put(b, ",", 1);
+            first = 0;
+            const char *k = json_object_iter_key(it);
+            sb_str(b, k, strlen(k));
+            sb_put(b, ":", 1);
+            sb_value(b, json_object_iter_value(it));
+        }
+        sb_put(b, "}", 1);
+        break;
+    }
+    case JSON_ARRAY:
+        sb_put(b, "[", 1);
+        for (size_t i = 0; i < json_array_size(v); i++) {
+            if (i)
+                sb_put(b, ",", 1);
+            sb_value(b, json_array_get(v, i));
+        }
+        sb_put(b, "]", 1);
+        break;
+    case JSON_STRING:
+        sb_str(b, json_string_value(v), json_string_length(v));
+        break;
+    case JSON_INTEGER:
+        sb_put(b, t, (size_t)snprintf(t, sizeof t, "%" JSON_INTEGER_FORMAT, json_integer_value(v)));
+        break;
+    case JSON_REAL:
+        sb_real(b, json_real_value(v));
+        break;
+    case JSON_TRUE:
+        sb_put(b, "true", 4);
+        break;
+    case JSON_FALSE:
+        sb_put(b, "false", 5);
+        break;
+    case JSON_NULL:
+        sb_put(b, "null", 4);
+        break;
+    }
+}
+
+char *qc_json_dump(const json_t *v)
+{
+    if (!v)
+        return NULL;
+    sbuf b = {0};
+    sb_value(&b, v);
+    sb_put(&b, "\n", 1);
+    if (b.bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}

@@ -1,0 +1,527 @@
+/*
+ * test_result.c - the result document and the eval output (server/result.c).
+ *
+ * Builds small qc_result values by hand (a suspension run and a zdt run),
+ * renders them and checks key order and names, the values (including the
+ * derived aw_std and reliability), NaN and Inf as null, byte-identical
+ * output for identical input, and conformance to schema/result.schema.json
+ * (and its #/$defs/eval for qc_eval_to_json).
+ */
+#include "jobspec.h"
+#include "result.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "minischema.h"
+#include "qctest.h"
+
+#ifndef QCAR_SOURCE_DIR
+#define QCAR_SOURCE_DIR "."
+#endif
+
+/* Storage for the hand-built results. */
+typedef struct fixture {
+    qc_result r;
+    double px[3 * QC_NDESIGN], pf[3 * 2], pws[3 * 2], pviol[3];
+    double edges_aw[4], edges_ws[4];
+    long hist[QC_NDESIGNS][2][3];
+    qc_history_row hist_rows[2];
+} fixture;
+
+static void fill_moments(qc_design_result *d, double base)
+{
+    d->aw = base;
+    d->ws_max = 0.28 + base / 100;
+    d->taylor = (qc_moments){base, base / 20, 0.281, 0.0151, 0.1055};
+    d->mc = (qc_mc_stats){.aw_mean = base * 1.001,
+                          .aw_std = base / 19,
+                          .ws_mean = 0.282,
+                          .ws_std = 0.0155,
+                          .p_fail = 0.1426,
+                          .p_fail_lo = 0.1359,
+                          .p_fail_hi = 0.1496,
+                          .samples = 10000,
+                          .failures = 1426,
+                          .aw_min = base * 0.9,
+                          .aw_max = base * 1.1,
+                          .ws_min = 0.25,
+                          .ws_max = 0.32};
+}
+
+static void make_suspension(fixture *f)
+{
+    memset(f, 0, sizeof *f);
+    qc_result *r = &f->r;
+    r->problem = QC_PROBLEM_SUSPENSION;
+    r->dim = QC_NDESIGN;
+    r->npareto = 3;
+    const double x[3][4] = {
+        {1500, 50000, 900, 29000}, {1800, 52000, 1000, 30000}, {2100, 55000, 1100, 31000}};
+    for (int i = 0; i < 3; i++) {
+        memcpy(f->px + 4 * i, x[i], sizeof x[i]);
+        f->pf[2 * i] = 0.28 + 0.005 * i;
+        f->pf[2 * i + 1] = 4e-4 - 5e-5 * i;
+        f->pws[2 * i] = 0.28;
+        f->pws[2 * i + 1] = 0.015;
+        f->pviol[i] = 0;
+    }
+    f->pviol[2] = 1e-3;      /* infeasible */
+    f->pws[2 * 2 + 1] = 0;   /* no spread: reliability 1 or 0 */
+    f->pws[2 * 2] = 0.31;    /* above ws_crit: reliability 0 */
+    f->pws[2 * 1 + 1] = NAN; /* unknown spread: reliability null */
+    r->pareto_x = f->px;
+    r->pareto_f = f->pf;
+    r->pareto_ws = f->pws;
+    r->pareto_viol = f->pviol;
+    r->robust_index = 1;
+    r->has_designs = 1;
+    r->bins = 3;
+    const double eaw[4] = {0.25, 0.3, 0.35, 0.4}, ews[4] = {0.25, 0.27, 0.29, 0.31};
+    memcpy(f->edges_aw, eaw, sizeof eaw);
+    memcpy(f->edges_ws, ews, sizeof ews);
+    r->edges_aw = f->edges_aw;
+    r->edges_ws = f->edges_ws;
+    const double base[QC_NDESIGNS] = {0.3908, 0.2891, 0.2776};
+    const double design[QC_NDESIGNS][4] = {
+        {2500, 100000, 1250, 30000}, {1800, 52000, 1000, 30000}, {1700, 50000, 950, 29500}};
+    for (int k = 0; k < QC_NDESIGNS; k++) {
+        qc_design_result *d = &r->designs[k];
+        memcpy(d->design, design[k], sizeof design[k]);
+        fill_moments(d, base[k]);
+        for (int b = 0; b < 3; b++) {
+            f->hist[k][0][b] = 1000 * (k + 1) + b;
+            f->hist[k][1][b] = 2000 * (k + 1) + b;
+        }
+        d->hist_aw = f->hist[k][0];
+        d->hist_ws = f->hist[k][1];
+        d->violation = k == QC_DESIGN_DETERMINISTIC ? 0.01 : 0;
+    }
+    r->designs[QC_DESIGN_ROBUST].utility = 0.25;
+    r->pso_iterations = 123;
+    r->pso_converged = 1;
+    r->hypervolume = 0.75;
+    r->hypervolume_ref[0] = 1.1;
+    r->hypervolume_ref[1] = 1.1;
+    r->igd = NAN;
+    f->hist_rows[0] = (qc_history_row){1, 600, 0.5, 10};
+    f->hist_rows[1] = (qc_history_row){2, 1200, 0.6, 12};
+    r->history = f->hist_rows;
+    r->nhistory = 2;
+    r->simulations = 400920;
+}
+
+static void make_zdt(fixture *f, int dim)
+{
+    memset(f, 0, sizeof *f);
+    qc_result *r = &f->r;
+    r->problem = QC_PROBLEM_ZDT1;
+    r->dim = dim;
+    r->npareto = 2;
+    double *x = calloc((size_t)(2 * dim), sizeof *x);
+    x[0] = 0;
+    x[dim] = 1;
+    r->pareto_x = x;
+    f->pf[0] = 0;
+    f->pf[1] = 1;
+    f->pf[2] = 1;
+    f->pf[3] = 0;
+    r->pareto_f = f->pf;
+    r->robust_index = -1;
+    r->hypervolume = 0.6;
+    r->hypervolume_ref[0] = 1;
+    r->hypervolume_ref[1] = 1;
+    r->igd = 0.0123;
+    r->simulations = 4000;
+}
+
+static char *render(const qc_job *job, const qc_result *r, const qc_cost *c)
+{
+    json_t *v = qc_result_to_json(job, r, c);
+    char *s = qc_json_dump(v);
+    json_decref(v);
+    return s;
+}
+
+static int keys_are(const json_t *o, const char *const *keys, size_t n)
+{
+    if (!json_is_object(o) || json_object_size(o) != n)
+        return 0;
+    size_t i = 0;
+    for (void *it = json_object_iter((json_t *)o); it; it = json_object_iter_next((json_t *)o, it))
+        if (strcmp(json_object_iter_key(it), keys[i++]))
+            return 0;
+    return 1;
+}
+#define KEYS(o, ...)                                                                               \
+    keys_are(o, (const char *const[]){__VA_ARGS__},                                                \
+             sizeof((const char *const[]){__VA_ARGS__}) / sizeof(const char *))
+
+static double num(const json_t *o, const char *k)
+{
+    return json_number_value(json_object_get(o, k));
+}
+
+static void test_suspension(ms_ctx *ms, json_t *rs)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    fixture f;
+    make_suspension(&f);
+    qc_cost cost = {400950, 12.5, 2};
+
+    json_t *v = qc_result_to_json(&job, &f.r, &cost);
+    check(v != NULL, "suspension result renders");
+    check(KEYS(v, "job", "pareto", "designs", "indicators", "history", "cost"),
+          "top-level keys in order");
+
+    /* The job part is the normalised spec. */
+    json_t *spec = qc_jobspec_to_json(&job);
+    check(json_equal(json_object_get(v, "job"), spec), "job = qc_jobspec_to_json");
+    json_decref(spec);
+
+    json_t *pareto = json_object_get(v, "pareto");
+    check(json_array_size(pareto) == 3, "three front points");
+    json_t *p0 = json_array_get(pareto, 0), *p1 = json_array_get(pareto, 1),
+           *p2 = json_array_get(pareto, 2);
+    check(KEYS(p0, "design", "f1", "f2", "aw_std", "ws_mean", "ws_std", "reliability", "feasible"),
+          "front point keys in order");
+    check(KEYS(json_object_get(p0, "design"), "css", "kss", "cs1", "ks1"), "design keys in order");
+    check(num(json_object_get(p0, "design"), "kss") == 50000, "front design values");
+    check(num(p0, "f1") == 0.28 && num(p0, "f2") == 4e-4, "f1, f2");
+    check_rel(num(p0, "aw_std"), 0.02, 1e-12, "aw_std = sqrt(f2)");
+    /* Phi((0.3 - 0.28) / 0.015) = Phi(1.3333) */
+    check_rel(num(p0, "reliability"), 0.90878878027413212, 1e-12, "reliability = Phi(z)");
+    check(json_is_true(json_object_get(p0, "feasible")), "viol 0 -> feasible");
+    check(json_is_null(json_object_get(p1, "ws_std")) &&
+              json_is_null(json_object_get(p1, "reliability")),
+          "NaN ws_std -> null, and its reliability null");
+    check(num(p2, "reliability") == 0 && json_is_real(json_object_get(p2, "reliability")),
+          "ws_std 0 above ws_crit -> reliability 0");
+    check(json_is_false(json_object_get(p2, "feasible")), "viol > 0 -> infeasible");
+
+    json_t *designs = json_object_get(v, "designs");
+    check(KEYS(designs, "reference", "robust", "deterministic"), "designs keys in order");
+    json_t *ref = json_object_get(designs, "reference");
+    json_t *rob = json_object_get(designs, "robust");
+    json_t *det = json_object_get(designs, "deterministic");
+    check(KEYS(ref, "design", "aw", "ws_max", "taylor", "monte_carlo", "histograms"),
+          "reference keys in order");
+    check(KEYS(rob, "design", "utility", "front_index", "aw", "ws_max", "taylor", "monte_carlo",
+               "histograms"),
+          "robust keys in order");
+    check(KEYS(det, "design", "iterations", "converged", "aw", "ws_max", "taylor", "monte_carlo",
+               "histograms"),
+          "deterministic keys in order");
+    check(num(rob, "utility") == 0.25 &&
+              json_integer_value(json_object_get(rob, "front_index")) == 1,
+          "robust: utility and front index");
+    check(json_integer_value(json_object_get(det, "iterations")) == 123 &&
+              json_is_true(json_object_get(det, "converged")),
+          "deterministic: iterations and converged");
+    check(num(ref, "aw") == 0.3908 && num(json_object_get(ref, "design"), "ks1") == 30000,
+          "reference values");
+    json_t *ty = json_object_get(ref, "taylor");
+    check(KEYS(ty, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail"), "taylor keys in order");
+    check(num(ty, "p_fail") == 0.1055, "taylor p_fail");
+    json_t *mc = json_object_get(ref, "monte_carlo");
+    check(KEYS(mc, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "p_fail_ci", "samples",
+               "failures"),
+          "monte_carlo keys in order");
+    json_t *ci = json_object_get(mc, "p_fail_ci");
+    check(json_array_size(ci) == 2 && json_real_value(json_array_get(ci, 0)) == 0.1359 &&
+              json_real_value(json_array_get(ci, 1)) == 0.1496,
+          "p_fail_ci = [lo, hi]");
+    check(json_integer_value(json_object_get(mc, "samples")) == 10000 &&
+              json_integer_value(json_object_get(mc, "failures")) == 1426,
+          "samples and failures are integers");
+    json_t *h = json_object_get(ref, "histograms");
+    check(KEYS(h, "aw", "ws"), "histograms keys");
+    json_t *haw = json_object_get(h, "aw");
+    check(KEYS(haw, "edges", "counts"), "histogram keys");
+    check(json_array_size(json_object_get(haw, "edges")) == 4 &&
+              json_array_size(json_object_get(haw, "counts")) == 3,
+          "bins + 1 edges, bins counts");
+    check(json_integer_value(json_array_get(json_object_get(haw, "counts"), 2)) == 1002,
+          "counts values");
+    json_t *hws_det = json_object_get(json_object_get(det, "histograms"), "ws");
+    check(json_real_value(json_array_get(json_object_get(hws_det, "edges"), 3)) == 0.31 &&
+              json_integer_value(json_array_get(json_object_get(hws_det, "counts"), 0)) == 6000,
+          "shared edges, per-design counts");
+
+    json_t *ind = json_object_get(v, "indicators");
+    check(KEYS(ind, "hypervolume", "hypervolume_reference", "front_size"),
+          "suspension indicators: no igd");
+    check(num(ind, "hypervolume") == 0.75 &&
+              json_integer_value(json_object_get(ind, "front_size")) == 3,
+          "indicator values");
+    json_t *hist = json_object_get(v, "history");
+    check(json_array_size(hist) == 2 && KEYS(json_array_get(hist, 0), "iteration", "simulations",
+                                             "hypervolume", "front_size"),
+          "history rows");
+    check(json_integer_value(json_object_get(json_array_get(hist, 1), "simulations")) == 1200,
+          "history values");
+    json_t *c = json_object_get(v, "cost");
+    check(KEYS(c, "simulations", "wall_seconds", "threads"), "cost keys");
+    check(json_integer_value(json_object_get(c, "simulations")) == 400950 &&
+              num(c, "wall_seconds") == 12.5 &&
+              json_integer_value(json_object_get(c, "threads")) == 2,
+          "cost values");
+
+    check(ms_validate(ms, rs, rs, v), "suspension result fits result.schema.json %s", ms->where);
+    json_decref(v);
+
+    /* Same input, same bytes; and a different input, different bytes. */
+    char *a = render(&job, &f.r, &cost), *b = render(&job, &f.r, &cost);
+    check(a && b && strcmp(a, b) == 0, "identical bytes twice");
+    check(a && a[strlen(a) - 1] == '\n' && strchr(a, '\n') == a + strlen(a) - 1,
+          "one line and a final newline");
+    check(a && strstr(a, "\"f1\":0.28,") != NULL,
+          "shortest round-trip reals (0.28, not 17 digits)");
+    check(a && strstr(a, "\"wall_seconds\":12.5,") != NULL, "compact output");
+    free(b);
+    f.r.designs[0].aw = 0.39080000000000004;
+    b = render(&job, &f.r, &cost);
+    check(b && strcmp(a, b) != 0, "the last bit of a double changes the bytes");
+    free(a);
+    free(b);
+
+    /* Non-finite values anywhere render as null. */
+    make_suspension(&f);
+    f.r.designs[QC_DESIGN_DETERMINISTIC].mc.aw_std = NAN;
+    f.r.designs[QC_DESIGN_DETERMINISTIC].taylor.ws_mean = INFINITY;
+    f.r.designs[QC_DESIGN_REFERENCE].mc.p_fail_hi = -INFINITY;
+    f.r.edges_aw[0] = NAN;
+    f.r.hypervolume = NAN;
+    f.pf[0] = NAN;
+    f.r.history[0].hypervolume = NAN;
+    v = qc_result_to_json(&job, &f.r, NULL);
+    check(v != NULL, "non-finite values still render");
+    det = json_object_get(json_object_get(v, "designs"), "deterministic");
+    check(json_is_null(json_object_get(json_object_get(det, "monte_carlo"), "aw_std")) &&
+              json_is_null(json_object_get(json_object_get(det, "taylor"), "ws_mean")),
+          "NaN and Inf -> null");
+    check(
+        json_is_null(json_array_get(
+            json_object_get(json_object_get(json_object_get(designs = json_object_get(v, "designs"),
+                                                            "reference"),
+                                            "monte_carlo"),
+                            "p_fail_ci"),
+            1)),
+        "-Inf -> null");
+    check(json_is_null(json_object_get(json_object_get(v, "indicators"), "hypervolume")),
+          "NaN hypervolume -> null");
+    check(json_is_null(json_object_get(json_array_get(json_object_get(v, "pareto"), 0), "f1")),
+          "NaN f1 -> null");
+    c = json_object_get(v, "cost");
+    check(json_integer_value(json_object_get(c, "simulations")) == 400920 &&
+              json_integer_value(json_object_get(c, "threads")) == 0,
+          "no cost given: simulations from the result");
+    check(ms_validate(ms, rs, rs, v), "result with nulls fits the schema %s", ms->where);
+    a = qc_json_dump(v);
+    check(a && strstr(a, "nan") == NULL && strstr(a, "inf") == NULL, "no nan/inf tokens");
+    free(a);
+    json_decref(v);
+
+    /* No histograms, no design A. */
+    make_suspension(&f);
+    f.r.bins = 0;
+    f.r.robust_index = -1;
+    v = qc_result_to_json(&job, &f.r, &cost);
+    rob = json_object_get(json_object_get(v, "designs"), "robust");
+    check(json_is_null(json_object_get(rob, "front_index")), "front_index -1 -> null");
+    check(json_is_null(json_object_get(json_object_get(rob, "histograms"), "aw")),
+          "no bins -> histogram null");
+    check(ms_validate(ms, rs, rs, v), "result without histograms fits the schema %s", ms->where);
+    json_decref(v);
+
+    /* A suspension run without designs still has the key. */
+    make_suspension(&f);
+    f.r.has_designs = 0;
+    v = qc_result_to_json(&job, &f.r, &cost);
+    check(json_is_null(json_object_get(v, "designs")), "no designs -> \"designs\": null");
+    check(ms_validate(ms, rs, rs, v), "designs null fits the schema %s", ms->where);
+    json_decref(v);
+
+    /* An empty front. */
+    make_suspension(&f);
+    f.r.npareto = 0;
+    v = qc_result_to_json(&job, &f.r, &cost);
+    check(json_array_size(json_object_get(v, "pareto")) == 0, "empty front renders []");
+    check(ms_validate(ms, rs, rs, v), "empty front fits the schema %s", ms->where);
+    json_decref(v);
+
+    /* The schema notices a wrong document. */
+    make_suspension(&f);
+    v = qc_result_to_json(&job, &f.r, &cost);
+    json_object_del(json_object_get(v, "designs"), "robust");
+    check(!ms_validate(ms, rs, rs, v), "schema refuses a result without designs.robust");
+    json_object_del(v, "designs");
+    check(!ms_validate(ms, rs, rs, v), "schema refuses a suspension result without designs");
+    json_decref(v);
+    v = qc_result_to_json(&job, &f.r, &cost);
+    json_object_set_new(json_object_get(v, "cost"), "extra", json_true());
+    check(!ms_validate(ms, rs, rs, v), "schema refuses an extra key");
+    json_decref(v);
+    v = qc_result_to_json(&job, &f.r, &cost);
+    json_object_del(json_object_get(json_object_get(v, "job"), "road"), "psd");
+    check(!ms_validate(ms, rs, rs, v), "schema refuses a job part missing a field");
+    json_decref(v);
+}
+
+static void test_zdt(ms_ctx *ms, json_t *rs)
+{
+    qc_job job;
+    qc_spec_errors e;
+    const char *doc = "{\"problem\": \"zdt1\", \"dimensions\": 3}";
+    check(qc_jobspec_parse(doc, strlen(doc), &job, &e) == 0, "zdt1 job");
+    fixture f;
+    make_zdt(&f, 3);
+    json_t *v = qc_result_to_json(&job, &f.r, NULL);
+    check(v != NULL, "zdt result renders");
+    check(KEYS(v, "job", "pareto", "indicators", "history", "cost"), "zdt: no designs");
+    json_t *p1 = json_array_get(json_object_get(v, "pareto"), 1);
+    check(KEYS(p1, "x", "f1", "f2"), "zdt point keys");
+    json_t *x = json_object_get(p1, "x");
+    check(json_array_size(x) == 3 && json_real_value(json_array_get(x, 0)) == 1, "zdt x vector");
+    json_t *ind = json_object_get(v, "indicators");
+    check(KEYS(ind, "hypervolume", "hypervolume_reference", "front_size", "igd"),
+          "zdt indicators with igd");
+    check(num(ind, "igd") == 0.0123, "igd value");
+    check(json_is_array(json_object_get(v, "history")) &&
+              json_array_size(json_object_get(v, "history")) == 0,
+          "empty history renders []");
+    check(ms_validate(ms, rs, rs, v), "zdt result fits result.schema.json %s", ms->where);
+    json_object_del(json_object_get(v, "indicators"), "igd");
+    check(!ms_validate(ms, rs, rs, v), "schema wants igd for zdt");
+    json_decref(v);
+    free(f.r.pareto_x);
+}
+
+static void test_eval(ms_ctx *ms, json_t *rs)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    fixture f;
+    make_suspension(&f);
+    json_t *eval = json_object_get(json_object_get(rs, "$defs"), "eval");
+    const qc_design_result *d = &f.r.designs[QC_DESIGN_REFERENCE];
+
+    json_t *v = qc_eval_to_json(&job, d, 1, 1000);
+    check(KEYS(v, "design", "aw", "ws_max", "taylor", "monte_carlo", "conventions"),
+          "eval keys with taylor and mc");
+    json_t *mc = json_object_get(v, "monte_carlo");
+    check(json_object_get(mc, "p_fail_ci") && json_object_get(mc, "samples"),
+          "eval mc has p_fail_ci and samples");
+    json_t *conv = qc_jobspec_conventions(&job);
+    check(json_equal(json_object_get(v, "conventions"), conv), "eval conventions");
+    json_decref(conv);
+    check(ms_validate(ms, rs, eval, v), "eval fits #/$defs/eval %s", ms->where);
+    json_decref(v);
+
+    v = qc_eval_to_json(&job, d, 0, 0);
+    check(KEYS(v, "design", "aw", "ws_max", "conventions"), "eval without taylor and mc");
+    check(ms_validate(ms, rs, eval, v), "plain eval fits #/$defs/eval %s", ms->where);
+    json_decref(v);
+
+    v = qc_eval_to_json(&job, d, 1, 0);
+    check(KEYS(v, "design", "aw", "ws_max", "taylor", "conventions"), "eval with taylor only");
+    json_decref(v);
+    v = qc_eval_to_json(&job, d, 0, 5);
+    check(KEYS(v, "design", "aw", "ws_max", "monte_carlo", "conventions"), "eval with mc only");
+    json_decref(v);
+
+    char *a, *b;
+    v = qc_eval_to_json(&job, d, 1, 1000);
+    a = qc_json_dump(v);
+    json_decref(v);
+    v = qc_eval_to_json(&job, d, 1, 1000);
+    b = qc_json_dump(v);
+    json_decref(v);
+    check(a && b && strcmp(a, b) == 0, "eval: identical bytes twice");
+    free(a);
+    free(b);
+}
+
+static void test_dump(void)
+{
+    check(qc_json_dump(NULL) == NULL, "dump(NULL) = NULL");
+    json_t *v = json_pack("{s:f,s:i,s:n,s:[f]}", "a", 0.1, "b", 3, "c", "d", 1e300);
+    char *s = qc_json_dump(v);
+    check(s && strcmp(s, "{\"a\":0.1,\"b\":3,\"c\":null,\"d\":[1e+300]}\n") == 0,
+          "dump: compact, insertion order, shortest reals, newline (%s)", s ? s : "NULL");
+    /* Every real reads back to the same double, and integral reals stay reals. */
+    const double awkward[] = {0.1 + 0.2,
+                              1.0 / 3.0,
+                              2000.0,
+                              -0.0,
+                              5e-324,
+                              1.7976931348623157e308,
+                              0.28000000000000003,
+                              123456789012345680.0,
+                              1e-7};
+    int rt = 1;
+    for (size_t i = 0; i < sizeof awkward / sizeof awkward[0]; i++) {
+        json_t *r = json_pack("[f]", awkward[i]);
+        char *t = qc_json_dump(r);
+        json_t *back = t ? json_loads(t, 0, NULL) : NULL;
+        json_t *x = back ? json_array_get(back, 0) : NULL;
+        rt &= x && json_is_real(x) &&
+              memcmp(&(double){json_real_value(x)}, &awkward[i], sizeof(double)) == 0;
+        json_decref(back);
+        json_decref(r);
+        free(t);
+    }
+    check(rt, "dump: every real round-trips bit for bit and stays a real");
+    free(s);
+    json_decref(v);
+    v = json_real(2.5);
+    s = qc_json_dump(v);
+    check(s && strcmp(s, "2.5\n") == 0, "dump of a bare value");
+    free(s);
+    json_decref(v);
+}
+
+/* Every key the result schema names for the conventions is what the
+ * renderer gives, in order. */
+static void test_conventions_schema(json_t *rs)
+{
+    json_t *cs = json_object_get(json_object_get(rs, "$defs"), "conventions");
+    json_t *props = json_object_get(cs, "properties");
+    qc_job job;
+    qc_job_defaults(&job);
+    json_t *c = qc_jobspec_conventions(&job);
+    int ok = json_object_size(props) == json_object_size(c);
+    void *it = json_object_iter(c);
+    const char *k;
+    json_t *p;
+    json_object_foreach(props, k, p)
+    {
+        ok &= it && strcmp(json_object_iter_key(it), k) == 0;
+        it = it ? json_object_iter_next(c, it) : NULL;
+    }
+    check(ok, "conventions keys = result.schema.json $defs/conventions, in order");
+    json_decref(c);
+}
+
+int main(void)
+{
+    ms_ctx ms = {.ndocs = 0};
+    json_t *js = ms_load(QCAR_SOURCE_DIR "/schema/job.schema.json");
+    json_t *rs = ms_load(QCAR_SOURCE_DIR "/schema/result.schema.json");
+    check(js && rs, "schemas load");
+    if (!js || !rs)
+        return check_summary("test_result");
+    ms_add(&ms, js);
+    ms_add(&ms, rs);
+    test_suspension(&ms, rs);
+    test_zdt(&ms, rs);
+    test_eval(&ms, rs);
+    test_dump();
+    test_conventions_schema(rs);
+    json_decref(js);
+    json_decref(rs);
+    return check_summary("test_result");
+}
