@@ -186,7 +186,10 @@ int qc_model_reference(const qc_model *m, const double *x, double *aw, double *w
 /* ---- the batched kernel ------------------------------------------------ */
 
 /* The vector helpers are static inline and never cross an ABI boundary. */
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wunknown-warning-option"
+#pragma clang diagnostic ignored "-Wpsabi"
+#elif defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 

@@ -21,7 +21,7 @@
 #include "qcx.h"
 #include "rng.h"
 
-#define ANCHOR 64
+#define ANCHOR 256
 
 double qc_road_psd(const qc_road_spec *s, double n)
 {

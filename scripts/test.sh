@@ -15,3 +15,5 @@ echo "== build (ASan + UBSan + LSan)"
 scripts/build.sh build-asan -DQCAR_SANITIZER=address
 echo "== ctest under ASan + UBSan"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j2)
+echo "== API tests"
+tests/api/run.sh build/qcard

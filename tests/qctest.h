@@ -13,7 +13,8 @@
 
 static int qct_passed, qct_failed, qct_verbose = -1;
 
-__attribute__((unused)) static void qct_report(int ok, const char *fmt, va_list ap)
+__attribute__((unused, format(printf, 2, 0))) static void qct_report(int ok, const char *fmt,
+                                                                     va_list ap)
 {
     if (qct_verbose < 0)
         qct_verbose = getenv("QCTEST_VERBOSE") != NULL;
@@ -29,7 +30,7 @@ __attribute__((unused)) static void qct_report(int ok, const char *fmt, va_list 
 }
 
 /* check(cond, label...) */
-__attribute__((unused)) static void check(int cond, const char *fmt, ...)
+__attribute__((unused, format(printf, 2, 3))) static void check(int cond, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -38,7 +39,8 @@ __attribute__((unused)) static void check(int cond, const char *fmt, ...)
 }
 
 /* |got - want| <= tol * |want|, labelled with both values. */
-__attribute__((unused)) static void check_rel(double got, double want, double tol, const char *label)
+__attribute__((unused)) static void check_rel(double got, double want, double tol,
+                                              const char *label)
 {
     int ok = isfinite(got) && fabs(got - want) <= tol * fabs(want);
     char buf[512];
@@ -47,7 +49,8 @@ __attribute__((unused)) static void check_rel(double got, double want, double to
     check(ok, "%s", buf);
 }
 
-__attribute__((unused)) static void check_abs(double got, double want, double tol, const char *label)
+__attribute__((unused)) static void check_abs(double got, double want, double tol,
+                                              const char *label)
 {
     int ok = isfinite(got) && fabs(got - want) <= tol;
     check(ok, "%s: got %.12g want %.12g (abs %.3g, tol %.3g)", label, got, want, fabs(got - want),

@@ -1,0 +1,563 @@
+openapi: 3.1.0
+info:
+  title: qcar service (qcard)
+  version: 0.1.0
+  summary: Robust quarter-car suspension design as a job service.
+  description: |
+    Submit a job document (every field optional; `{}` is the paper's case), poll its status,
+    fetch the result document or its parts. Jobs wait in a durable SQLite queue and run on the
+    daemon's worker threads; a restarted daemon resumes them from their last checkpoint.
+
+    Conventions:
+    - Every answer is JSON; every error is `application/problem+json` (RFC 9457) with `type`,
+      `title`, `status`, `detail`, `instance`, and for validation errors an `errors` list of
+      `{path, message}` (JSON pointers into the request).
+    - 400: a malformed request (JSON syntax, duplicate keys, bad query parameters or cursor) or a
+      document that breaks the job schema (unknown field, wrong type, out of range): then
+      `errors` lists every problem with its JSON pointer;
+      413: body over 1 MiB (answered before reading it when Content-Length says so);
+      415: a body that is not `application/json`; 405 carries `Allow`;
+      409: the job's status does not allow the operation; 429: `--max-queue` reached;
+      503: database busy or daemon shutting down (with `Retry-After`).
+    - With `--token`, every POST and DELETE needs `Authorization: Bearer <token>` (401 otherwise).
+    - Times are RFC 3339 UTC with milliseconds.
+  license:
+    name: see the repository
+servers:
+  - url: http://127.0.0.1:8080
+    description: the default --listen address
+paths:
+  /api/v1/jobs:
+    post:
+      operationId: submitJob
+      summary: Validate, store and enqueue a job.
+      security: [{}, {bearer: []}]
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: 'schema/job'
+            examples:
+              paper:
+                summary: the paper's case
+                value: {}
+              small:
+                summary: a small suspension job
+                value:
+                  road: {duration: 1}
+                  robust: {particles: 10, budget: 3000}
+                  deterministic: {particles: 10, budget: 2000}
+                  monte_carlo: {samples: 200}
+      responses:
+        '202':
+          description: Accepted and queued. `Location` is the job's status URL.
+          headers:
+            Location:
+              schema: {type: string}
+              description: /api/v1/jobs/{id}
+            Retry-After:
+              schema: {type: integer}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+    get:
+      operationId: listJobs
+      summary: List jobs, newest first, a page at a time.
+      parameters:
+        - name: status
+          in: query
+          schema: {$ref: '#/components/schemas/Status'}
+        - name: limit
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 500, default: 50}
+        - name: cursor
+          in: query
+          description: The `next_cursor` of the previous page (opaque).
+          schema: {type: string}
+      responses:
+        '200':
+          description: A page of jobs; `next_cursor` is absent on the last page.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobList'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/jobs/{id}:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      operationId: getJob
+      summary: Status, progress, timestamps, error and the normalised spec of a job.
+      parameters:
+        - $ref: '#/components/parameters/IfNoneMatch'
+      responses:
+        '200':
+          description: The job. `ETag` changes with every change of the job.
+          headers:
+            ETag: {schema: {type: string}}
+            Retry-After:
+              schema: {type: integer}
+              description: present while the job is queued or running
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '304': {description: Not modified since the ETag given in If-None-Match.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+    delete:
+      operationId: deleteJob
+      summary: Delete a job that is not running, with its result.
+      security: [{}, {bearer: []}]
+      responses:
+        '204': {description: Deleted.}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/jobs/{id}/cancel:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      operationId: cancelJob
+      summary: Cancel a queued job (at once) or a running one (it stops within about a second).
+      security: [{}, {bearer: []}]
+      responses:
+        '202':
+          description: Cancelled (queued job) or cancel requested (running job).
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Job'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/Conflict'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/jobs/{id}/result:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/IfNoneMatch'
+    get:
+      operationId: getResult
+      summary: The whole result document of a succeeded job (stored once; immutable).
+      responses:
+        '200':
+          description: The result document.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema:
+                $ref: 'schema/result'
+        '304': {description: Not modified.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotFinished'}
+  /api/v1/jobs/{id}/pareto:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/IfNoneMatch'
+    get:
+      operationId: getPareto
+      summary: The Pareto front and the indicators of the result.
+      responses:
+        '200':
+          description: A slice of the result document.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ParetoSlice'}
+        '304': {description: Not modified.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotFinished'}
+  /api/v1/jobs/{id}/statistics:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/IfNoneMatch'
+    get:
+      operationId: getStatistics
+      summary: The designs (reference, robust, deterministic) without their histograms.
+      responses:
+        '200':
+          description: A slice of the result document.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/StatisticsSlice'}
+        '304': {description: Not modified.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotFinished'}
+  /api/v1/jobs/{id}/histograms:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/IfNoneMatch'
+    get:
+      operationId: getHistograms
+      summary: The histograms of each design, by design name.
+      responses:
+        '200':
+          description: A slice of the result document.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/HistogramsSlice'}
+        '304': {description: Not modified.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotFinished'}
+  /api/v1/evaluate:
+    post:
+      operationId: evaluate
+      summary: One design on a job's road, synchronously, with small budgets only.
+      description: |
+        Runs on the request thread, one evaluation at a time (503 + Retry-After while another
+        runs). Caps: `mc` at most 2000 samples; (1 + 15 if `taylor` + `mc`) simulations times
+        the job's time steps at most 1.2e7 (the default 5 s road at dt 1 ms allows the full
+        2000 samples); spectral lines times time steps at most 2e7. Past a cap: 400.
+      security: [{}, {bearer: []}]
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/EvaluateRequest'}
+      responses:
+        '200':
+          description: The design's deterministic values, Taylor moments and Monte Carlo numbers.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Evaluation'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/health:
+    get:
+      operationId: health
+      summary: Liveness and a database check.
+      responses:
+        '200':
+          description: Healthy.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Health'}
+        '503':
+          description: Draining (shutting down) or the database does not answer.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Health'}
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
+  /metrics:
+    get:
+      operationId: metrics
+      summary: Prometheus metrics (text format 0.0.4), every name prefixed qcar_.
+      responses:
+        '200':
+          description: |
+            qcar_jobs{status} (gauge, from the database), qcar_jobs_submitted_total,
+            qcar_jobs_finished_total{status}, qcar_job_duration_seconds (histogram),
+            qcar_simulations_total, qcar_simulations_per_second (last 10 s),
+            qcar_http_requests_total{route,method,code}, qcar_http_request_duration_seconds,
+            qcar_lease_lost_total, qcar_jobs_requeued_total, qcar_sqlite_busy_total,
+            qcar_workers, qcar_workers_busy, qcar_compute_threads, qcar_uptime_seconds,
+            qcar_build_info.
+          content:
+            text/plain:
+              schema: {type: string}
+  /api/v1/schema/job:
+    get:
+      operationId: jobSchema
+      summary: The JSON Schema of the job document (schema/job.schema.json).
+      responses:
+        '200':
+          description: The schema.
+          content:
+            application/schema+json:
+              schema: {type: object}
+        '404': {$ref: '#/components/responses/NotFound'}
+  /api/v1/schema/result:
+    get:
+      operationId: resultSchema
+      summary: The JSON Schema of the result document (schema/result.schema.json).
+      responses:
+        '200':
+          description: The schema.
+          content:
+            application/schema+json:
+              schema: {type: object}
+        '404': {$ref: '#/components/responses/NotFound'}
+  /api/v1/openapi.yaml:
+    get:
+      operationId: openapi
+      summary: This document.
+      responses:
+        '200':
+          description: The OpenAPI document.
+          content:
+            application/yaml:
+              schema: {type: string}
+  /{path}:
+    get:
+      operationId: staticFile
+      summary: The plotting page and its files (the --web folder); `/` is index.html.
+      description: |
+        GET and HEAD only (405 otherwise). No directory listings; `.`/`..` segments (encoded or
+        not), hidden files and paths leading outside the folder answer 404.
+      parameters:
+        - name: path
+          in: path
+          required: true
+          schema: {type: string}
+      responses:
+        '200':
+          description: The file, with a Content-Type by extension.
+          content:
+            '*/*':
+              schema: {}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '405': {$ref: '#/components/responses/MethodNotAllowed'}
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: Required for POST and DELETE when qcard runs with --token.
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: 32 lowercase hex digits.
+      schema: {type: string, pattern: '^[0-9a-f]{32}$'}
+    IfNoneMatch:
+      name: If-None-Match
+      in: header
+      schema: {type: string}
+  responses:
+    BadRequest:
+      description: A malformed request, or a document that breaks the schema (then `errors` lists every problem found, each with its JSON pointer).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unauthorized:
+      description: Missing or wrong Bearer token (with WWW-Authenticate).
+      headers:
+        WWW-Authenticate: {schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    NotFound:
+      description: No such job or resource.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    MethodNotAllowed:
+      description: Wrong method; `Allow` lists the right ones.
+      headers:
+        Allow: {schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Conflict:
+      description: The job's status does not allow this (cancel a finished job, delete a running one).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    NotFinished:
+      description: The job has no result (yet, or at all).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    TooLarge:
+      description: The request body is larger than 1 MiB.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    UnsupportedMediaType:
+      description: The body is not application/json.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    QueueFull:
+      description: --max-queue jobs are queued already.
+      headers:
+        Retry-After: {schema: {type: integer}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unavailable:
+      description: The database is busy or the daemon is shutting down.
+      headers:
+        Retry-After: {schema: {type: integer}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+  schemas:
+    Status:
+      type: string
+      enum: [queued, running, succeeded, failed, cancelled]
+    Timestamp:
+      type: string
+      format: date-time
+      pattern: '^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d{3}Z$'
+    FieldError:
+      type: object
+      required: [path, message]
+      additionalProperties: false
+      properties:
+        path: {type: string, description: 'JSON pointer ("" = the whole document)'}
+        message: {type: string}
+    Problem:
+      type: object
+      required: [type, title, status]
+      properties:
+        type: {type: string, format: uri}
+        title: {type: string}
+        status: {type: integer, minimum: 400, maximum: 599}
+        detail: {type: string}
+        instance: {type: string}
+        errors:
+          type: array
+          items: {$ref: '#/components/schemas/FieldError'}
+    ValidationProblem:
+      allOf:
+        - $ref: '#/components/schemas/Problem'
+        - type: object
+          required: [errors]
+          properties:
+            errors: {minItems: 1}
+    Progress:
+      type: object
+      required: [phase, fraction, simulations, budget]
+      additionalProperties: false
+      properties:
+        phase:
+          description: null until the job first runs
+          enum: [robust, deterministic, monte_carlo, done, null]
+        fraction: {type: number, minimum: 0, maximum: 1}
+        simulations: {type: integer, minimum: 0}
+        budget: {type: [integer, 'null'], minimum: 0}
+    JobError:
+      type: object
+      required: [code, message]
+      additionalProperties: false
+      properties:
+        code:
+          type: string
+          enum: [invalid, out_of_memory, cancelled, limit, numeric, format, infeasible,
+                 lease_expired, internal]
+        message: {type: string}
+    JobSummary:
+      type: object
+      required: [id, name, status, progress, created_at, started_at, finished_at, updated_at,
+                 attempts, cancel_requested, run_seconds, error, links]
+      properties:
+        id: {type: string, pattern: '^[0-9a-f]{32}$'}
+        name: {type: string}
+        status: {$ref: '#/components/schemas/Status'}
+        progress: {$ref: '#/components/schemas/Progress'}
+        created_at: {$ref: '#/components/schemas/Timestamp'}
+        started_at:
+          oneOf: [{$ref: '#/components/schemas/Timestamp'}, {type: 'null'}]
+        finished_at:
+          oneOf: [{$ref: '#/components/schemas/Timestamp'}, {type: 'null'}]
+        updated_at: {$ref: '#/components/schemas/Timestamp'}
+        attempts: {type: integer, minimum: 0, description: claims that did not end in a clean release}
+        cancel_requested: {type: boolean}
+        run_seconds: {type: number, minimum: 0, description: compute time over all attempts}
+        error:
+          oneOf: [{$ref: '#/components/schemas/JobError'}, {type: 'null'}]
+        links:
+          type: object
+          required: [self, result, cancel]
+          properties:
+            self: {type: string}
+            result: {type: string}
+            cancel: {type: string}
+    Job:
+      allOf:
+        - $ref: '#/components/schemas/JobSummary'
+        - type: object
+          required: [spec]
+          properties:
+            spec:
+              description: |
+                The normalised job: every field with its value (defaults filled in) and
+                `conventions`, as in the result document's `job`.
+              $ref: 'schema/result#/$defs/normalised_job'
+    JobList:
+      type: object
+      required: [items]
+      additionalProperties: false
+      properties:
+        items:
+          type: array
+          items: {$ref: '#/components/schemas/JobSummary'}
+        next_cursor: {type: string}
+    ParetoSlice:
+      type: object
+      required: [pareto, indicators]
+      additionalProperties: false
+      properties:
+        pareto: {type: array, description: the result document's pareto}
+        indicators: {type: object}
+    StatisticsSlice:
+      type: object
+      required: [designs, indicators, cost]
+      additionalProperties: false
+      properties:
+        designs:
+          type: object
+          description: the result document's designs, each without `histograms`
+          additionalProperties:
+            type: object
+            not: {required: [histograms]}
+        indicators: {type: object}
+        cost: {type: object}
+    HistogramsSlice:
+      type: object
+      required: [histograms]
+      additionalProperties: false
+      properties:
+        histograms:
+          type: object
+          description: design name -> its histograms ({aw, ws}, each {edges, counts})
+          additionalProperties: {type: object}
+    Design:
+      type: object
+      additionalProperties: false
+      description: Missing variables take the job's nominal design.
+      properties:
+        css: {type: number, exclusiveMinimum: 0}
+        kss: {type: number, exclusiveMinimum: 0}
+        cs1: {type: number, exclusiveMinimum: 0}
+        ks1: {type: number, exclusiveMinimum: 0}
+    EvaluateRequest:
+      type: object
+      additionalProperties: false
+      properties:
+        job:
+          $ref: 'schema/job'
+        design: {$ref: '#/components/schemas/Design'}
+        taylor: {type: boolean, default: true}
+        mc: {type: integer, minimum: 0, maximum: 2000, default: 0}
+    Evaluation:
+      description: qc_eval_to_json (server/result.h), the same document `qcar eval` prints.
+      $ref: 'schema/result#/$defs/eval'
+    Health:
+      type: object
+      required: [status, database, schema_version, version, workers, threads]
+      properties:
+        status: {enum: [ok, draining]}
+        database: {enum: [ok]}
+        schema_version: {type: integer}
+        version: {type: string}
+        workers: {type: integer}
+        threads: {type: integer}

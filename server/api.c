@@ -1,0 +1,1077 @@
+/*
+ * api.c - routes and handlers of the v1 API (see api.h and
+ * schema/openapi.yaml, which describes every answer below).
+ *
+ * Request flow: route by path (a fixed table of templates), then method
+ * (405 with Allow), then authentication for writes (Bearer token, when
+ * configured), then the handler. Handlers translate: JSON <-> qc_job (via
+ * server/jobspec), store rows <-> job resources, stored result bytes ->
+ * responses. Every error is an RFC 9457 problem (http.h); validation problems
+ * carry `errors`, a list of {path, message} from the job-spec layer.
+ *
+ * Status codes: 400 a malformed request (JSON syntax, duplicate keys, bad
+ * query parameter, bad cursor) or a document that breaks the job schema
+ * (unknown field, wrong type, out of range: then `errors` names each field
+ * and rule), 413 body too large, 415
+ * not application/json, 404, 405, 409 (state conflicts), 429 queue full,
+ * 503 database busy or shutting down.
+ */
+#include "api.h"
+#include "jobspec.h"
+#include "log.h"
+#include "metrics.h"
+#include "pipeline.h"
+#include "qcd_util.h"
+#include "result.h"
+#include "static.h"
+#include "store.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+struct qcd_api {
+    qcd_api_config cfg;
+    char *db_path, *token;
+    qcd_static *web;
+    char *openapi, *job_schema, *result_schema;
+    size_t openapi_len, job_schema_len, result_schema_len;
+    pthread_key_t store_key;
+    pthread_mutex_t eval_mu; /* one evaluate at a time */
+    atomic_int draining;
+};
+
+#define ARRAY_END NULL
+
+static void close_store(void *p)
+{
+    qcd_store_close(p);
+}
+
+/* This thread's connection, opened on first use. */
+static qcd_store *thread_store(qcd_api *api)
+{
+    qcd_store *s = pthread_getspecific(api->store_key);
+    if (s)
+        return s;
+    char err[512];
+    s = qcd_store_open(api->db_path, 0, 2000, err, sizeof err);
+    if (!s) {
+        qcd_log(QCD_LOG_ERROR, "opening the database for an HTTP thread: %s", err);
+        return NULL;
+    }
+    pthread_setspecific(api->store_key, s);
+    return s;
+}
+
+static char *read_contract(const char *dir, const char *name, size_t *len)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    char *t = qcd_read_file(path, 4u << 20, len);
+    if (!t)
+        qcd_log(QCD_LOG_WARN, "%s: cannot read it (its route will answer 404)", path);
+    return t;
+}
+
+qcd_api *qcd_api_create(const qcd_api_config *cfg, char *err, size_t errlen)
+{
+    qcd_api *api = calloc(1, sizeof *api);
+    if (!api) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    api->cfg = *cfg;
+    api->db_path = strdup(cfg->db_path);
+    api->token = cfg->token && cfg->token[0] ? strdup(cfg->token) : NULL;
+    api->web = qcd_static_open(cfg->web_dir);
+    if (!api->db_path || !api->web || pthread_key_create(&api->store_key, close_store) != 0) {
+        snprintf(err, errlen, "out of memory");
+        qcd_static_free(api->web);
+        free(api->db_path);
+        free(api->token);
+        free(api);
+        return NULL;
+    }
+    api->openapi = read_contract(cfg->schema_dir, "openapi.yaml", &api->openapi_len);
+    api->job_schema = read_contract(cfg->schema_dir, "job.schema.json", &api->job_schema_len);
+    api->result_schema =
+        read_contract(cfg->schema_dir, "result.schema.json", &api->result_schema_len);
+    pthread_mutex_init(&api->eval_mu, NULL);
+    atomic_init(&api->draining, 0);
+    return api;
+}
+
+void qcd_api_free(qcd_api *api)
+{
+    if (!api)
+        return;
+    /* MHD's threads have exited (their connections closed by the key's
+     * destructor); this thread may hold one too. */
+    qcd_store *s = pthread_getspecific(api->store_key);
+    if (s) {
+        pthread_setspecific(api->store_key, NULL);
+        qcd_store_close(s);
+    }
+    pthread_key_delete(api->store_key);
+    pthread_mutex_destroy(&api->eval_mu);
+    qcd_static_free(api->web);
+    free(api->openapi);
+    free(api->job_schema);
+    free(api->result_schema);
+    free(api->db_path);
+    free(api->token);
+    free(api);
+}
+
+void qcd_api_set_draining(qcd_api *api)
+{
+    atomic_store(&api->draining, 1);
+}
+
+/* ---- helpers ---------------------------------------------------------- */
+
+static enum MHD_Result store_problem(qcd_request *rq, int rc, qcd_store *s)
+{
+    if (rc == QCD_BUSY) {
+        static const char *const h[] = {"Retry-After", "1", ARRAY_END};
+        return qcd_http_problem(rq, 503, "database-busy", NULL,
+                                "the database is busy; try again in a second", NULL, h);
+    }
+    qcd_log(QCD_LOG_ERROR, "%s %s: store: %s (%s)", rq->method, rq->url, qcd_store_strerror(rc),
+            s ? qcd_store_errmsg(s) : "no connection");
+    return qcd_http_problem(rq, 500, "internal", NULL, "database error", NULL, NULL);
+}
+
+static enum MHD_Result no_store(qcd_request *rq)
+{
+    return qcd_http_problem(rq, 503, "database-unavailable", NULL, "the database cannot be opened",
+                            NULL, NULL);
+}
+
+static enum MHD_Result not_found_job(qcd_request *rq, const char *id)
+{
+    char d[96];
+    snprintf(d, sizeof d, "no job %.40s", id);
+    return qcd_http_problem(rq, 404, "job-not-found", NULL, d, NULL, NULL);
+}
+
+static enum MHD_Result method_not_allowed(qcd_request *rq, const char *allow)
+{
+    const char *h[] = {"Allow", allow, ARRAY_END};
+    char d[128];
+    snprintf(d, sizeof d, "%s is not allowed here; allowed: %s", rq->method, allow);
+    return qcd_http_problem(rq, 405, "method-not-allowed", NULL, d, NULL, h);
+}
+
+static const char *error_code_name(int code)
+{
+    switch (code) {
+    case QC_EINVAL:
+        return "invalid";
+    case QC_ENOMEM:
+        return "out_of_memory";
+    case QC_ECANCELLED:
+        return "cancelled";
+    case QC_ELIMIT:
+        return "limit";
+    case QC_ENUMERIC:
+        return "numeric";
+    case QC_EFORMAT:
+        return "format";
+    case QC_EINFEASIBLE:
+        return "infeasible";
+    case -1000:
+        return "lease_expired";
+    default:
+        return "internal";
+    }
+}
+
+static json_t *time_or_null(int64_t ms)
+{
+    if (ms <= 0)
+        return json_null();
+    char ts[32];
+    qcd_rfc3339(ms, ts);
+    return json_string(ts);
+}
+
+/* The job resource (schema Job in openapi.yaml). */
+static json_t *job_json(const qcd_job_row *r, int with_spec)
+{
+    json_t *j = json_object();
+    json_object_set_new(j, "id", json_string(r->id));
+    json_object_set_new(j, "name", json_string(r->name ? r->name : ""));
+    json_object_set_new(j, "status", json_string(qcd_status_name(r->status)));
+    json_t *p = json_object();
+    json_object_set_new(p, "phase",
+                        r->progress.phase[0] ? json_string(r->progress.phase) : json_null());
+    json_object_set_new(p, "fraction",
+                        json_real(isfinite(r->progress.fraction) ? r->progress.fraction : 0.0));
+    json_object_set_new(p, "simulations", json_integer(r->progress.simulations));
+    json_object_set_new(p, "budget",
+                        r->progress.budget >= 0 ? json_integer(r->progress.budget) : json_null());
+    json_object_set_new(j, "progress", p);
+    json_object_set_new(j, "created_at", time_or_null(r->created_at));
+    json_object_set_new(j, "started_at", time_or_null(r->started_at));
+    json_object_set_new(j, "finished_at", time_or_null(r->finished_at));
+    json_object_set_new(j, "updated_at", time_or_null(r->updated_at));
+    json_object_set_new(j, "attempts", json_integer(r->attempts));
+    json_object_set_new(j, "cancel_requested", json_boolean(r->cancel_requested));
+    json_object_set_new(j, "run_seconds", json_real(r->run_seconds));
+    if (r->has_error) {
+        json_t *e = json_object();
+        json_object_set_new(e, "code", json_string(error_code_name(r->error_code)));
+        json_object_set_new(e, "message", json_string(r->error_message ? r->error_message : ""));
+        json_object_set_new(j, "error", e);
+    } else {
+        json_object_set_new(j, "error", json_null());
+    }
+    if (with_spec) {
+        json_t *spec = r->spec ? json_loads(r->spec, 0, NULL) : NULL;
+        json_object_set_new(j, "spec", spec ? spec : json_null());
+    }
+    char buf[128];
+    json_t *links = json_object();
+    snprintf(buf, sizeof buf, "/api/v1/jobs/%s", r->id);
+    json_object_set_new(links, "self", json_string(buf));
+    snprintf(buf, sizeof buf, "/api/v1/jobs/%s/result", r->id);
+    json_object_set_new(links, "result", json_string(buf));
+    snprintf(buf, sizeof buf, "/api/v1/jobs/%s/cancel", r->id);
+    json_object_set_new(links, "cancel", json_string(buf));
+    json_object_set_new(j, "links", links);
+    return j;
+}
+
+/* Does an If-None-Match header match etag ("..." with quotes)? */
+static int etag_matches(const char *inm, const char *etag)
+{
+    if (!inm)
+        return 0;
+    while (*inm == ' ')
+        inm++;
+    if (strcmp(inm, "*") == 0)
+        return 1;
+    return strstr(inm, etag) != NULL;
+}
+
+static int is_json_type(const char *ct)
+{
+    if (!ct)
+        return 0;
+    while (*ct == ' ')
+        ct++;
+    size_t n = strlen("application/json");
+    if (strncasecmp(ct, "application/json", n) != 0)
+        return 0;
+    char c = ct[n];
+    return c == '\0' || c == ';' || c == ' ';
+}
+
+/* Parse a JSON request body: NULL after answering 400/415 (*ret set). */
+static json_t *parse_body(qcd_request *rq, enum MHD_Result *ret)
+{
+    if (!rq->has_body || rq->body_len == 0) {
+        *ret = qcd_http_problem(rq, 400, "empty-body", NULL,
+                                "send a JSON document ({} is the paper's case)", NULL, NULL);
+        return NULL;
+    }
+    if (!is_json_type(qcd_http_header(rq, "Content-Type"))) {
+        *ret = qcd_http_problem(rq, 415, "unsupported-media-type", NULL,
+                                "the body must be Content-Type: application/json", NULL, NULL);
+        return NULL;
+    }
+    json_error_t jerr;
+    json_t *doc = json_loadb(rq->body, rq->body_len, JSON_REJECT_DUPLICATES, &jerr);
+    if (!doc) {
+        char d[300];
+        snprintf(d, sizeof d, "malformed JSON at line %d, column %d: %s", jerr.line, jerr.column,
+                 jerr.text);
+        *ret = qcd_http_problem(rq, 400, "malformed-json", NULL, d, NULL, NULL);
+    }
+    return doc;
+}
+
+/* errs as [{path, message}] with every path prefixed. */
+static json_t *spec_errors(const qc_spec_errors *errs, const char *prefix)
+{
+    json_t *a = json_array();
+    for (size_t i = 0; i < errs->n; i++) {
+        char path[256];
+        snprintf(path, sizeof path, "%s%s", prefix, errs->e[i].path);
+        json_t *e = json_object();
+        json_object_set_new(e, "path", json_string(path));
+        json_object_set_new(e, "message", json_string(errs->e[i].message));
+        json_array_append_new(a, e);
+    }
+    return a;
+}
+
+static void add_error(json_t *errors, const char *path, const char *message)
+{
+    json_t *e = json_object();
+    json_object_set_new(e, "path", json_string(path));
+    json_object_set_new(e, "message", json_string(message));
+    json_array_append_new(errors, e);
+}
+
+static enum MHD_Result invalid(qcd_request *rq, json_t *errors, size_t dropped)
+{
+    char d[128];
+    size_t n = json_array_size(errors);
+    if (dropped)
+        snprintf(d, sizeof d, "%zu problems found (%zu more not listed)", n + dropped, dropped);
+    else
+        snprintf(d, sizeof d, "%zu problem%s found", n, n == 1 ? "" : "s");
+    return qcd_http_problem(rq, 400, "invalid-job", "The job document is not valid", d, errors,
+                            NULL);
+}
+
+static int authorized(const qcd_api *api, const qcd_request *rq)
+{
+    if (!api->token)
+        return 1;
+    const char *h = qcd_http_header(rq, "Authorization");
+    if (!h || strncasecmp(h, "Bearer ", 7) != 0)
+        return 0;
+    h += 7;
+    while (*h == ' ')
+        h++;
+    return qcd_secure_equal(h, api->token);
+}
+
+/* ---- handlers ----------------------------------------------------------- */
+
+static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
+{
+    enum MHD_Result ret;
+    json_t *doc = parse_body(rq, &ret);
+    if (!doc)
+        return ret;
+    qc_job job;
+    qc_spec_errors *errs = calloc(1, sizeof *errs);
+    if (!errs) {
+        json_decref(doc);
+        return MHD_NO;
+    }
+    if (qc_jobspec_from_json(doc, &job, errs) != 0) {
+        json_decref(doc);
+        ret = invalid(rq, spec_errors(errs, ""), errs->dropped);
+        free(errs);
+        return ret;
+    }
+    free(errs);
+    char *request = json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(doc);
+    json_t *specj = qc_jobspec_to_json(&job);
+    char *spec = specj ? json_dumps(specj, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    json_decref(specj);
+    char name[QC_MAX_NAME + 1];
+    snprintf(name, sizeof name, "%s", job.name);
+    qc_job_clear(&job);
+    if (!request || !spec) {
+        free(request);
+        free(spec);
+        return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
+    }
+    qcd_store *s = thread_store(api);
+    if (!s) {
+        free(request);
+        free(spec);
+        return no_store(rq);
+    }
+    char id[33];
+    if (qcd_new_id(id) != 0) {
+        free(request);
+        free(spec);
+        return qcd_http_problem(rq, 500, "internal", NULL, "no randomness for a job id", NULL,
+                                NULL);
+    }
+    int rc = qcd_store_submit(s, id, name, request, spec, qcd_now_ms(), api->cfg.max_queue);
+    free(request);
+    free(spec);
+    if (rc == QCD_FULL) {
+        static const char *const h[] = {"Retry-After", "10", ARRAY_END};
+        char d[128];
+        snprintf(d, sizeof d, "%ld jobs are queued already (--max-queue); try again later",
+                 api->cfg.max_queue);
+        return qcd_http_problem(rq, 429, "queue-full", NULL, d, NULL, h);
+    }
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    qcd_metrics_job_submitted();
+    qcd_workers_wake(api->cfg.workers);
+    qcd_log(QCD_LOG_INFO, "job %s: submitted", id);
+    qcd_job_row row;
+    rc = qcd_store_get(s, id, 1, &row);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    char loc[64];
+    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
+    const char *h[] = {"Location", loc, "Retry-After", "1", ARRAY_END};
+    json_t *j = job_json(&row, 1);
+    qcd_job_row_clear(&row);
+    return qcd_http_send_json(rq, 202, j, h);
+}
+
+typedef struct arg_check {
+    const char *const *allowed;
+    const char *bad;
+} arg_check;
+
+static enum MHD_Result arg_iter(void *cls, enum MHD_ValueKind kind, const char *key,
+                                const char *value)
+{
+    (void)kind;
+    (void)value;
+    arg_check *a = cls;
+    for (size_t i = 0; a->allowed[i]; i++)
+        if (strcmp(key, a->allowed[i]) == 0)
+            return MHD_YES;
+    a->bad = key;
+    return MHD_NO;
+}
+
+static enum MHD_Result list_jobs(qcd_api *api, qcd_request *rq)
+{
+    static const char *const allowed[] = {"status", "limit", "cursor", NULL};
+    arg_check ac = {allowed, NULL};
+    MHD_get_connection_values(rq->conn, MHD_GET_ARGUMENT_KIND, arg_iter, &ac);
+    json_t *errors = json_array();
+    if (ac.bad) {
+        char m[160];
+        snprintf(m, sizeof m, "unknown query parameter '%.60s' (status, limit, cursor)", ac.bad);
+        add_error(errors, "", m);
+    }
+    const char *sv = qcd_http_query(rq, "status");
+    int status = -1;
+    if (sv && (status = qcd_status_parse(sv)) < 0)
+        add_error(errors, "status", "must be one of queued, running, succeeded, failed, cancelled");
+    const char *lv = qcd_http_query(rq, "limit");
+    long limit = QCD_LIST_DEFAULT;
+    if (lv) {
+        char *end;
+        limit = strtol(lv, &end, 10);
+        if (*lv == '\0' || *end != '\0' || limit < 1 || limit > QCD_LIST_MAX) {
+            char m[64];
+            snprintf(m, sizeof m, "must be an integer from 1 to %d", QCD_LIST_MAX);
+            add_error(errors, "limit", m);
+        }
+    }
+    const char *cv = qcd_http_query(rq, "cursor");
+    int64_t after_created = 0;
+    char after_id[33] = "";
+    if (cv) {
+        char raw[96];
+        long n = strlen(cv) < 120 ? qcd_b64url_decode(cv, raw, sizeof raw - 1) : -1;
+        long long created = 0;
+        int ok = 0;
+        if (n > 0) {
+            raw[n] = '\0';
+            char idbuf[40];
+            if (sscanf(raw, "v1:%lld:%39s", &created, idbuf) == 2 && qcd_valid_id(idbuf)) {
+                memcpy(after_id, idbuf, 33); /* qcd_valid_id: exactly 32 digits */
+                after_created = created;
+                ok = 1;
+            }
+        }
+        if (!ok)
+            add_error(errors, "cursor", "not a cursor this API returned");
+    }
+    if (json_array_size(errors) > 0)
+        return qcd_http_problem(rq, 400, "bad-query", NULL, "invalid query parameters", errors,
+                                NULL);
+    json_decref(errors);
+    qcd_store *s = thread_store(api);
+    if (!s)
+        return no_store(rq);
+    qcd_job_row *rows = calloc((size_t)limit, sizeof *rows);
+    if (!rows)
+        return MHD_NO;
+    int n = 0, more = 0;
+    int rc =
+        qcd_store_list(s, status, after_created, cv ? after_id : NULL, (int)limit, rows, &n, &more);
+    if (rc != QCD_OK) {
+        free(rows);
+        return store_problem(rq, rc, s);
+    }
+    json_t *items = json_array();
+    for (int i = 0; i < n; i++)
+        json_array_append_new(items, job_json(&rows[i], 0));
+    json_t *out = json_object();
+    json_object_set_new(out, "items", items);
+    if (more && n > 0) {
+        char raw[96], enc[160];
+        int len =
+            snprintf(raw, sizeof raw, "v1:%" PRId64 ":%s", rows[n - 1].created_at, rows[n - 1].id);
+        qcd_b64url_encode(raw, (size_t)len, enc);
+        json_object_set_new(out, "next_cursor", json_string(enc));
+    }
+    for (int i = 0; i < n; i++)
+        qcd_job_row_clear(&rows[i]);
+    free(rows);
+    return qcd_http_send_json(rq, 200, out, NULL);
+}
+
+static enum MHD_Result get_job(qcd_api *api, qcd_request *rq, const char *id)
+{
+    qcd_store *s = thread_store(api);
+    if (!s)
+        return no_store(rq);
+    qcd_job_row row;
+    int rc = qcd_store_get(s, id, 1, &row);
+    if (rc == QCD_NOTFOUND)
+        return not_found_job(rq, id);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    char etag[48];
+    snprintf(etag, sizeof etag, "\"v%" PRId64 "\"", row.row_version);
+    int terminal = qcd_status_terminal(row.status);
+    const char *h[] = {
+        "ETag", etag, "Cache-Control", "no-cache", terminal ? NULL : "Retry-After", "1", ARRAY_END};
+    if (etag_matches(qcd_http_header(rq, "If-None-Match"), etag)) {
+        qcd_job_row_clear(&row);
+        return qcd_http_send(rq, 304, NULL, NULL, 0, h);
+    }
+    json_t *j = job_json(&row, 1);
+    qcd_job_row_clear(&row);
+    return qcd_http_send_json(rq, 200, j, h);
+}
+
+static enum MHD_Result cancel_job(qcd_api *api, qcd_request *rq, const char *id)
+{
+    qcd_store *s = thread_store(api);
+    if (!s)
+        return no_store(rq);
+    int was = -1;
+    int rc = qcd_store_cancel(s, id, qcd_now_ms(), &was);
+    if (rc == QCD_NOTFOUND)
+        return not_found_job(rq, id);
+    if (rc == QCD_CONFLICT) {
+        char d[96];
+        snprintf(d, sizeof d, "the job has already %s", qcd_status_name(was));
+        return qcd_http_problem(rq, 409, "job-finished", NULL, d, NULL, NULL);
+    }
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    if (was == QCD_RUNNING)
+        qcd_workers_cancel(api->cfg.workers, id);
+    else
+        qcd_metrics_job_finished(QCD_CANCELLED, 0);
+    qcd_log(QCD_LOG_INFO, "job %s: cancel requested (it was %s)", id, qcd_status_name(was));
+    qcd_job_row row;
+    rc = qcd_store_get(s, id, 1, &row);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    json_t *j = job_json(&row, 1);
+    qcd_job_row_clear(&row);
+    char loc[64];
+    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
+    const char *h[] = {"Location", loc, ARRAY_END};
+    return qcd_http_send_json(rq, 202, j, h);
+}
+
+static enum MHD_Result delete_job(qcd_api *api, qcd_request *rq, const char *id)
+{
+    qcd_store *s = thread_store(api);
+    if (!s)
+        return no_store(rq);
+    int rc = qcd_store_delete(s, id);
+    if (rc == QCD_NOTFOUND)
+        return not_found_job(rq, id);
+    if (rc == QCD_CONFLICT)
+        return qcd_http_problem(rq, 409, "job-running", NULL, "the job is running; cancel it first",
+                                NULL, NULL);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    qcd_log(QCD_LOG_INFO, "job %s: deleted", id);
+    return qcd_http_send(rq, 204, NULL, NULL, 0, NULL);
+}
+
+typedef enum part { PART_ALL, PART_PARETO, PART_STATISTICS, PART_HISTOGRAMS } part;
+
+static json_t *copy_or_empty(json_t *v)
+{
+    return v ? json_deep_copy(v) : json_object();
+}
+
+/* The slice of the result document a route asks for (new reference). */
+static json_t *slice(json_t *doc, part which)
+{
+    json_t *out = json_object();
+    json_t *designs = json_object_get(doc, "designs");
+    switch (which) {
+    case PART_PARETO:
+        json_object_set_new(out, "pareto",
+                            json_object_get(doc, "pareto")
+                                ? json_deep_copy(json_object_get(doc, "pareto"))
+                                : json_array());
+        json_object_set_new(out, "indicators", copy_or_empty(json_object_get(doc, "indicators")));
+        break;
+    case PART_STATISTICS: {
+        json_t *d = json_object();
+        const char *k;
+        json_t *v;
+        json_object_foreach(designs, k, v)
+        {
+            json_t *c = json_deep_copy(v);
+            json_object_del(c, "histograms");
+            json_object_set_new(d, k, c);
+        }
+        json_object_set_new(out, "designs", d);
+        json_object_set_new(out, "indicators", copy_or_empty(json_object_get(doc, "indicators")));
+        json_object_set_new(out, "cost", copy_or_empty(json_object_get(doc, "cost")));
+        break;
+    }
+    case PART_HISTOGRAMS: {
+        json_t *h = json_object();
+        const char *k;
+        json_t *v;
+        json_object_foreach(designs, k, v)
+        {
+            json_t *hv = json_object_get(v, "histograms");
+            if (hv)
+                json_object_set_new(h, k, json_deep_copy(hv));
+        }
+        json_object_set_new(out, "histograms", h);
+        break;
+    }
+    case PART_ALL:
+        break;
+    }
+    return out;
+}
+
+static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id, part which)
+{
+    qcd_store *s = thread_store(api);
+    if (!s)
+        return no_store(rq);
+    qcd_job_row row;
+    int rc = qcd_store_get(s, id, 0, &row);
+    if (rc == QCD_NOTFOUND)
+        return not_found_job(rq, id);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    int st = row.status;
+    qcd_job_row_clear(&row);
+    if (st != QCD_SUCCEEDED) {
+        char d[128];
+        snprintf(d, sizeof d, "the job is %s; a result exists once it has succeeded",
+                 qcd_status_name(st));
+        static const char *const h[] = {"Retry-After", "1", ARRAY_END};
+        return qcd_http_problem(rq, 409, qcd_status_terminal(st) ? "no-result" : "job-not-finished",
+                                NULL, d, NULL, qcd_status_terminal(st) ? NULL : h);
+    }
+    char *body;
+    size_t len;
+    char etag[64];
+    rc = qcd_store_result(s, id, &body, &len, etag);
+    if (rc == QCD_NOTFOUND)
+        return qcd_http_problem(rq, 409, "no-result", NULL, "the job has no stored result", NULL,
+                                NULL);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    static const char *const part_names[] = {"", "-pareto", "-statistics", "-histograms"};
+    char tag[96];
+    size_t el = strlen(etag);
+    if (el >= 2 && etag[el - 1] == '"')
+        snprintf(tag, sizeof tag, "%.*s%s\"", (int)(el - 1), etag, part_names[which]);
+    else
+        snprintf(tag, sizeof tag, "\"%s%s\"", etag, part_names[which]);
+    const char *h[] = {"ETag", tag, "Cache-Control", "private, no-cache", ARRAY_END};
+    if (etag_matches(qcd_http_header(rq, "If-None-Match"), tag)) {
+        free(body);
+        return qcd_http_send(rq, 304, NULL, NULL, 0, h);
+    }
+    if (which == PART_ALL)
+        return qcd_http_send(rq, 200, "application/json", body, len, h);
+    json_t *doc = json_loadb(body, len, 0, NULL);
+    free(body);
+    if (!doc)
+        return qcd_http_problem(rq, 500, "internal", NULL, "the stored result is unreadable", NULL,
+                                NULL);
+    json_t *out = slice(doc, which);
+    json_decref(doc);
+    return qcd_http_send_json(rq, 200, out, h);
+}
+
+static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
+{
+    enum MHD_Result ret;
+    json_t *doc = parse_body(rq, &ret);
+    if (!doc)
+        return ret;
+    json_t *errors = json_array();
+    qc_job job;
+    qc_job_defaults(&job);
+    int have_job = 0, taylor = 1;
+    long mc = 0;
+    double design[QC_NDESIGN];
+    if (!json_is_object(doc)) {
+        add_error(errors, "", "must be an object {job, design, taylor, mc}");
+        goto check;
+    }
+    const char *key;
+    json_t *v;
+    json_object_foreach(doc, key, v)
+    {
+        if (strcmp(key, "job") && strcmp(key, "design") && strcmp(key, "taylor") &&
+            strcmp(key, "mc")) {
+            char path[160];
+            snprintf(path, sizeof path, "/%.100s", key);
+            add_error(errors, path, "unknown field");
+        }
+    }
+    json_t *jv = json_object_get(doc, "job");
+    if (jv) {
+        qc_spec_errors *errs = calloc(1, sizeof *errs);
+        if (!errs) {
+            json_decref(doc);
+            json_decref(errors);
+            return MHD_NO;
+        }
+        if (qc_jobspec_from_json(jv, &job, errs) != 0) {
+            json_t *je = spec_errors(errs, "/job");
+            json_array_extend(errors, je);
+            json_decref(je);
+            qc_job_defaults(&job);
+        } else {
+            have_job = 1;
+        }
+        free(errs);
+    }
+    if (job.problem != QC_PROBLEM_SUSPENSION)
+        add_error(errors, "/job/problem", "evaluate needs the suspension problem");
+    for (int i = 0; i < QC_NDESIGN; i++)
+        design[i] = job.nominal[i];
+    json_t *dv = json_object_get(doc, "design");
+    if (dv && !json_is_object(dv)) {
+        add_error(errors, "/design", "must be an object {css, kss, cs1, ks1}");
+    } else if (dv) {
+        static const char *const names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
+        json_object_foreach(dv, key, v)
+        {
+            int k = -1;
+            for (int i = 0; i < QC_NDESIGN; i++)
+                if (strcmp(key, names[i]) == 0)
+                    k = i;
+            char path[160];
+            snprintf(path, sizeof path, "/design/%.100s", key);
+            if (k < 0)
+                add_error(errors, path, "unknown field (css, kss, cs1, ks1)");
+            else if (!json_is_number(v))
+                add_error(errors, path, "must be a number");
+            else if (!(json_number_value(v) > 0) || !isfinite(json_number_value(v)))
+                add_error(errors, path, "must be > 0");
+            else
+                design[k] = json_number_value(v);
+        }
+    }
+    json_t *tv = json_object_get(doc, "taylor");
+    if (tv && !json_is_boolean(tv))
+        add_error(errors, "/taylor", "must be a boolean");
+    else if (tv)
+        taylor = json_is_true(tv);
+    json_t *mv = json_object_get(doc, "mc");
+    if (mv && !json_is_integer(mv)) {
+        add_error(errors, "/mc", "must be an integer");
+    } else if (mv) {
+        json_int_t m = json_integer_value(mv);
+        if (m < 0 || m > QCD_EVAL_MAX_MC) {
+            char msg[96];
+            snprintf(msg, sizeof msg, "must be from 0 to %d (submit a job for more)",
+                     QCD_EVAL_MAX_MC);
+            add_error(errors, "/mc", msg);
+        } else {
+            mc = (long)m;
+        }
+    }
+    if (json_array_size(errors) == 0) {
+        double steps = (double)qc_job_steps(&job);
+        double work = steps * (1.0 + (taylor ? 15.0 : 0.0) + (double)mc);
+        if (work > QCD_EVAL_MAX_WORK) {
+            char msg[200];
+            snprintf(msg, sizeof msg,
+                     "too much work for evaluate: %.3g simulated time steps (limit %.3g); "
+                     "shorten road.duration or mc, or submit a job",
+                     work, QCD_EVAL_MAX_WORK);
+            add_error(errors, "", msg);
+        }
+        if (!job.road.nlines && !job.road.profile.n &&
+            (double)job.road.psd.lines * steps > QCD_EVAL_MAX_ROAD) {
+            char msg[200];
+            snprintf(msg, sizeof msg,
+                     "the road is too long to synthesise here: %.3g line-steps (limit %.3g)",
+                     (double)job.road.psd.lines * steps, QCD_EVAL_MAX_ROAD);
+            add_error(errors, "/job/road", msg);
+        }
+    }
+check:
+    json_decref(doc);
+    if (json_array_size(errors) > 0) {
+        qc_job_clear(&job);
+        return qcd_http_problem(rq, 400, "invalid-evaluate", "The evaluate request is not valid",
+                                NULL, errors, NULL);
+    }
+    json_decref(errors);
+    (void)have_job;
+    if (pthread_mutex_trylock(&api->eval_mu) != 0) {
+        qc_job_clear(&job);
+        static const char *const h[] = {"Retry-After", "1", ARRAY_END};
+        return qcd_http_problem(rq, 503, "evaluate-busy", NULL,
+                                "another evaluation is running; try again in a second", NULL, h);
+    }
+    qc_exec ex = qc_pool_exec(api->cfg.pool, NULL, NULL);
+    qc_design_result d;
+    memset(&d, 0, sizeof d);
+    qc_error err = {0};
+    int rc = qc_evaluate_design(&job, &ex, design, taylor, mc, &d, &err);
+    pthread_mutex_unlock(&api->eval_mu);
+    if (rc != QC_OK) {
+        qc_job_clear(&job);
+        if (rc == QC_ENOMEM)
+            return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
+        json_t *e = json_array();
+        add_error(e, err.path, err.message[0] ? err.message : qc_strerror(rc));
+        return qcd_http_problem(rq, 400, "evaluate-failed", "The design could not be evaluated",
+                                err.message[0] ? err.message : qc_strerror(rc), e, NULL);
+    }
+    json_t *out = qc_eval_to_json(&job, &d, taylor, mc);
+    qc_job_clear(&job);
+    return qcd_http_send_json(rq, 200, out, NULL);
+}
+
+static enum MHD_Result health(qcd_api *api, qcd_request *rq)
+{
+    qcd_store *s = thread_store(api);
+    int version = 0;
+    int rc = s ? qcd_store_ping(s, &version) : QCD_EDB;
+    if (rc != QCD_OK) {
+        static const char *const h[] = {"Retry-After", "1", ARRAY_END};
+        return qcd_http_problem(
+            rq, 503, "unhealthy", NULL,
+            rc == QCD_BUSY ? "the database is busy" : "the database does not answer", NULL, h);
+    }
+    json_t *j = json_object();
+    int draining = atomic_load(&api->draining);
+    json_object_set_new(j, "status", json_string(draining ? "draining" : "ok"));
+    json_object_set_new(j, "database", json_string("ok"));
+    json_object_set_new(j, "schema_version", json_integer(version));
+    json_object_set_new(j, "version", json_string(QCAR_VERSION));
+    json_object_set_new(j, "workers", json_integer(api->cfg.workers_n));
+    json_object_set_new(j, "threads", json_integer(api->cfg.threads_n));
+    return qcd_http_send_json(rq, draining ? 503 : 200, j, NULL);
+}
+
+static enum MHD_Result metrics(qcd_api *api, qcd_request *rq)
+{
+    qcd_store *s = thread_store(api);
+    long counts[QCD_NSTATUS];
+    int ok = s && qcd_store_counts(s, counts) == QCD_OK;
+    size_t len = 0;
+    char *text = qcd_metrics_render(ok ? counts : NULL, &len);
+    if (!text)
+        return MHD_NO;
+    static const char *const h[] = {"Cache-Control", "no-store", ARRAY_END};
+    return qcd_http_send(rq, 200, "text/plain; version=0.0.4; charset=utf-8", text, len, h);
+}
+
+static enum MHD_Result contract(qcd_request *rq, const char *text, size_t len, const char *ctype,
+                                const char *what)
+{
+    if (!text) {
+        char d[96];
+        snprintf(d, sizeof d, "%s was not found at start (see --schema-dir)", what);
+        return qcd_http_problem(rq, 404, "not-found", NULL, d, NULL, NULL);
+    }
+    char *copy = malloc(len + 1);
+    if (!copy)
+        return MHD_NO;
+    memcpy(copy, text, len + 1);
+    static const char *const h[] = {"Cache-Control", "no-cache", ARRAY_END};
+    return qcd_http_send(rq, 200, ctype, copy, len, h);
+}
+
+/* ---- routing -------------------------------------------------------------- */
+
+qcd_route qcd_api_route(const char *url)
+{
+    static const char prefix[] = "/api/v1/jobs/";
+    if (strcmp(url, "/api/v1/jobs") == 0)
+        return QCD_ROUTE_JOBS;
+    if (strncmp(url, prefix, sizeof prefix - 1) == 0) {
+        const char *sub = strchr(url + sizeof prefix - 1, '/');
+        if (!sub)
+            return QCD_ROUTE_JOB;
+        static const struct {
+            const char *name;
+            qcd_route r;
+        } subs[] = {{"/cancel", QCD_ROUTE_CANCEL},
+                    {"/result", QCD_ROUTE_RESULT},
+                    {"/pareto", QCD_ROUTE_PARETO},
+                    {"/statistics", QCD_ROUTE_STATISTICS},
+                    {"/histograms", QCD_ROUTE_HISTOGRAMS}};
+        for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++)
+            if (strcmp(sub, subs[i].name) == 0)
+                return subs[i].r;
+        return QCD_ROUTE_OTHER;
+    }
+    static const struct {
+        const char *path;
+        qcd_route r;
+    } fixed[] = {{"/api/v1/evaluate", QCD_ROUTE_EVALUATE},
+                 {"/api/v1/health", QCD_ROUTE_HEALTH},
+                 {"/metrics", QCD_ROUTE_METRICS},
+                 {"/api/v1/schema/job", QCD_ROUTE_SCHEMA},
+                 {"/api/v1/schema/result", QCD_ROUTE_RESULT_SCHEMA},
+                 {"/api/v1/openapi.yaml", QCD_ROUTE_OPENAPI}};
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+        if (strcmp(url, fixed[i].path) == 0)
+            return fixed[i].r;
+    if (strncmp(url, "/api/", 5) == 0 || strcmp(url, "/api") == 0)
+        return QCD_ROUTE_OTHER;
+    return QCD_ROUTE_STATIC;
+}
+
+static int is(const char *m, const char *want)
+{
+    return strcmp(m, want) == 0;
+}
+
+enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
+{
+    qcd_api *api = ctx;
+    const char *url = rq->url, *m = rq->method;
+    int get = is(m, "GET") || is(m, "HEAD");
+    static const char prefix[] = "/api/v1/jobs";
+    const size_t pl = sizeof prefix - 1;
+
+    /* Which route? */
+    char id[40] = "";
+    const char *sub = NULL;
+    if (strcmp(url, prefix) == 0) {
+        rq->route = QCD_ROUTE_JOBS;
+    } else if (strncmp(url, prefix, pl) == 0 && url[pl] == '/') {
+        const char *rest = url + pl + 1;
+        const char *slash = strchr(rest, '/');
+        size_t idl = slash ? (size_t)(slash - rest) : strlen(rest);
+        if (idl == 0 || idl >= sizeof id) {
+            rq->route = QCD_ROUTE_OTHER;
+            return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
+        }
+        memcpy(id, rest, idl);
+        id[idl] = '\0';
+        sub = slash ? slash + 1 : NULL;
+        if (!sub)
+            rq->route = QCD_ROUTE_JOB;
+        else if (is(sub, "cancel"))
+            rq->route = QCD_ROUTE_CANCEL;
+        else if (is(sub, "result"))
+            rq->route = QCD_ROUTE_RESULT;
+        else if (is(sub, "pareto"))
+            rq->route = QCD_ROUTE_PARETO;
+        else if (is(sub, "statistics"))
+            rq->route = QCD_ROUTE_STATISTICS;
+        else if (is(sub, "histograms"))
+            rq->route = QCD_ROUTE_HISTOGRAMS;
+        else {
+            rq->route = QCD_ROUTE_OTHER;
+            return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
+        }
+    } else if (is(url, "/api/v1/evaluate")) {
+        rq->route = QCD_ROUTE_EVALUATE;
+    } else if (is(url, "/api/v1/health")) {
+        rq->route = QCD_ROUTE_HEALTH;
+    } else if (is(url, "/metrics")) {
+        rq->route = QCD_ROUTE_METRICS;
+    } else if (is(url, "/api/v1/schema/job")) {
+        rq->route = QCD_ROUTE_SCHEMA;
+    } else if (is(url, "/api/v1/schema/result")) {
+        rq->route = QCD_ROUTE_RESULT_SCHEMA;
+    } else if (is(url, "/api/v1/openapi.yaml")) {
+        rq->route = QCD_ROUTE_OPENAPI;
+    } else if (strncmp(url, "/api/", 5) == 0 || is(url, "/api")) {
+        rq->route = QCD_ROUTE_OTHER;
+        return qcd_http_problem(rq, 404, "not-found", NULL, "no such API resource", NULL, NULL);
+    } else {
+        return qcd_static_serve(api->web, rq);
+    }
+
+    /* Which methods does it take? */
+    const char *allow;
+    int write = is(m, "POST") || is(m, "DELETE");
+    int ok;
+    switch (rq->route) {
+    case QCD_ROUTE_JOBS:
+        allow = "GET, HEAD, POST";
+        ok = get || is(m, "POST");
+        break;
+    case QCD_ROUTE_JOB:
+        allow = "GET, HEAD, DELETE";
+        ok = get || is(m, "DELETE");
+        break;
+    case QCD_ROUTE_CANCEL:
+    case QCD_ROUTE_EVALUATE:
+        allow = "POST";
+        ok = is(m, "POST");
+        break;
+    default:
+        allow = "GET, HEAD";
+        ok = get;
+        break;
+    }
+    if (!ok)
+        return method_not_allowed(rq, allow);
+    if (write && !authorized(api, rq)) {
+        static const char *const h[] = {"WWW-Authenticate", "Bearer realm=\"qcard\"", ARRAY_END};
+        return qcd_http_problem(rq, 401, "unauthorized", NULL,
+                                "this daemon needs Authorization: Bearer <token> for writes", NULL,
+                                h);
+    }
+    if (write && atomic_load(&api->draining)) {
+        static const char *const h[] = {"Retry-After", "5", ARRAY_END};
+        return qcd_http_problem(rq, 503, "shutting-down", NULL, "qcard is shutting down", NULL, h);
+    }
+    if (id[0] && !qcd_valid_id(id))
+        return not_found_job(rq, id);
+
+    switch (rq->route) {
+    case QCD_ROUTE_JOBS:
+        return get ? list_jobs(api, rq) : submit(api, rq);
+    case QCD_ROUTE_JOB:
+        return get ? get_job(api, rq, id) : delete_job(api, rq, id);
+    case QCD_ROUTE_CANCEL:
+        return cancel_job(api, rq, id);
+    case QCD_ROUTE_RESULT:
+        return get_result(api, rq, id, PART_ALL);
+    case QCD_ROUTE_PARETO:
+        return get_result(api, rq, id, PART_PARETO);
+    case QCD_ROUTE_STATISTICS:
+        return get_result(api, rq, id, PART_STATISTICS);
+    case QCD_ROUTE_HISTOGRAMS:
+        return get_result(api, rq, id, PART_HISTOGRAMS);
+    case QCD_ROUTE_EVALUATE:
+        return evaluate(api, rq);
+    case QCD_ROUTE_HEALTH:
+        return health(api, rq);
+    case QCD_ROUTE_METRICS:
+        return metrics(api, rq);
+    case QCD_ROUTE_SCHEMA:
+        return contract(rq, api->job_schema, api->job_schema_len, "application/schema+json",
+                        "job.schema.json");
+    case QCD_ROUTE_RESULT_SCHEMA:
+        return contract(rq, api->result_schema, api->result_schema_len, "application/schema+json",
+                        "result.schema.json");
+    case QCD_ROUTE_OPENAPI:
+        return contract(rq, api->openapi, api->openapi_len, "application/yaml", "openapi.yaml");
+    default:
+        return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
+    }
+}

@@ -1,0 +1,475 @@
+/*
+ * http.c - MHD daemon, request body handling and response helpers.
+ *
+ * Mode: MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL with a thread pool
+ * (MHD_OPTION_THREAD_POOL_SIZE) and ITC (so that MHD_quiesce_daemon works).
+ * Limits are all explicit: MHD's 0.9.75 defaults are no timeout and no per-IP
+ * limit.
+ *
+ * The access handler follows MHD's three-phase contract:
+ *   1. headers only (*con_cls == NULL): framing checks (Transfer-Encoding,
+ *      Content-Length syntax and cap); an early answer here makes MHD discard
+ *      the body and close the connection;
+ *   2. body chunks: always consumed (*upload_data_size = 0), never answered;
+ *      a body past the cap is dropped and remembered;
+ *   3. final call: 413 if the body grew past the cap, else the handler.
+ * Per-request state is freed in the completion callback only.
+ */
+#include "http.h"
+#include "log.h"
+#include "qcd_util.h"
+
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+struct qcd_http {
+    struct MHD_Daemon *d;
+    qcd_http_config cfg;
+    int port;
+    char host[64];
+    MHD_socket quiesced; /* listen socket returned by MHD_quiesce_daemon */
+};
+
+typedef struct req_state {
+    char *buf;
+    size_t len, cap;
+    int too_big;
+    int has_body;
+    int answered; /* a response was queued at the headers stage */
+    double started;
+} req_state;
+
+static const char *status_title(unsigned status)
+{
+    switch (status) {
+    case 400:
+        return "Bad Request";
+    case 401:
+        return "Unauthorized";
+    case 404:
+        return "Not Found";
+    case 405:
+        return "Method Not Allowed";
+    case 409:
+        return "Conflict";
+    case 411:
+        return "Length Required";
+    case 413:
+        return "Content Too Large";
+    case 415:
+        return "Unsupported Media Type";
+    case 422:
+        return "Unprocessable Content";
+    case 429:
+        return "Too Many Requests";
+    case 500:
+        return "Internal Server Error";
+    case 501:
+        return "Not Implemented";
+    case 503:
+        return "Service Unavailable";
+    default:
+        return "Error";
+    }
+}
+
+static void add_headers(struct MHD_Response *r, const char *const *headers)
+{
+    MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
+    for (size_t i = 0; headers && headers[i] && headers[i + 1]; i += 2)
+        MHD_add_response_header(r, headers[i], headers[i + 1]);
+}
+
+static enum MHD_Result queue(qcd_request *rq, unsigned status, struct MHD_Response *r)
+{
+    if (!r)
+        return MHD_NO;
+    enum MHD_Result ret = MHD_queue_response(rq->conn, status, r);
+    MHD_destroy_response(r);
+    double dt = qcd_mono() - rq->started;
+    qcd_metrics_http(rq->route, rq->method, (int)status, dt);
+    if (qcd_log_enabled(QCD_LOG_DEBUG))
+        qcd_log(QCD_LOG_DEBUG, "%s %s -> %u (%.1f ms)", rq->method, rq->url, status, dt * 1e3);
+    return ret;
+}
+
+enum MHD_Result qcd_http_send(qcd_request *rq, unsigned status, const char *content_type,
+                              char *body, size_t len, const char *const *headers)
+{
+    struct MHD_Response *r;
+    if (body && len > 0)
+        r = MHD_create_response_from_buffer_with_free_callback(len, body, &free);
+    else {
+        free(body);
+        r = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+    }
+    if (!r)
+        return MHD_NO;
+    if (content_type)
+        MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    add_headers(r, headers);
+    return queue(rq, status, r);
+}
+
+/* Append '\n' so that a terminal shows the prompt on its own line. */
+static char *with_newline(char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s);
+    char *t = realloc(s, n + 2);
+    if (!t) {
+        free(s);
+        return NULL;
+    }
+    t[n] = '\n';
+    t[n + 1] = '\0';
+    return t;
+}
+
+static const char *const no_store[] = {"Cache-Control", "no-store", NULL};
+
+enum MHD_Result qcd_http_send_json(qcd_request *rq, unsigned status, json_t *doc,
+                                   const char *const *headers)
+{
+    char *s = doc ? json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    json_decref(doc);
+    s = with_newline(s);
+    if (!s)
+        return qcd_http_problem(rq, 500, "internal", NULL, "could not encode the answer", NULL,
+                                NULL);
+    const char *const *h = headers ? headers : no_store;
+    int has_cc = 0;
+    for (size_t i = 0; h[i] && h[i + 1]; i += 2)
+        has_cc |= strcasecmp(h[i], "Cache-Control") == 0;
+    struct MHD_Response *r =
+        MHD_create_response_from_buffer_with_free_callback(strlen(s), s, &free);
+    if (!r) {
+        free(s);
+        return MHD_NO;
+    }
+    MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, "application/json");
+    if (!has_cc)
+        MHD_add_response_header(r, "Cache-Control", "no-store");
+    add_headers(r, h == no_store ? NULL : h);
+    return queue(rq, status, r);
+}
+
+enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *type,
+                                 const char *title, const char *detail, json_t *errors,
+                                 const char *const *headers)
+{
+    json_t *p = json_object();
+    char turi[160];
+    if (type)
+        snprintf(turi, sizeof turi, "%s%s", QCD_PROBLEM_BASE, type);
+    else
+        snprintf(turi, sizeof turi, "about:blank");
+    json_object_set_new(p, "type", json_string(turi));
+    json_object_set_new(p, "title", json_string(title ? title : status_title(status)));
+    json_object_set_new(p, "status", json_integer(status));
+    if (detail)
+        json_object_set_new(p, "detail", json_string(detail));
+    json_object_set_new(p, "instance", json_string(rq->url ? rq->url : "/"));
+    if (errors)
+        json_object_set_new(p, "errors", errors);
+    char *s = with_newline(json_dumps(p, JSON_COMPACT));
+    json_decref(p);
+    if (!s)
+        return MHD_NO;
+    struct MHD_Response *r =
+        MHD_create_response_from_buffer_with_free_callback(strlen(s), s, &free);
+    if (!r) {
+        free(s);
+        return MHD_NO;
+    }
+    MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, "application/problem+json");
+    MHD_add_response_header(r, "Cache-Control", "no-store");
+    add_headers(r, headers);
+    return queue(rq, status, r);
+}
+
+enum MHD_Result qcd_http_send_fd(qcd_request *rq, unsigned status, const char *content_type, int fd,
+                                 size_t size, const char *const *headers)
+{
+    struct MHD_Response *r = MHD_create_response_from_fd((uint64_t)size, fd);
+    if (!r) {
+        close(fd);
+        return MHD_NO;
+    }
+    if (content_type)
+        MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    add_headers(r, headers);
+    return queue(rq, status, r);
+}
+
+const char *qcd_http_header(const qcd_request *rq, const char *name)
+{
+    return MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, name);
+}
+
+const char *qcd_http_query(const qcd_request *rq, const char *name)
+{
+    return MHD_lookup_connection_value(rq->conn, MHD_GET_ARGUMENT_KIND, name);
+}
+
+/* Content-Length as a number; -1 if malformed. */
+static long long parse_length(const char *s)
+{
+    if (!s || !*s)
+        return -1;
+    long long v = 0;
+    for (const char *p = s; *p; p++) {
+        if (*p < '0' || *p > '9')
+            return -1;
+        if (v > (1LL << 50))
+            return 1LL << 50; /* absurdly large: anything past the cap will do */
+        v = v * 10 + (*p - '0');
+    }
+    return v;
+}
+
+static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const char *url,
+                                 const char *method, const char *version, const char *upload_data,
+                                 size_t *upload_data_size, void **con_cls)
+{
+    (void)version;
+    qcd_http *h = cls;
+    req_state *st = *con_cls;
+    qcd_request rq = {.conn = conn, .method = method, .url = url, .body = ""};
+    rq.route = h->cfg.classify ? h->cfg.classify(url) : QCD_ROUTE_OTHER;
+
+    if (!st) {
+        st = calloc(1, sizeof *st);
+        if (!st)
+            return MHD_NO;
+        st->started = qcd_mono();
+        *con_cls = st;
+        rq.started = st->started;
+        const char *te =
+            MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_TRANSFER_ENCODING);
+        const char *cl =
+            MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+        if (te && strcasecmp(te, "chunked") != 0) {
+            st->answered = 1;
+            return qcd_http_problem(&rq, 400, "bad-framing", NULL,
+                                    "unsupported Transfer-Encoding (only chunked)", NULL, NULL);
+        }
+        if (te && cl) {
+            st->answered = 1;
+            return qcd_http_problem(&rq, 400, "bad-framing", NULL,
+                                    "both Transfer-Encoding and Content-Length", NULL, NULL);
+        }
+        if (cl) {
+            long long n = parse_length(cl);
+            if (n < 0) {
+                st->answered = 1;
+                return qcd_http_problem(&rq, 400, "bad-framing", NULL, "malformed Content-Length",
+                                        NULL, NULL);
+            }
+            if ((unsigned long long)n > h->cfg.body_cap) {
+                st->answered = 1;
+                char d[128];
+                snprintf(d, sizeof d, "the request body is %lld bytes; the limit is %zu", n,
+                         h->cfg.body_cap);
+                return qcd_http_problem(&rq, 413, "body-too-large", NULL, d, NULL, NULL);
+            }
+            st->has_body = n > 0;
+        }
+        if (te)
+            st->has_body = 1;
+        return MHD_YES;
+    }
+    rq.started = st->started;
+    if (st->answered) { /* MHD discards the rest; nothing more to do */
+        *upload_data_size = 0;
+        return MHD_YES;
+    }
+    if (*upload_data_size > 0) {
+        size_t n = *upload_data_size;
+        *upload_data_size = 0;
+        st->has_body = 1;
+        if (st->too_big)
+            return MHD_YES;
+        if (n > h->cfg.body_cap - st->len) {
+            st->too_big = 1;
+            free(st->buf);
+            st->buf = NULL;
+            st->len = st->cap = 0;
+            return MHD_YES;
+        }
+        if (st->len + n + 1 > st->cap) {
+            size_t cap = st->cap ? st->cap : 4096;
+            while (cap < st->len + n + 1)
+                cap *= 2;
+            char *nb = realloc(st->buf, cap);
+            if (!nb)
+                return MHD_NO;
+            st->buf = nb;
+            st->cap = cap;
+        }
+        memcpy(st->buf + st->len, upload_data, n);
+        st->len += n;
+        st->buf[st->len] = '\0';
+        return MHD_YES;
+    }
+    if (st->too_big) {
+        char d[128];
+        snprintf(d, sizeof d, "the request body is larger than the limit of %zu bytes",
+                 h->cfg.body_cap);
+        return qcd_http_problem(&rq, 413, "body-too-large", NULL, d, NULL, NULL);
+    }
+    rq.body = st->buf ? st->buf : "";
+    rq.body_len = st->len;
+    rq.has_body = st->has_body;
+    return h->cfg.handler(h->cfg.ctx, &rq);
+}
+
+static void completed_cb(void *cls, struct MHD_Connection *conn, void **con_cls,
+                         enum MHD_RequestTerminationCode toe)
+{
+    (void)cls;
+    (void)conn;
+    (void)toe;
+    req_state *st = *con_cls;
+    if (st) {
+        free(st->buf);
+        free(st);
+        *con_cls = NULL;
+    }
+}
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 0)))
+#endif
+static void
+mhd_log(void *cls, const char *fmt, va_list ap)
+{
+    (void)cls;
+    char msg[512];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    size_t n = strlen(msg);
+    while (n > 0 && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
+        msg[--n] = '\0';
+    qcd_log(QCD_LOG_WARN, "libmicrohttpd: %s", msg);
+}
+
+/* Split "host:port" / "[v6]:port" and resolve it (numeric or a name). */
+static int resolve(const char *listen, struct sockaddr_storage *ss, socklen_t *sl, char *err,
+                   size_t errlen)
+{
+    char host[256];
+    const char *port;
+    if (listen[0] == '[') {
+        const char *close_b = strchr(listen, ']');
+        if (!close_b || close_b[1] != ':') {
+            snprintf(err, errlen, "--listen %s: expected [address]:port", listen);
+            return -1;
+        }
+        snprintf(host, sizeof host, "%.*s", (int)(close_b - listen - 1), listen + 1);
+        port = close_b + 2;
+    } else {
+        const char *colon = strrchr(listen, ':');
+        if (!colon) {
+            snprintf(err, errlen, "--listen %s: expected host:port", listen);
+            return -1;
+        }
+        snprintf(host, sizeof host, "%.*s", (int)(colon - listen), listen);
+        port = colon + 1;
+    }
+    char *end;
+    long p = strtol(port, &end, 10);
+    if (*port == '\0' || *end != '\0' || p < 0 || p > 65535) {
+        snprintf(err, errlen, "--listen %s: bad port", listen);
+        return -1;
+    }
+    struct addrinfo hints = {.ai_family = AF_UNSPEC,
+                             .ai_socktype = SOCK_STREAM,
+                             .ai_flags = AI_PASSIVE | AI_NUMERICSERV};
+    struct addrinfo *ai = NULL;
+    int rc = getaddrinfo(host[0] ? host : NULL, port, &hints, &ai);
+    if (rc != 0 || !ai) {
+        snprintf(err, errlen, "--listen %s: %s", listen, gai_strerror(rc));
+        return -1;
+    }
+    memcpy(ss, ai->ai_addr, ai->ai_addrlen);
+    *sl = ai->ai_addrlen;
+    freeaddrinfo(ai);
+    return 0;
+}
+
+qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
+{
+    qcd_http *h = calloc(1, sizeof *h);
+    if (!h) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    h->cfg = *cfg;
+    h->quiesced = MHD_INVALID_SOCKET;
+    struct sockaddr_storage ss;
+    socklen_t sl = 0;
+    if (resolve(cfg->listen, &ss, &sl, err, errlen) != 0) {
+        free(h);
+        return NULL;
+    }
+    unsigned flags =
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC | MHD_USE_ERROR_LOG;
+    if (ss.ss_family == AF_INET6)
+        flags |= MHD_USE_IPv6;
+    h->d = MHD_start_daemon(
+        flags, 0, NULL, NULL, &access_cb, h, MHD_OPTION_EXTERNAL_LOGGER, &mhd_log, (void *)h,
+        MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&ss, MHD_OPTION_THREAD_POOL_SIZE,
+        (unsigned)cfg->threads, MHD_OPTION_CONNECTION_LIMIT, cfg->connection_limit,
+        MHD_OPTION_PER_IP_CONNECTION_LIMIT, cfg->per_ip_limit, MHD_OPTION_CONNECTION_TIMEOUT,
+        cfg->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT, cfg->connection_memory,
+        MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, &completed_cb, (void *)h,
+        MHD_OPTION_END);
+    if (!h->d) {
+        snprintf(err, errlen, "cannot listen on %s (in use, or not an address of this host)",
+                 cfg->listen);
+        free(h);
+        return NULL;
+    }
+    const union MHD_DaemonInfo *info = MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
+    h->port = info ? info->port : 0;
+    if (ss.ss_family == AF_INET6)
+        inet_ntop(AF_INET6, &((struct sockaddr_in6 *)&ss)->sin6_addr, h->host, sizeof h->host);
+    else
+        inet_ntop(AF_INET, &((struct sockaddr_in *)&ss)->sin_addr, h->host, sizeof h->host);
+    return h;
+}
+
+int qcd_http_port(const qcd_http *h)
+{
+    return h->port;
+}
+
+const char *qcd_http_host(const qcd_http *h)
+{
+    return h->host;
+}
+
+void qcd_http_quiesce(qcd_http *h)
+{
+    if (h && h->d && h->quiesced == MHD_INVALID_SOCKET)
+        h->quiesced = MHD_quiesce_daemon(h->d);
+}
+
+void qcd_http_stop(qcd_http *h)
+{
+    if (!h)
+        return;
+    if (h->d)
+        MHD_stop_daemon(h->d);
+    if (h->quiesced != MHD_INVALID_SOCKET)
+        close(h->quiesced); /* only after MHD_stop_daemon (microhttpd.h) */
+    free(h);
+}

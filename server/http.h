@@ -1,0 +1,91 @@
+/*
+ * http.h - libmicrohttpd 0.9.75 behind a small request/response interface.
+ *
+ * qcd_http_start() runs MHD with its own epoll thread pool and every limit
+ * set explicitly (connections, per-IP connections, timeout, per-connection
+ * memory, request body cap). The layer reads the request body (answering 413
+ * before reading when Content-Length is past the cap, or after draining a
+ * chunked body that grows past it, and 400 on malformed framing), then calls
+ * the handler once per request with the whole body. The handler answers with
+ * exactly one qcd_http_send* call and returns its result.
+ *
+ * Handlers run on MHD's threads: they must be short (no computation, no long
+ * database waits).
+ */
+#ifndef QCD_HTTP_H
+#define QCD_HTTP_H
+
+#include <jansson.h>
+#include <microhttpd.h>
+#include <stddef.h>
+
+#include "metrics.h"
+
+typedef struct qcd_request {
+    struct MHD_Connection *conn;
+    const char *method;
+    const char *url;  /* percent-decoded path, no query */
+    const char *body; /* NUL-terminated; "" when there is none */
+    size_t body_len;
+    int has_body; /* a Content-Length or chunked body was sent */
+    double started;
+    qcd_route route; /* set by the handler for the metrics */
+} qcd_request;
+
+typedef enum MHD_Result (*qcd_http_handler)(void *ctx, qcd_request *rq);
+
+typedef struct qcd_http_config {
+    const char *listen; /* "host:port", IPv4, [IPv6] or a name; port 0 = any free */
+    int threads;        /* MHD thread pool size */
+    unsigned connection_limit;
+    unsigned per_ip_limit;
+    unsigned timeout_s;
+    size_t connection_memory;
+    size_t body_cap;
+    qcd_http_handler handler;
+    void *ctx;
+    /* The route of a path, for answers given before the handler runs
+     * (413, bad framing). May be NULL. */
+    qcd_route (*classify)(const char *url);
+} qcd_http_config;
+
+typedef struct qcd_http qcd_http;
+
+qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen);
+/* The bound port (after start with port 0) and address as text. */
+int qcd_http_port(const qcd_http *h);
+const char *qcd_http_host(const qcd_http *h);
+/* Stop accepting new connections (in-flight requests finish). */
+void qcd_http_quiesce(qcd_http *h);
+/* Stop MHD (joins its threads) and free. NULL is fine. */
+void qcd_http_stop(qcd_http *h);
+
+/* Response headers: a NULL-terminated list of name, value pairs. */
+
+/* Send body (malloc'd, ownership taken; may be NULL when len is 0). */
+enum MHD_Result qcd_http_send(qcd_request *rq, unsigned status, const char *content_type,
+                              char *body, size_t len, const char *const *headers);
+
+/* Serialise doc (reference stolen) as application/json (or ctype). */
+enum MHD_Result qcd_http_send_json(qcd_request *rq, unsigned status, json_t *doc,
+                                   const char *const *headers);
+
+/* An RFC 9457 problem: type is a slug appended to the problem base URI
+ * ("about:blank" when NULL), errors (stolen, may be NULL) an array of
+ * {path, message}. */
+enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *type,
+                                 const char *title, const char *detail, json_t *errors,
+                                 const char *const *headers);
+
+/* Send an open file (fd taken, closed by MHD) of size bytes. */
+enum MHD_Result qcd_http_send_fd(qcd_request *rq, unsigned status, const char *content_type, int fd,
+                                 size_t size, const char *const *headers);
+
+/* A request header or query argument (borrowed), NULL when absent. */
+const char *qcd_http_header(const qcd_request *rq, const char *name);
+const char *qcd_http_query(const qcd_request *rq, const char *name);
+
+/* The base URI of problem types. */
+#define QCD_PROBLEM_BASE "urn:qcar:problem:"
+
+#endif

@@ -1,0 +1,53 @@
+/*
+ * metrics.h - the daemon's Prometheus metrics (text format 0.0.4, names
+ * prefixed qcar_). Counters live in process memory (they restart at 0 with
+ * the process, as Prometheus expects); job counts by state are read from the
+ * database at scrape time by the caller and passed in.
+ * All functions are thread-safe.
+ */
+#ifndef QCD_METRICS_H
+#define QCD_METRICS_H
+
+#include "store.h"
+
+/* Route templates, the `route` label of HTTP metrics (never a raw URL). */
+typedef enum qcd_route {
+    QCD_ROUTE_JOBS = 0,
+    QCD_ROUTE_JOB,
+    QCD_ROUTE_CANCEL,
+    QCD_ROUTE_RESULT,
+    QCD_ROUTE_PARETO,
+    QCD_ROUTE_STATISTICS,
+    QCD_ROUTE_HISTOGRAMS,
+    QCD_ROUTE_EVALUATE,
+    QCD_ROUTE_HEALTH,
+    QCD_ROUTE_METRICS,
+    QCD_ROUTE_SCHEMA,
+    QCD_ROUTE_RESULT_SCHEMA,
+    QCD_ROUTE_OPENAPI,
+    QCD_ROUTE_STATIC,
+    QCD_ROUTE_OTHER,
+    QCD_NROUTES
+} qcd_route;
+
+const char *qcd_route_label(qcd_route r);
+
+void qcd_metrics_init(int workers, int threads);
+
+/* One HTTP request answered with `code` after `seconds`. */
+void qcd_metrics_http(qcd_route route, const char *method, int code, double seconds);
+
+void qcd_metrics_job_submitted(void);
+/* A job reached a terminal status after `seconds` of compute (all attempts). */
+void qcd_metrics_job_finished(int status, double seconds);
+/* Simulations run by a worker since its last report. */
+void qcd_metrics_simulations(long n);
+void qcd_metrics_lease_lost(void);
+void qcd_metrics_requeued(int n);
+void qcd_metrics_running(int delta);
+
+/* The exposition text (malloc'd, free()). counts may be NULL when the
+ * database could not be read (the jobs gauge is then left out). */
+char *qcd_metrics_render(const long counts[QCD_NSTATUS], size_t *len);
+
+#endif

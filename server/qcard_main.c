@@ -1,0 +1,338 @@
+/*
+ * qcard_main.c - the daemon: configuration (flags and QCARD_* environment
+ * variables), start-up order, signals and a clean shutdown.
+ *
+ * Start: migrate the database, requeue this host's orphaned jobs, start the
+ * compute pool, the job workers and the HTTP server, then print
+ * "qcard: listening on http://HOST:PORT" on stdout (tests read the port from
+ * it when they pass port 0).
+ * SIGTERM/SIGINT: the handler only writes a byte to a pipe. The main thread
+ * then stops accepting connections, answers writes with 503, stops the HTTP
+ * server, interrupts running jobs (each is checkpointed and put back in the
+ * queue; the next start resumes it), joins every thread and exits 0.
+ */
+#define _DEFAULT_SOURCE /* gethostname */
+#include "api.h"
+#include "http.h"
+#include "log.h"
+#include "metrics.h"
+#include "pool.h"
+#include "qcd_util.h"
+#include "store.h"
+#include "worker.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <jansson.h>
+#include <limits.h>
+#include <signal.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#ifndef PATH_MAX
+#define PATH_MAX 4096
+#endif
+
+typedef struct config {
+    const char *listen, *db, *web, *schema_dir, *token, *log_level;
+    long workers, threads, max_queue, http_threads;
+    int schema_dir_set;
+} config;
+
+typedef enum opt_type { OPT_STR, OPT_LONG } opt_type;
+
+typedef struct option {
+    const char *flag, *env;
+    opt_type type;
+    size_t offset;
+    long min, max;
+    const char *help;
+} option;
+
+#define OFF(f) offsetof(config, f)
+static const option options[] = {
+    {"--listen", "QCARD_LISTEN", OPT_STR, OFF(listen), 0, 0,
+     "HOST:PORT to listen on (default 127.0.0.1:8080; port 0 picks a free one)"},
+    {"--db", "QCARD_DB", OPT_STR, OFF(db), 0, 0, "SQLite database file (default ./qcar.db)"},
+    {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
+     "folder served at / (default ./web, relative to the current directory)"},
+    {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,
+     "folder of openapi.yaml and job.schema.json (default ./schema, else next to --web)"},
+    {"--workers", "QCARD_WORKERS", OPT_LONG, OFF(workers), 1, 64,
+     "jobs that run at once (default 1)"},
+    {"--threads", "QCARD_THREADS", OPT_LONG, OFF(threads), 1, 256,
+     "compute threads shared by all jobs (default: the number of cores)"},
+    {"--token", "QCARD_TOKEN", OPT_STR, OFF(token), 0, 0,
+     "require Authorization: Bearer TOKEN for POST and DELETE (default: none)"},
+    {"--max-queue", "QCARD_MAX_QUEUE", OPT_LONG, OFF(max_queue), 0, 100000000,
+     "refuse submissions (429) when this many jobs are queued (default 0 = no limit)"},
+    {"--log-level", "QCARD_LOG_LEVEL", OPT_STR, OFF(log_level), 0, 0,
+     "error, warn, info (default) or debug (one line per request)"},
+    {"--http-threads", "QCARD_HTTP_THREADS", OPT_LONG, OFF(http_threads), 1, 64,
+     "HTTP server threads (default 2)"},
+};
+#define NOPTIONS (sizeof options / sizeof options[0])
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: qcard [options]\n\nqcar's HTTP/JSON service: jobs in a SQLite queue, "
+               "run by worker threads.\n\n");
+    for (size_t i = 0; i < NOPTIONS; i++)
+        fprintf(f, "  %-14s %-18s %s\n", options[i].flag, options[i].env, options[i].help);
+    fprintf(f, "  %-14s %-18s %s\n", "--help", "", "this text");
+    fprintf(f, "  %-14s %-18s %s\n", "--version", "", "print the version");
+    fprintf(f,
+            "\nFlags win over environment variables. Limits: request body 1 MiB; "
+            "POST /api/v1/evaluate at most %d Monte Carlo samples.\n",
+            QCD_EVAL_MAX_MC);
+}
+
+static int set_option(config *c, const option *o, const char *value, const char *from)
+{
+    char *base = (char *)c;
+    if (o->type == OPT_STR) {
+        *(const char **)(base + o->offset) = value;
+        if (o->offset == OFF(schema_dir))
+            c->schema_dir_set = 1;
+        return 0;
+    }
+    char *end;
+    errno = 0;
+    long v = strtol(value, &end, 10);
+    if (errno || *value == '\0' || *end != '\0' || v < o->min || v > o->max) {
+        fprintf(stderr, "qcard: %s %s: must be an integer from %ld to %ld\n", from, value, o->min,
+                o->max);
+        return -1;
+    }
+    *(long *)(base + o->offset) = v;
+    return 0;
+}
+
+static int parse_config(config *c, int argc, char **argv)
+{
+    *c = (config){.listen = "127.0.0.1:8080",
+                  .db = "./qcar.db",
+                  .web = "./web",
+                  .schema_dir = "./schema",
+                  .token = NULL,
+                  .log_level = "info",
+                  .workers = 1,
+                  .threads = 0,
+                  .max_queue = 0,
+                  .http_threads = 2};
+    for (size_t i = 0; i < NOPTIONS; i++) {
+        const char *v = getenv(options[i].env);
+        if (v && *v && set_option(c, &options[i], v, options[i].env) != 0)
+            return -1;
+    }
+    for (int a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            usage(stdout);
+            exit(0);
+        }
+        if (strcmp(argv[a], "--version") == 0) {
+            printf("qcard %s\n", QCAR_VERSION);
+            exit(0);
+        }
+        const option *o = NULL;
+        const char *value = NULL;
+        for (size_t i = 0; i < NOPTIONS && !o; i++) {
+            size_t fl = strlen(options[i].flag);
+            if (strcmp(argv[a], options[i].flag) == 0) {
+                o = &options[i];
+                if (a + 1 >= argc) {
+                    fprintf(stderr, "qcard: %s needs a value\n", argv[a]);
+                    return -1;
+                }
+                value = argv[++a];
+            } else if (strncmp(argv[a], options[i].flag, fl) == 0 && argv[a][fl] == '=') {
+                o = &options[i];
+                value = argv[a] + fl + 1;
+            }
+        }
+        if (!o) {
+            fprintf(stderr, "qcard: unknown option %s (see --help)\n", argv[a]);
+            return -1;
+        }
+        if (set_option(c, o, value, o->flag) != 0)
+            return -1;
+    }
+    if (c->threads == 0)
+        c->threads = qc_pool_default_threads();
+    return 0;
+}
+
+static int is_dir(const char *p)
+{
+    struct stat st;
+    return stat(p, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* --schema-dir, or ./schema, or the schema folder beside --web. */
+static void find_schema_dir(const config *c, char *out, size_t n)
+{
+    if (c->schema_dir_set || is_dir(c->schema_dir)) {
+        snprintf(out, n, "%s", c->schema_dir);
+        return;
+    }
+    char web[PATH_MAX];
+    snprintf(web, sizeof web, "%s", c->web);
+    size_t l = strlen(web);
+    while (l > 1 && web[l - 1] == '/')
+        web[--l] = '\0';
+    char *slash = strrchr(web, '/');
+    if (slash && slash != web) {
+        *slash = '\0';
+        snprintf(out, n, "%s/schema", web);
+    } else if (slash) {
+        snprintf(out, n, "/schema");
+    } else {
+        snprintf(out, n, "./schema");
+    }
+}
+
+static int signal_pipe[2] = {-1, -1};
+
+static void on_signal(int sig)
+{
+    unsigned char b = (unsigned char)sig;
+    int saved = errno;
+    ssize_t w = write(signal_pipe[1], &b, 1);
+    (void)w;
+    errno = saved;
+}
+
+static int install_signals(void)
+{
+    if (pipe(signal_pipe) != 0)
+        return -1;
+    fcntl(signal_pipe[0], F_SETFD, FD_CLOEXEC);
+    fcntl(signal_pipe[1], F_SETFD, FD_CLOEXEC);
+    fcntl(signal_pipe[1], F_SETFL, O_NONBLOCK);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    if (sigaction(SIGTERM, &sa, NULL) != 0 || sigaction(SIGINT, &sa, NULL) != 0)
+        return -1;
+    signal(SIGPIPE, SIG_IGN);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    config c;
+    if (parse_config(&c, argc, argv) != 0)
+        return 2;
+    int level = qcd_log_parse_level(c.log_level);
+    if (level < 0) {
+        fprintf(stderr, "qcard: --log-level %s: use error, warn, info or debug\n", c.log_level);
+        return 2;
+    }
+    qcd_log_set_level(level);
+    json_object_seed(0); /* before any thread: jansson's hash seed is global */
+    if (install_signals() != 0) {
+        perror("qcard: signals");
+        return 1;
+    }
+
+    char err[1024];
+    qcd_store *st = qcd_store_open(c.db, 1, 5000, err, sizeof err);
+    if (!st) {
+        qcd_log(QCD_LOG_ERROR, "database: %s", err);
+        return 1;
+    }
+    int version = 0;
+    qcd_store_ping(st, &version);
+    qcd_store_close(st);
+    qcd_log(QCD_LOG_INFO, "database %s (schema version %d)", c.db, version);
+
+    char host[100] = "localhost";
+    gethostname(host, sizeof host - 1);
+    host[sizeof host - 1] = '\0';
+    char schema_dir[PATH_MAX];
+    find_schema_dir(&c, schema_dir, sizeof schema_dir);
+
+    qcd_metrics_init((int)c.workers, (int)c.threads);
+    qc_pool *pool = qc_pool_create((int)c.threads);
+    if (!pool) {
+        qcd_log(QCD_LOG_ERROR, "cannot start %ld compute threads", c.threads);
+        return 1;
+    }
+    qcd_workers_config wc = {
+        .db_path = c.db, .host = host, .workers = (int)c.workers, .pool = pool};
+    qcd_workers *workers = qcd_workers_start(&wc, err, sizeof err);
+    if (!workers) {
+        qcd_log(QCD_LOG_ERROR, "workers: %s", err);
+        qc_pool_free(pool);
+        return 1;
+    }
+    qcd_api_config ac = {.db_path = c.db,
+                         .token = c.token,
+                         .max_queue = c.max_queue,
+                         .web_dir = c.web,
+                         .schema_dir = schema_dir,
+                         .pool = pool,
+                         .workers = workers,
+                         .workers_n = (int)c.workers,
+                         .threads_n = (int)c.threads};
+    qcd_api *api = qcd_api_create(&ac, err, sizeof err);
+    if (!api) {
+        qcd_log(QCD_LOG_ERROR, "api: %s", err);
+        qcd_workers_stop(workers);
+        qc_pool_free(pool);
+        return 1;
+    }
+    qcd_http_config hc = {.listen = c.listen,
+                          .threads = (int)c.http_threads,
+                          .connection_limit = 256,
+                          .per_ip_limit = 64,
+                          .timeout_s = 30,
+                          .connection_memory = 64 * 1024,
+                          .body_cap = QCD_BODY_CAP,
+                          .handler = qcd_api_handle,
+                          .ctx = api,
+                          .classify = qcd_api_route};
+    qcd_http *http = qcd_http_start(&hc, err, sizeof err);
+    if (!http) {
+        qcd_log(QCD_LOG_ERROR, "http: %s", err);
+        qcd_workers_stop(workers);
+        qcd_api_free(api);
+        qc_pool_free(pool);
+        return 1;
+    }
+    const char *h = qcd_http_host(http);
+    int v6 = strchr(h, ':') != NULL;
+    printf("qcard: listening on http://%s%s%s:%d\n", v6 ? "[" : "", h, v6 ? "]" : "",
+           qcd_http_port(http));
+    fflush(stdout);
+    qcd_log(QCD_LOG_INFO,
+            "qcard %s: %ld worker(s), %ld compute thread(s), web %s, schema %s, token %s",
+            QCAR_VERSION, c.workers, c.threads, c.web, schema_dir,
+            c.token && *c.token ? "required" : "off");
+
+    unsigned char sig = 0;
+    for (;;) {
+        ssize_t n = read(signal_pipe[0], &sig, 1);
+        if (n == 1)
+            break;
+        if (n < 0 && errno == EINTR)
+            continue;
+        break;
+    }
+    qcd_log(QCD_LOG_INFO, "signal %d: shutting down (running jobs are checkpointed)", sig);
+    qcd_api_set_draining(api);
+    qcd_http_quiesce(http);
+    qcd_http_stop(http);
+    qcd_workers_stop(workers);
+    qcd_api_free(api);
+    qc_pool_free(pool);
+    qcd_log(QCD_LOG_INFO, "stopped");
+    close(signal_pipe[0]);
+    close(signal_pipe[1]);
+    return 0;
+}

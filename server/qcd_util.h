@@ -1,0 +1,47 @@
+/*
+ * qcd_util.h - small helpers shared by the daemon's modules: clocks, RFC 3339
+ * timestamps, random identifiers, base64url, a content hash for ETags.
+ * Every function is thread-safe and keeps no state.
+ */
+#ifndef QCD_UTIL_H
+#define QCD_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Wall clock, milliseconds since the Unix epoch (stored in the database). */
+int64_t qcd_now_ms(void);
+
+/* Monotonic clock in seconds (for durations and intervals). */
+double qcd_mono(void);
+
+/* Format ms since the epoch as RFC 3339 UTC with milliseconds,
+ * "2025-01-31T12:00:00.123Z" (24 bytes + NUL). out must hold 32 bytes. */
+void qcd_rfc3339(int64_t ms, char out[32]);
+
+/* Fill buf with n bytes from the kernel's CSPRNG; returns 0 or -1. */
+int qcd_random(void *buf, size_t n);
+
+/* A new job id: 32 lowercase hex digits, the first 12 the creation time in ms
+ * (so ids sort by creation), the rest random. out must hold 33 bytes. */
+int qcd_new_id(char out[33]);
+
+/* Non-zero when s is 32 lowercase hex digits (the shape of qcd_new_id). */
+int qcd_valid_id(const char *s);
+
+/* A random positive 63-bit lease token. */
+int64_t qcd_new_token(void);
+
+/* base64url without padding. qcd_b64url_encode writes at most
+ * 4*ceil(n/3)+1 bytes (NUL-terminated) and returns the length.
+ * qcd_b64url_decode returns the decoded length or -1 on bad input / too long. */
+size_t qcd_b64url_encode(const void *data, size_t n, char *out);
+long qcd_b64url_decode(const char *s, void *out, size_t cap);
+
+/* 64-bit FNV-1a of the bytes (ETags of stored, immutable documents). */
+uint64_t qcd_hash64(const void *data, size_t n);
+
+/* Constant-time comparison of two NUL-terminated strings (tokens). */
+int qcd_secure_equal(const char *a, const char *b);
+
+#endif

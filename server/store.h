@@ -1,0 +1,199 @@
+/*
+ * store.h - the daemon's SQLite store: jobs (which are the queue), results,
+ * checkpoints and events.
+ *
+ * One qcd_store is one SQLite connection with its prepared statements; use it
+ * from one thread at a time (each HTTP thread and each worker opens its own).
+ * Every write runs in BEGIN IMMEDIATE, with synchronous=FULL: once a function
+ * returns QCD_OK the change survives a crash or a power loss.
+ *
+ * Queue protocol (see schema/sql/001_init.sql):
+ *   submit         -> queued
+ *   claim          queued -> running, with a new random lease token
+ *   heartbeat      renews the lease, stores progress (and a checkpoint)
+ *   finish / fail / mark_cancelled   running -> terminal
+ *   release        running -> queued (clean shutdown, checkpoint kept)
+ *   reap           running with an expired lease -> queued (or failed after
+ *                  too many attempts)
+ *   requeue_orphans  at start: running rows this host's dead processes held
+ * Worker writes carry the lease token; QCD_LOST means another claim owns the
+ * job now and the caller must stop without writing anything more.
+ */
+#ifndef QCD_STORE_H
+#define QCD_STORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct qcd_store qcd_store;
+
+/* Return codes. Appended only. */
+enum {
+    QCD_OK = 0,
+    QCD_NOTFOUND = 1, /* no such job (or no result / checkpoint) */
+    QCD_CONFLICT = 2, /* the job's status does not allow this */
+    QCD_LOST = 3,     /* the lease token no longer matches */
+    QCD_FULL = 4,     /* --max-queue queued jobs already */
+    QCD_EMPTY = 5,    /* nothing to claim */
+    QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
+    QCD_EDB = -2,     /* any other SQLite error (message in qcd_store_errmsg) */
+    QCD_ENOMEM = -3
+};
+
+/* Job statuses, in the order of the API's enum. */
+enum {
+    QCD_QUEUED = 0,
+    QCD_RUNNING = 1,
+    QCD_SUCCEEDED = 2,
+    QCD_FAILED = 3,
+    QCD_CANCELLED = 4,
+    QCD_NSTATUS = 5
+};
+
+const char *qcd_status_name(int status);
+int qcd_status_parse(const char *s); /* -1 if unknown */
+int qcd_status_terminal(int status);
+const char *qcd_store_strerror(int rc);
+
+/* The migrations compiled into the binary (from schema/sql/NNN_*.sql). */
+typedef struct qcd_migration {
+    int version;
+    const char *name;
+    const char *sql;
+} qcd_migration;
+extern const qcd_migration qcd_migrations[];
+extern const int qcd_nmigrations;
+
+/* Open (creating if needed) the database at path. When migrate is non-zero,
+ * apply the embedded migrations past PRAGMA user_version, each in its own
+ * transaction; a database newer than this binary is refused. busy_ms is the
+ * busy timeout. On failure returns NULL and writes why into err. */
+qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err, size_t errlen);
+void qcd_store_close(qcd_store *s); /* NULL is fine */
+
+/* The last SQLite error message of this connection. */
+const char *qcd_store_errmsg(const qcd_store *s);
+
+/* Schema version (PRAGMA user_version) and a trivial query: the health check. */
+int qcd_store_ping(qcd_store *s, int *version);
+
+/* Number of SQLITE_BUSY answers seen by every connection of the process. */
+long qcd_store_busy_count(void);
+
+typedef struct qcd_progress {
+    char phase[24]; /* "" = none yet */
+    double fraction;
+    long simulations;
+    long budget; /* -1 = unknown */
+} qcd_progress;
+
+/* One jobs row. Strings are owned (free with qcd_job_row_clear). */
+typedef struct qcd_job_row {
+    char id[33];
+    char *name;
+    int status;
+    char *request;                                           /* only when asked for */
+    char *spec;                                              /* only when asked for */
+    int64_t created_at, started_at, finished_at, updated_at; /* 0 = null */
+    int attempts;
+    int cancel_requested;
+    qcd_progress progress;
+    double run_seconds;
+    int has_error;
+    int error_code;
+    char *error_message;
+    int64_t row_version;
+    int has_result;
+} qcd_job_row;
+
+void qcd_job_row_clear(qcd_job_row *r);
+
+/* Insert a queued job. request and spec are JSON text (copied). With
+ * max_queue > 0, refuses with QCD_FULL when that many jobs are queued. */
+int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
+                     const char *spec, int64_t now, long max_queue);
+
+/* Read a job. with_text: also request and spec. */
+int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out);
+
+/* A page of jobs, newest first (created_at DESC, id DESC), optionally of one
+ * status (-1 = all), strictly after the cursor (after_id NULL = from the
+ * top). Fills rows[0..*n) (without request/spec) and sets *more when another
+ * page follows. rows must hold `limit` entries. */
+int qcd_store_list(qcd_store *s, int status, int64_t after_created, const char *after_id, int limit,
+                   qcd_job_row *rows, int *n, int *more);
+
+/* Cancel: a queued job becomes cancelled at once; a running one gets
+ * cancel_requested (its worker stops and marks it). *was receives the status
+ * before. QCD_CONFLICT if already finished. */
+int qcd_store_cancel(qcd_store *s, const char *id, int64_t now, int *was);
+
+/* Delete a job that is not running, with its result, checkpoint and events.
+ * QCD_CONFLICT while running. */
+int qcd_store_delete(qcd_store *s, const char *id);
+
+typedef struct qcd_claim {
+    char id[33];
+    char *request; /* owned */
+    int64_t token;
+    int attempts; /* including this one */
+    double run_seconds;
+    int cancel_requested;
+} qcd_claim;
+
+void qcd_claim_clear(qcd_claim *c);
+
+/* Claim the oldest queued job for `owner`, leased until now + lease_ms. */
+int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_ms, qcd_claim *out);
+
+/* The stored checkpoint of a job: *data malloc'd (free()), QCD_NOTFOUND if
+ * there is none. */
+int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len);
+
+/* Renew the lease and store progress (and, when ckpt != NULL, replace the
+ * checkpoint), fenced by token. *cancel receives cancel_requested. */
+int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                        const qcd_progress *p, double run_seconds, const void *ckpt,
+                        size_t ckpt_len, int *cancel);
+
+/* Renew the lease only (the lease keeper), fenced by token. *cancel
+ * receives cancel_requested. */
+int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                    int *cancel);
+
+/* running -> succeeded with its result document (body, copied) and ETag;
+ * the checkpoint is dropped. Fenced by token. */
+int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
+                     const qcd_progress *p, double run_seconds, const void *body, size_t len,
+                     const char *etag);
+
+/* running -> failed with an error code and message. Fenced. */
+int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,
+                   const char *message, double run_seconds);
+
+/* running -> cancelled. Fenced. */
+int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_t now,
+                             double run_seconds);
+
+/* Clean shutdown: running -> queued with the lease cleared, progress and
+ * checkpoint kept (ckpt may be NULL to keep the stored one); the attempt is
+ * not counted. Fenced. */
+int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
+                      const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len);
+
+/* Requeue running jobs whose lease expired before now; jobs that already had
+ * max_attempts attempts fail instead. *requeued and *failed count them. */
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed);
+
+/* At start: requeue running jobs held by this host ("host:pid/..." owners)
+ * whose process is gone (or is this process). */
+int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
+                              int *requeued);
+
+/* The stored result: *body malloc'd (free()), etag copied into etag[64]. */
+int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64]);
+
+/* Jobs per status. */
+int qcd_store_counts(qcd_store *s, long counts[QCD_NSTATUS]);
+
+#endif

@@ -1,0 +1,54 @@
+/*
+ * worker.h - the threads that run jobs: --workers N job runners sharing one
+ * compute pool, plus one lease keeper.
+ *
+ * A runner claims the oldest queued job (store.h), builds its pipeline (from
+ * the stored checkpoint when there is one), and steps it. Between steps it
+ * stores progress (at most every second) and a checkpoint (at most every
+ * QCD_CHECKPOINT_S seconds and at every phase change). The lease keeper
+ * renews the leases of every job this process runs once a second, reads
+ * their cancel flags from the database (a cancel from another process) and
+ * reaps expired leases of other processes every few seconds.
+ *
+ * Cancel reaches a running step through the exec cancel callback, which reads
+ * an in-memory flag set by qcd_workers_cancel (the API's cancel handler), by
+ * the lease keeper, or by shutdown: core/ then returns QC_ECANCELLED with the
+ * state as before the step, so a checkpoint taken afterwards is still valid.
+ * On shutdown each runner saves that checkpoint and releases its job to the
+ * queue; the next start resumes it.
+ */
+#ifndef QCD_WORKER_H
+#define QCD_WORKER_H
+
+#include "pool.h"
+
+#define QCD_LEASE_MS     30000 /* a lease lasts this long without renewal */
+#define QCD_KEEPER_MS    1000  /* lease renewal / DB cancel poll period */
+#define QCD_REAP_MS      5000  /* reaper period */
+#define QCD_PROGRESS_S   1.0   /* progress stored at most this often */
+#define QCD_CHECKPOINT_S 2.0   /* checkpoint at most this often (and at phase changes) */
+#define QCD_MAX_ATTEMPTS 5     /* claims of one job before the reaper fails it */
+
+typedef struct qcd_workers qcd_workers;
+
+typedef struct qcd_workers_config {
+    const char *db_path;
+    const char *host; /* lease owners are "host:pid/wN" */
+    int workers;
+    qc_pool *pool; /* borrowed; outlives the workers */
+} qcd_workers_config;
+
+/* Requeue this host's orphans, then start the threads. NULL + err on failure. */
+qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t errlen);
+
+/* A job was submitted: wake an idle runner now instead of at its next poll. */
+void qcd_workers_wake(qcd_workers *w);
+
+/* Ask the runner of job id (if it runs in this process) to stop it now. */
+void qcd_workers_cancel(qcd_workers *w, const char *id);
+
+/* Stop: interrupt running steps, checkpoint and release running jobs, join
+ * every thread and free. NULL is fine. */
+void qcd_workers_stop(qcd_workers *w);
+
+#endif

@@ -1,0 +1,569 @@
+// api.test.mjs - qcard over HTTP: the real daemon, real SQLite files, every
+// response checked against schema/openapi.yaml (+ job/result JSON Schemas).
+// Run with tests/api/run.sh [build/qcard].
+import { describe, it, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import YAML from 'yaml';
+import {
+  startDaemon, client, raw, checkResponse, waitFor, terminal, withoutCost, sleep, tmpdir, openapi, seen, ROOT,
+} from './lib.mjs';
+
+// Small jobs keep the suite fast. LONG must run for a few seconds: the cancel
+// and shutdown tests act while it runs (QCAR_API_LONG_JOB overrides it).
+const ZDT = { problem: 'zdt1', robust: { budget: 4000 } };
+const SMALL = {
+  road: { duration: 1 }, robust: { particles: 10, budget: 3000 },
+  deterministic: { particles: 10, budget: 2000 }, monte_carlo: { samples: 200 },
+};
+const LONG = process.env.QCAR_API_LONG_JOB ? JSON.parse(process.env.QCAR_API_LONG_JOB)
+  : { name: 'long', road: { duration: 5 }, robust: { budget: 400000 }, deterministic: { budget: 200000 } };
+// Resumed after SIGTERM: long enough to be caught mid-run, short enough to run twice.
+const RESUMABLE = process.env.QCAR_API_RESUME_JOB ? JSON.parse(process.env.QCAR_API_RESUME_JOB)
+  : { name: 'resumable', road: { duration: 4 }, robust: { particles: 20, budget: 600000 },
+      deterministic: { particles: 20, budget: 60000 }, monte_carlo: { samples: 1000 } };
+
+async function submit(c, job, extra = {}) {
+  const r = await c.post('/api/v1/jobs', { json: job, ...extra });
+  assert.equal(r.status, 202, r.text);
+  assert.equal(r.headers.get('location'), `/api/v1/jobs/${r.body.id}`);
+  return r.body;
+}
+
+async function runToEnd(c, job) {
+  const j = await submit(c, job);
+  return waitFor(c, j.id, terminal);
+}
+
+// Wait until a job is running and part-way (0 < fraction < limit).
+async function waitMidRun(c, id, limit = 0.7) {
+  const j = await waitFor(c, id, (x) => terminal(x) || (x.status === 'running' && x.progress.simulations > 0));
+  assert.equal(j.status, 'running', `job finished before the test could act: make the test job longer (${JSON.stringify(j.progress)})`);
+  assert.ok(j.progress.fraction < limit, `job already at ${j.progress.fraction}`);
+  return j;
+}
+
+describe('qcard', () => {
+  let d, c, web;
+  before(async () => {
+    const root = tmpdir('web');
+    web = path.join(root, 'web');
+    fs.mkdirSync(web);
+    fs.writeFileSync(path.join(web, 'index.html'), '<!doctype html><title>qcar</title>');
+    fs.writeFileSync(path.join(web, 'app.js'), 'console.log(1);');
+    fs.writeFileSync(path.join(web, 'style.css'), 'body{}');
+    fs.writeFileSync(path.join(web, 'data.json'), '{}');
+    fs.writeFileSync(path.join(web, '.hidden'), 'SECRET-CONTENT');
+    fs.mkdirSync(path.join(web, 'sub'));
+    fs.writeFileSync(path.join(web, 'sub', 'plot.svg'), '<svg/>');
+    fs.writeFileSync(path.join(root, 'outside.txt'), 'OUTSIDE-CONTENT');
+    d = await startDaemon({ web, args: ['--workers', '1', '--threads', '2'] });
+    c = client(d);
+  });
+  after(async () => {
+    const e = await d.stop();
+    assert.equal(e.code, 0, d.stderr);
+  });
+
+  describe('contracts and health', () => {
+    it('serves openapi.yaml (OpenAPI 3.1) and the job/result schemas', async () => {
+      const r = await c.get('/api/v1/openapi.yaml');
+      assert.equal(r.status, 200);
+      assert.match(r.headers.get('content-type'), /yaml/);
+      assert.equal(YAML.parse(r.text).openapi, '3.1.0');
+      const s = await c.get('/api/v1/schema/job');
+      assert.equal(s.status, 200);
+      assert.deepEqual(s.body, JSON.parse(fs.readFileSync(path.join(ROOT, 'schema/job.schema.json'), 'utf8')));
+      const rs = await c.get('/api/v1/schema/result');
+      assert.equal(rs.status, 200);
+      assert.equal(rs.body.$id, JSON.parse(fs.readFileSync(path.join(ROOT, 'schema/result.schema.json'), 'utf8')).$id);
+    });
+    it('health checks the database', async () => {
+      const r = await c.get('/api/v1/health');
+      assert.equal(r.status, 200);
+      assert.equal(r.body.database, 'ok');
+      assert.equal(r.body.schema_version, 1);
+      assert.equal(r.body.workers, 1);
+      assert.equal(r.body.threads, 2);
+    });
+  });
+
+  describe('submit -> 202 + Location -> poll -> result', () => {
+    let job, result, etag;
+    it('a benchmark job runs to success', async () => {
+      job = await submit(c, { ...ZDT, name: 'first' });
+      assert.equal(job.status, 'queued');
+      assert.equal(job.name, 'first');
+      assert.equal(job.spec.problem, 'zdt1');
+      assert.equal(job.spec.robust.budget, 4000);
+      assert.ok(job.spec.conventions, 'the normalised spec carries conventions');
+      const done = await waitFor(c, job.id, terminal);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      assert.equal(done.progress.phase, 'done');
+      assert.equal(done.progress.fraction, 1);
+      assert.ok(Date.parse(done.started_at) >= Date.parse(done.created_at));
+      assert.ok(Date.parse(done.finished_at) >= Date.parse(done.started_at));
+      assert.equal(done.attempts, 1);
+    });
+    it('the result validates, carries an ETag and answers 304', async () => {
+      const r = await c.get(`/api/v1/jobs/${job.id}/result`);
+      assert.equal(r.status, 200);
+      result = r.body;
+      etag = r.headers.get('etag');
+      assert.match(etag, /^"[0-9a-f]{16}"$/);
+      assert.equal(result.job.problem, 'zdt1');
+      assert.ok(result.pareto.length > 0);
+      assert.equal(result.cost.simulations, 4000);
+      const again = await c.get(`/api/v1/jobs/${job.id}/result`, { headers: { 'if-none-match': etag } });
+      assert.equal(again.status, 304);
+      assert.equal(again.text, '');
+      assert.equal(again.headers.get('etag'), etag);
+      const other = await c.get(`/api/v1/jobs/${job.id}/result`, { headers: { 'if-none-match': '"nope"' } });
+      assert.equal(other.status, 200);
+      const star = await c.get(`/api/v1/jobs/${job.id}/result`, { headers: { 'if-none-match': '*' } });
+      assert.equal(star.status, 304);
+    });
+    it('pareto is a slice of the result, with its own ETag', async () => {
+      const p = await c.get(`/api/v1/jobs/${job.id}/pareto`);
+      assert.equal(p.status, 200);
+      assert.deepEqual(p.body.pareto, result.pareto);
+      assert.deepEqual(p.body.indicators, result.indicators);
+      const pe = p.headers.get('etag');
+      assert.notEqual(pe, etag);
+      assert.equal((await c.get(`/api/v1/jobs/${job.id}/pareto`, { headers: { 'if-none-match': pe } })).status, 304);
+    });
+    it('the status resource answers 304 to its own ETag, and HEAD', async () => {
+      const s = await c.get(`/api/v1/jobs/${job.id}`);
+      const e = s.headers.get('etag');
+      assert.ok(e);
+      assert.equal((await c.get(`/api/v1/jobs/${job.id}`, { headers: { 'if-none-match': e } })).status, 304);
+      const h = await c.head(`/api/v1/jobs/${job.id}`);
+      assert.equal(h.status, 200);
+      assert.equal(h.headers.get('content-type'), 'application/json');
+    });
+  });
+
+  describe('the suspension path', () => {
+    let id, result;
+    it('a small suspension job succeeds with three designs', async () => {
+      const done = await runToEnd(c, SMALL);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      id = done.id;
+      const r = await c.get(`/api/v1/jobs/${id}/result`);
+      result = r.body;
+      for (const k of ['reference', 'robust', 'deterministic']) assert.ok(result.designs[k], k);
+      assert.equal(result.job.road.duration, 1);
+    });
+    it('statistics are the designs without histograms', async () => {
+      const s = await c.get(`/api/v1/jobs/${id}/statistics`);
+      assert.equal(s.status, 200);
+      for (const [k, v] of Object.entries(s.body.designs)) {
+        const { histograms, ...rest } = result.designs[k];
+        assert.ok(histograms, `${k} has histograms in the result`);
+        assert.equal(v.histograms, undefined);
+        assert.deepEqual(v, rest);
+      }
+    });
+    it('histograms are the designs\' histograms', async () => {
+      const h = await c.get(`/api/v1/jobs/${id}/histograms`);
+      assert.equal(h.status, 200);
+      for (const k of ['reference', 'robust', 'deterministic'])
+        assert.deepEqual(h.body.histograms[k], result.designs[k].histograms);
+    });
+  });
+
+  describe('list with a cursor', () => {
+    const ids = [];
+    before(async () => {
+      for (let i = 0; i < 5; i++) ids.push((await submit(c, { ...ZDT, name: `page ${i}` })).id);
+      for (const id of ids) await waitFor(c, id, terminal);
+    });
+    it('pages of 2 walk every job once, newest first', async () => {
+      const all = [];
+      let cursor = null, pages = 0;
+      do {
+        const r = await c.get(`/api/v1/jobs?limit=2${cursor ? `&cursor=${cursor}` : ''}`);
+        assert.equal(r.status, 200);
+        assert.ok(r.body.items.length <= 2);
+        all.push(...r.body.items);
+        cursor = r.body.next_cursor;
+        pages++;
+      } while (cursor && pages < 50);
+      const got = all.map((j) => j.id);
+      assert.equal(new Set(got).size, got.length, 'no job twice');
+      const mine = got.filter((x) => ids.includes(x));
+      assert.deepEqual(mine, [...ids].reverse(), 'newest first');
+      for (let i = 1; i < all.length; i++) assert.ok(all[i - 1].created_at >= all[i].created_at);
+      assert.equal(all[0].spec, undefined, 'list items carry no spec');
+    });
+    it('filters by status', async () => {
+      const r = await c.get('/api/v1/jobs?status=succeeded&limit=500');
+      assert.ok(r.body.items.length >= 5);
+      assert.ok(r.body.items.every((j) => j.status === 'succeeded'));
+      assert.equal((await c.get('/api/v1/jobs?status=cancelled')).body.items.filter((j) => ids.includes(j.id)).length, 0);
+    });
+    it('refuses bad query parameters (400 with errors)', async () => {
+      for (const q of ['status=done', 'limit=0', 'limit=501', 'limit=x', 'cursor=!!', 'cursor=' + Buffer.from('v1:x:y').toString('base64url'), 'colour=red']) {
+        const r = await c.get(`/api/v1/jobs?${q}`);
+        assert.equal(r.status, 400, q);
+        assert.ok(r.body.errors.length >= 1, q);
+      }
+    });
+  });
+
+  describe('every error class', () => {
+    const post = (body, headers = { 'content-type': 'application/json' }) => c.post('/api/v1/jobs', { body, headers });
+    it('malformed JSON -> 400', async () => {
+      const r = await post('{"robust": ');
+      assert.equal(r.status, 400);
+      assert.match(r.body.type, /malformed-json/);
+      assert.match(r.body.detail, /line 1/);
+    });
+    it('duplicate keys -> 400', async () => {
+      const r = await post('{"seed": 1, "seed": 2}');
+      assert.equal(r.status, 400);
+    });
+    it('empty body -> 400, wrong content type -> 415', async () => {
+      assert.equal((await post('')).status, 400);
+      const r = await post('{}', { 'content-type': 'text/plain' });
+      assert.equal(r.status, 415);
+    });
+    it('unknown field -> 400 with its path', async () => {
+      const r = await post(JSON.stringify({ robust: { budget: 4000, bugdet: 1 }, colour: 'red' }));
+      assert.equal(r.status, 400);
+      const paths = r.body.errors.map((e) => e.path);
+      assert.ok(paths.includes('/colour'), JSON.stringify(r.body.errors));
+      assert.ok(paths.includes('/robust/bugdet'), JSON.stringify(r.body.errors));
+    });
+    it('wrong type -> 400', async () => {
+      const r = await post(JSON.stringify({ robust: { budget: 'lots' }, speed: [1] }));
+      assert.equal(r.status, 400);
+      const paths = r.body.errors.map((e) => e.path);
+      assert.ok(paths.includes('/robust/budget') && paths.includes('/speed'), JSON.stringify(r.body.errors));
+    });
+    it('out of range -> 400', async () => {
+      const r = await post(JSON.stringify({ road: { duration: -1 }, reliability: 2 }));
+      assert.equal(r.status, 400);
+      const paths = r.body.errors.map((e) => e.path);
+      assert.ok(paths.includes('/road/duration') && paths.includes('/reliability'), JSON.stringify(r.body.errors));
+      assert.ok(r.body.errors.every((e) => e.message.length > 0));
+    });
+    it('not an object -> 400', async () => {
+      assert.equal((await post('[1,2]')).status, 400);
+    });
+    it('oversized body with Content-Length -> 413 before reading it', async () => {
+      // Announced, with only a little of it sent: the answer comes at the headers.
+      const rr = await raw(d, `POST /api/v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: ${2 * 1024 * 1024}\r\n\r\n{"name": "xxxx`);
+      assert.equal(rr.status, 413);
+      assert.equal(rr.headers.connection, 'close');
+      const body = checkResponse('POST', '/api/v1/jobs', rr.status, rr.headers['content-type'], rr.body);
+      assert.match(body.type, /body-too-large/);
+      // Exactly at the cap is read (and then judged on its content).
+      const atCap = JSON.stringify({ name: 'x'.repeat(1024 * 1024 - 11) });
+      assert.equal(Buffer.byteLength(atCap), 1024 * 1024);
+      assert.equal((await post(atCap)).status, 400);
+    });
+    it('oversized chunked body -> 413 after draining it', async () => {
+      const chunk = new TextEncoder().encode('x'.repeat(64 * 1024));
+      let n = 0;
+      const stream = new ReadableStream({
+        pull(ctl) { if (n++ < 20) ctl.enqueue(chunk); else ctl.close(); },
+      });
+      const r = await post(stream);
+      assert.equal(r.status, 413);
+    });
+    it('wrong method -> 405 with Allow', async () => {
+      const cases = [['PUT', '/api/v1/jobs', 'GET, HEAD, POST'], ['GET', '/api/v1/evaluate', 'POST'],
+        ['POST', '/api/v1/health', 'GET, HEAD'], ['PATCH', `/api/v1/jobs/${'0'.repeat(32)}`, 'GET, HEAD, DELETE'],
+        ['GET', `/api/v1/jobs/${'0'.repeat(32)}/cancel`, 'POST'], ['DELETE', '/metrics', 'GET, HEAD'],
+        ['POST', '/', 'GET, HEAD']];
+      for (const [m, p, allow] of cases) {
+        const r = await c.call(m, p);
+        assert.equal(r.status, 405, `${m} ${p}`);
+        assert.equal(r.headers.get('allow'), allow, `${m} ${p}`);
+      }
+    });
+    it('unknown id -> 404 on every job route', async () => {
+      const id = '0123456789abcdef0123456789abcdef';
+      for (const sub of ['', '/result', '/pareto', '/statistics', '/histograms']) {
+        const r = await c.get(`/api/v1/jobs/${id}${sub}`);
+        assert.equal(r.status, 404, sub);
+        assert.match(r.body.type, /job-not-found/);
+      }
+      assert.equal((await c.post(`/api/v1/jobs/${id}/cancel`)).status, 404);
+      assert.equal((await c.del(`/api/v1/jobs/${id}`)).status, 404);
+      assert.equal((await c.get('/api/v1/jobs/not-an-id')).status, 404);
+      assert.equal((await c.get('/api/v1/nothing-here')).status, 404);
+      assert.equal((await c.get(`/api/v1/jobs/${id}/bogus`)).status, 404);
+    });
+    it('framing: Transfer-Encoding other than chunked, and both headers -> 400', async () => {
+      const a = await raw(d, 'POST /api/v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip\r\nConnection: close\r\n\r\n');
+      assert.equal(a.status, 400);
+      const b = await raw(d, 'POST /api/v1/jobs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\nContent-Length: 2\r\nConnection: close\r\n\r\n0\r\n\r\n');
+      assert.equal(b.status, 400);
+    });
+  });
+
+  describe('cancel, delete and state conflicts', () => {
+    let running, queued;
+    it('cancel of a queued job is immediate', async () => {
+      running = await submit(c, LONG);
+      await waitMidRun(c, running.id);
+      queued = await submit(c, ZDT); // one worker: waits behind the long job
+      assert.equal((await c.get(`/api/v1/jobs/${queued.id}`)).body.status, 'queued');
+      const r = await c.get(`/api/v1/jobs/${queued.id}/result`);
+      assert.equal(r.status, 409);
+      assert.match(r.body.type, /job-not-finished/);
+      const k = await c.post(`/api/v1/jobs/${queued.id}/cancel`);
+      assert.equal(k.status, 202);
+      assert.equal(k.body.status, 'cancelled');
+      assert.ok(k.body.finished_at);
+    });
+    it('a running job cannot be deleted (409) and has no result yet (409)', async () => {
+      assert.equal((await c.del(`/api/v1/jobs/${running.id}`)).status, 409);
+      assert.equal((await c.get(`/api/v1/jobs/${running.id}/pareto`)).status, 409);
+    });
+    it('cancel of a running job stops it within about a second', async () => {
+      const t0 = Date.now();
+      const k = await c.post(`/api/v1/jobs/${running.id}/cancel`);
+      assert.equal(k.status, 202);
+      assert.equal(k.body.cancel_requested, true);
+      const done = await waitFor(c, running.id, terminal, 5000, 20);
+      const ms = Date.now() - t0;
+      assert.equal(done.status, 'cancelled');
+      assert.ok(ms < 1500, `stopped after ${ms} ms`);
+      assert.ok(done.progress.fraction < 1);
+    });
+    it('cancel of a finished job -> 409; a cancelled job has no result (409)', async () => {
+      const r = await c.post(`/api/v1/jobs/${running.id}/cancel`);
+      assert.equal(r.status, 409);
+      assert.match(r.body.type, /job-finished/);
+      assert.equal((await c.get(`/api/v1/jobs/${running.id}/result`)).status, 409);
+    });
+    it('DELETE removes a finished job and its result', async () => {
+      const done = await runToEnd(c, ZDT);
+      assert.equal((await c.get(`/api/v1/jobs/${done.id}/result`)).status, 200);
+      const r = await c.del(`/api/v1/jobs/${done.id}`);
+      assert.equal(r.status, 204);
+      assert.equal(r.text, '');
+      assert.equal((await c.get(`/api/v1/jobs/${done.id}`)).status, 404);
+      assert.equal((await c.get(`/api/v1/jobs/${done.id}/result`)).status, 404);
+      assert.equal((await c.del(`/api/v1/jobs/${done.id}`)).status, 404);
+      assert.equal((await c.del(`/api/v1/jobs/${running.id}`)).status, 204);
+      assert.equal((await c.del(`/api/v1/jobs/${queued.id}`)).status, 204);
+    });
+  });
+
+  describe('evaluate', () => {
+    it('evaluates one design with Taylor and a small Monte Carlo', async () => {
+      const r = await c.post('/api/v1/evaluate', {
+        json: { job: { road: { duration: 1 } }, design: { css: 2000, kss: 90000, cs1: 1000, ks1: 25000 }, taylor: true, mc: 200 },
+      });
+      assert.equal(r.status, 200, r.text);
+    });
+    it('defaults: the paper\'s job at its nominal design', async () => {
+      const r = await c.post('/api/v1/evaluate', { json: {} });
+      assert.equal(r.status, 200, r.text);
+    });
+    it('refuses budgets past the caps and unknown fields (400)', async () => {
+      for (const [body, p] of [[{ mc: 2001 }, '/mc'], [{ mc: 2000, job: { road: { duration: 20 } } }, ''],
+        [{ desgin: {} }, '/desgin'], [{ design: { css: -1 } }, '/design/css'], [{ design: { cs2: 1 } }, '/design/cs2'],
+        [{ taylor: 'yes' }, '/taylor'], [{ job: ZDT }, '/job/problem'], [{ job: { bogus: 1 } }, '/job/bogus']]) {
+        const r = await c.post('/api/v1/evaluate', { json: body });
+        assert.equal(r.status, 400, JSON.stringify(body));
+        assert.ok(r.body.errors.some((e) => e.path === p), `${JSON.stringify(body)}: ${JSON.stringify(r.body.errors)}`);
+      }
+    });
+  });
+
+  describe('static files', () => {
+    it('serves index.html for / with the right MIME types', async () => {
+      const r = await c.get('/');
+      assert.equal(r.status, 200);
+      assert.match(r.headers.get('content-type'), /^text\/html/);
+      assert.match(r.text, /<title>qcar/);
+      for (const [p, t] of [['/index.html', /^text\/html/], ['/app.js', /^text\/javascript/], ['/style.css', /^text\/css/],
+        ['/data.json', /^application\/json/], ['/sub/plot.svg', /^image\/svg\+xml/]]) {
+        const x = await c.get(p, { validate: false });
+        assert.equal(x.status, 200, p);
+        assert.match(x.headers.get('content-type'), t, p);
+      }
+      assert.equal((await c.head('/app.js')).status, 200);
+    });
+    it('no traversal (plain or encoded), no hidden files, no listings', async () => {
+      const outside = 'outside.txt';
+      for (const p of [`/../${outside}`, `/%2e%2e/${outside}`, `/sub/%2E%2E/%2e%2e/${outside}`, `/..%2f${outside}`,
+        `/sub/..%2F..%2F${outside}`, '/.hidden', '/%2ehidden', '/sub/', '/sub', '/missing.js', '/sub//plot.svg', '/..\\x']) {
+        const r = await raw(d, `GET ${p} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n`);
+        assert.equal(r.status, 404, p);
+        assert.ok(!r.body.includes('OUTSIDE-CONTENT') && !r.body.includes('SECRET-CONTENT'), p);
+      }
+    });
+  });
+
+  describe('metrics', () => {
+    it('exposes Prometheus text with qcar_ names', async () => {
+      const r = await c.get('/metrics');
+      assert.equal(r.status, 200);
+      assert.match(r.headers.get('content-type'), /^text\/plain; version=0\.0\.4/);
+      const t = r.text;
+      for (const re of [/^qcar_jobs\{status="succeeded"\} [1-9]/m, /^qcar_jobs\{status="queued"\} \d+/m,
+        /^qcar_job_duration_seconds_bucket\{le="\+Inf"\} [1-9]/m, /^qcar_simulations_total [1-9]/m,
+        /^qcar_simulations_per_second [0-9.]+/m, /^qcar_http_requests_total\{route="\/api\/v1\/jobs\/\{id\}",method="GET",code="200"\} [1-9]/m,
+        /^qcar_http_requests_total\{route="\/api\/v1\/jobs",method="POST",code="413"\} [1-9]/m,
+        /^qcar_jobs_finished_total\{status="cancelled"\} [1-9]/m]) assert.match(t, re);
+      for (const line of t.split('\n')) if (line && !line.startsWith('#')) assert.match(line, /^qcar_/);
+    });
+  });
+});
+
+describe('authentication and the queue cap', () => {
+  it('--token: writes need the Bearer token, reads do not', async () => {
+    const d = await startDaemon({ args: ['--token', 's3cret'] });
+    try {
+      const c = client(d);
+      const r = await c.post('/api/v1/jobs', { json: ZDT });
+      assert.equal(r.status, 401);
+      assert.match(r.headers.get('www-authenticate'), /^Bearer/);
+      assert.equal((await c.post('/api/v1/jobs', { json: ZDT, headers: { authorization: 'Bearer wrong' } })).status, 401);
+      assert.equal((await c.del(`/api/v1/jobs/${'0'.repeat(32)}`)).status, 401);
+      const ok = await c.post('/api/v1/jobs', { json: ZDT, headers: { authorization: 'Bearer s3cret' } });
+      assert.equal(ok.status, 202);
+      assert.equal((await c.get(`/api/v1/jobs/${ok.body.id}`)).status, 200);
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  });
+  it('QCARD_ env variables and --max-queue: 429 past the cap', async () => {
+    const d = await startDaemon({ env: { QCARD_MAX_QUEUE: '1', QCARD_WORKERS: '1' } });
+    try {
+      const c = client(d);
+      assert.equal((await c.get('/api/v1/health')).body.workers, 1);
+      const a = await submit(c, LONG);
+      await waitMidRun(c, a.id);
+      await submit(c, ZDT);
+      const r = await c.post('/api/v1/jobs', { json: ZDT });
+      assert.equal(r.status, 429);
+      assert.ok(r.headers.get('retry-after'));
+      await c.post(`/api/v1/jobs/${a.id}/cancel`);
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  });
+});
+
+// The result of RESUMABLE run without interruption (computed once).
+let referencePromise = null;
+function referenceResult() {
+  referencePromise ??= (async () => {
+    const d = await startDaemon({ args: ['--workers', '1'] });
+    try {
+      const c = client(d);
+      const ref = await runToEnd(c, RESUMABLE);
+      assert.equal(ref.status, 'succeeded', JSON.stringify(ref.error));
+      return (await c.get(`/api/v1/jobs/${ref.id}/result`)).body;
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  })();
+  return referencePromise;
+}
+
+describe('durability across restarts', () => {
+  it('restart with finished and queued jobs: nothing lost, results unchanged', async () => {
+    const dir = tmpdir('restart');
+    let d = await startDaemon({ dir, args: ['--workers', '1'] });
+    let c = client(d);
+    const finished = await runToEnd(c, SMALL);
+    assert.equal(finished.status, 'succeeded');
+    const before = await c.get(`/api/v1/jobs/${finished.id}/result`);
+    const long = await submit(c, LONG);
+    await waitMidRun(c, long.id);
+    const queued = [await submit(c, ZDT), await submit(c, { ...ZDT, seed: 7 })];
+    const listBefore = (await c.get('/api/v1/jobs?limit=500')).body.items.map((j) => j.id);
+    assert.equal((await d.stop('SIGTERM')).code, 0, d.stderr);
+
+    d = await startDaemon({ dir, db: d.db, args: ['--workers', '1'] });
+    c = client(d);
+    try {
+      const listAfter = (await c.get('/api/v1/jobs?limit=500')).body.items.map((j) => j.id);
+      assert.deepEqual(listAfter, listBefore, 'every job survived');
+      const after = await c.get(`/api/v1/jobs/${finished.id}/result`);
+      assert.equal(after.text, before.text, 'the stored result is byte-identical');
+      assert.equal(after.headers.get('etag'), before.headers.get('etag'));
+      for (const q of queued) assert.equal((await waitFor(c, q.id, terminal, 120000)).status, 'succeeded');
+      const l = await waitFor(c, long.id, terminal, 120000);
+      assert.equal(l.status, 'succeeded', JSON.stringify(l.error));
+      assert.equal(l.attempts, 1, 'a clean release does not count as an attempt');
+      assert.match(d.stderr, new RegExp(`job ${long.id}: resumed from its checkpoint`));
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  });
+
+  it('SIGTERM mid-job, restart: the job completes with the result of an uninterrupted run', async () => {
+    const refResult = await referenceResult();
+    const dir = tmpdir('sigterm');
+    let d = await startDaemon({ dir, args: ['--workers', '1'] });
+    let c = client(d);
+    const j = await submit(c, RESUMABLE);
+    const mid = await waitFor(c, j.id, (x) => terminal(x) || (x.status === 'running' && x.progress.fraction > 0.1));
+    assert.equal(mid.status, 'running', 'the job must still run when SIGTERM comes');
+    assert.equal(mid.progress.phase, 'robust', 'SIGTERM comes in the middle of the robust phase');
+    const t0 = Date.now();
+    const e = await d.stop('SIGTERM');
+    assert.equal(e.code, 0, d.stderr);
+    assert.ok(Date.now() - t0 < 3000, 'shutdown is prompt');
+    assert.match(d.stderr, /checkpointed at \d+\/\d+ simulations/);
+
+    // Another thread count: results must not depend on it.
+    d = await startDaemon({ dir, db: d.db, args: ['--workers', '1', '--threads', '1'] });
+    c = client(d);
+    try {
+      const q = (await c.get(`/api/v1/jobs/${j.id}`)).body;
+      assert.ok(q.progress.simulations >= mid.progress.simulations, 'progress kept across the restart');
+      const done = await waitFor(c, j.id, terminal, 120000);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      assert.match(d.stderr, new RegExp(`job ${j.id}: resumed from its checkpoint`));
+      const got = (await c.get(`/api/v1/jobs/${j.id}/result`)).body;
+      assert.deepEqual(withoutCost(got), withoutCost(refResult));
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  });
+
+  it('kill -9 mid-job, restart: the orphan is requeued at once and finishes with the same result', async () => {
+    const dir = tmpdir('kill');
+    let d = await startDaemon({ dir, args: ['--workers', '1'] });
+    let c = client(d);
+    const j = await submit(c, RESUMABLE);
+    const mid = await waitFor(c, j.id, (x) => terminal(x) || (x.status === 'running' && x.progress.fraction > 0.2));
+    assert.equal(mid.status, 'running', 'the job must still run when it is killed');
+    await d.stop('SIGKILL');
+    d = await startDaemon({ dir, db: d.db, args: ['--workers', '1'] });
+    c = client(d);
+    try {
+      assert.match(d.stderr, /requeued 1 job\(s\) orphaned/);
+      const done = await waitFor(c, j.id, terminal, 120000);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      assert.equal(done.attempts, 2);
+      const got = (await c.get(`/api/v1/jobs/${j.id}/result`)).body;
+      assert.deepEqual(withoutCost(got), withoutCost(await referenceResult()));
+    } finally {
+      assert.equal((await d.stop()).code, 0);
+    }
+  });
+});
+
+describe('contract coverage', () => {
+  it('every operation of openapi.yaml was exercised', () => {
+    const missing = [];
+    for (const [p, ops] of Object.entries(openapi.paths))
+      for (const m of Object.keys(ops)) {
+        if (!['get', 'post', 'delete', 'put', 'patch'].includes(m)) continue;
+        if (![...seen].some((s) => s.startsWith(`${m} ${p} `))) missing.push(`${m} ${p}`);
+      }
+    assert.deepEqual(missing, []);
+  });
+});
