@@ -61,8 +61,8 @@ const double *qc_moqpso_ask(const qc_moqpso *o, size_t *n);
 int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const double *aux,
                    qc_error *err);
 
-long qc_moqpso_iteration(const qc_moqpso *o);   /* swarm evaluations told so far */
-long qc_moqpso_simulations(const qc_moqpso *o); /* simulations told so far */
+long qc_moqpso_iteration(const qc_moqpso *o);       /* swarm evaluations told so far */
+long qc_moqpso_simulations(const qc_moqpso *o);     /* simulations told so far */
 long qc_moqpso_budget_used_max(const qc_moqpso *o); /* simulations when finished */
 
 /* The archive (non-dominated set under constrained domination): k points,

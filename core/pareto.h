@@ -7,19 +7,30 @@
 
 #include <stddef.h>
 
-/* 1 when a constrained-dominates b (minimisation; viol >= 0, 0 = feasible). */
+/* 1 when a constrained-dominates b (minimisation; viol >= 0, 0 = feasible).
+ * Feasible beats infeasible; of two infeasible points the smaller violation
+ * wins; equal violations and feasible pairs compare by Pareto domination. */
 int qc_pareto_dominates(const double *fa, double va, const double *fb, double vb);
 
 /* Hypervolume dominated by the n points f (n x 2) and bounded by ref; points
- * not strictly better than ref in both objectives contribute nothing. */
+ * not strictly better than ref in both objectives (and NaN points) contribute
+ * nothing, dominated points add nothing. Never fails: large sets are sorted
+ * in a temporary index, and without memory it falls back to an O(n^2) scan. */
 double qc_pareto_hypervolume(const double *f, size_t n, const double ref[2]);
 
 /* Inverted generational distance: mean over the m reference points of the
- * Euclidean distance to the nearest of the n points. */
+ * Euclidean distance to the nearest of the n points (INFINITY when n = 0,
+ * 0 when m = 0). O(n m). */
 double qc_pareto_igd(const double *f, size_t n, const double *ref_front, size_t m);
 
 /* Crowding distance of each of n points (out[n]); the extremes get INFINITY.
- * Objectives are normalised by their range over the set. */
+ * Objectives are normalised by their range over the set; an objective with a
+ * zero range contributes 0 (its extremes are not marked); with n <= 2 every
+ * point gets INFINITY. Ties in an objective are ordered by index, so the
+ * result is fully determined by f. Never fails (see the hypervolume). */
 void qc_pareto_crowding(const double *f, size_t n, double *out);
+
+/* The same with a caller workspace idx[n]: no allocation, O(n log n). */
+void qc_pareto_crowding_ws(const double *f, size_t n, double *out, size_t *idx);
 
 #endif

@@ -1,0 +1,809 @@
+/*
+ * moqpso.c - multi-objective quantum-behaved PSO with an external archive
+ * (NUMERICS.md section 5; ANCHORS.md section 1.4 is the reading followed).
+ *
+ * Grotti et al.'s exact rules are not public: the QPSO core below is the
+ * standard one (Sun et al.), the guide, archive and mutation rules are our
+ * reading of the paper's parameter names. In full:
+ *
+ * Evaluations. The initial swarm x ~ U(lb, ub) is drawn in create and is the
+ * first ask. Each swarm evaluation told costs particles x cost simulations;
+ * T = floor(budget / (particles x cost)) evaluations are run in all (the
+ * last one may leave part of the budget unused: a partial swarm is never
+ * asked).
+ *
+ * Personal bests. The first evaluation sets them. Afterwards the new point
+ * replaces pbest if it constrained-dominates it, is ignored if pbest
+ * dominates it, and replaces it with probability 1/2 otherwise (one draw per
+ * such particle, in particle order).
+ *
+ * Archive. Holds the points evaluated so far that no other kept point
+ * constrained-dominates (qc_pareto_dominates), in insertion order. After each
+ * evaluation the swarm's points are appended to the members, then:
+ *   1. every point dominated by another of that union is dropped;
+ *   2. a feasible point is dropped when another feasible survivor of step 1
+ *      "eps-dominates" it: is within eps of it in one objective and better
+ *      by more than eps in the other (both normalised by the survivors'
+ *      range), eps = ARCHIVE_EPS / archive, a tenth of the spacing of a full
+ *      archive. Why: where an objective has a flat minimum at the end of its
+ *      range (ZDT6's f1 = 0.2807753 at x1 = 0.0817), points that beat each
+ *      other by 1e-7 in that objective while differing by whole units in the
+ *      other are all Pareto-optimal. Such "dominance-resistant" points are
+ *      spread along one objective only, so they look uncrowded, become
+ *      extremes and front guides, and pull a third of the swarm towards
+ *      poorly converged designs (ZDT6, median of 5 seeds: HV 0.03 without
+ *      this step and the guide set below, 0.315 with them). A dropped point
+ *      lies within 2 eps of a kept one;
+ *   3. cluster merge: objectives normalised by the remaining range (a zero
+ *      range by 1); in order (members first) a point within cluster_tol
+ *      (Euclidean, <=, so exact duplicates always merge) of an earlier kept
+ *      point is dropped: members win over newcomers;
+ *   4. while more than `archive` remain, the one with the smallest crowding
+ *      distance (qc_pareto_crowding_ws, recomputed after every removal; ties
+ *      drop the later point) is dropped. The extremes have infinite crowding
+ *      and go only when nothing else is left to drop.
+ * The union never holds more than archive + particles points, so every array
+ * is sized at create and tell allocates nothing. Infeasible points are never
+ * eps-filtered: while nothing feasible is known, the archive is the set of
+ * least-violating points (usually one).
+ *
+ * Guides, per iteration. The guide set is the archive members that no other
+ * member eps-dominates at the coarser GUIDE_EPS / archive (one archive
+ * spacing): the archive keeps fine detail for the result, guidance ignores
+ * it. Objectives are normalised by the guide set's range (zero range: 1).
+ * Roles are fixed by particle index, as OMOPSO's fixed sub-swarms: the first
+ * round(extreme_guide N) particles follow an extreme of the guide set, the
+ * one (argmin f1 or argmin f2) nearer to their personal best's objectives;
+ * the next round(guide_prox N) follow the guide-set member nearest to their
+ * personal best's objectives (normalised, Euclidean; ties: the earlier);
+ * the rest a random member (one draw each) of the "front guides", the
+ * ceil(guide_perc |G|) members (at least one) of the guide set with the
+ * largest crowding distance, i.e. the least crowded, extremes first.
+ * extreme_guide + guide_prox must not exceed 1. Measured (ZDT3, 24 seeds):
+ * fixed roles add about 0.001 HV and the nearer extreme 0.005 over a
+ * reshuffle every iteration and a random extreme; a particle that keeps its
+ * role keeps its personal best near the part of the front it serves.
+ *
+ * Move, per particle i and dimension d:
+ *     mbest_d = mean over particles of pbest_d
+ *     p = phi pbest_d + (1 - phi) guide_d,              phi ~ U(0,1)
+ *     x_d <- p +/- beta |mbest_d - x_d| ln(1/u),        u ~ U(0,1], sign ~ 1/2
+ *     x_d clipped into [lb_d, ub_d]
+ * beta falls linearly from beta_max, for the first moved swarm (evaluation
+ * 2), to beta_min, for the last (evaluation T). Clipping rather than
+ * reflecting keeps bound optima (ZDT's x_i = 0) reachable exactly.
+ *
+ * Mutation. Then, with probability mutation (1 - t/T)^MUTATION_FADE, t the
+ * evaluations told so far, one coordinate (uniform index) is redrawn
+ * uniformly in its bounds. `mutation` is thus the initial rate; it halves
+ * by 8 % of the budget and is negligible after 40 %. Why fade: a redrawn
+ * coordinate that a personal best accepts (probability 1/2 when it is
+ * non-dominated) moves mbest, i.e. every particle's step, by (ub - lb) / N
+ * in that dimension, which caps the precision the swarm can reach (at a
+ * constant 0.12: ZDT1 HV 0.647, ZDT6 0.13, against 0.658 and 0.315 with the
+ * fade). Without mutation, ZDT2's front collapses onto its f1 = 0 end (HV
+ * 0.11): early on a point at the clipped bound x1 = 0 dominates everything. A fade exponent of 14
+ * lets that happen on some seeds, 5 leaves too much late noise for ZDT6; 8 sits between.
+ *
+ * Randomness. One qc_rng per object; draws happen only in create (initial
+ * swarm, particle by particle, dimension by dimension) and in tell, in this
+ * order: pbest ties (particle order), front-guide draws (particle order),
+ * then per particle: per dimension phi, u, sign; then the mutation draws.
+ * Evaluation consumes none, so results do not depend on how the caller
+ * evaluates.
+ *
+ * Not thread-safe per object; distinct objects are independent.
+ */
+#include "moqpso.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "limits.h"
+#include "pareto.h"
+#include "rng.h"
+
+#define MAX_AUX 8
+
+/* Design constants (see the opening comment): eps-dominance tolerances as
+ * fractions of the mean spacing 1/archive of a full archive on a unit
+ * front, and the exponent of the mutation fade. */
+#define ARCHIVE_EPS   0.1
+#define GUIDE_EPS     1.0
+#define MUTATION_FADE 8.0
+
+static const char moqpso_magic[8] = "qcmoq-1"; /* checkpoint magic and version */
+
+struct qc_moqpso {
+    int dim, n, naux;
+    qc_moqpso_spec spec;
+    long cost;
+    long max_iter;   /* T */
+    double *lo, *hi; /* dim */
+    double *x;       /* n x dim: pending (asked) positions */
+    double *px;      /* n x dim personal bests */
+    double *pf;      /* n x 2 */
+    double *pv;      /* n */
+    double *mbest;   /* dim */
+
+    /* Archive: members in slots [0, k); slots up to cap + n during an update. */
+    size_t cap, k;
+    double *ax, *af, *av, *aaux; /* rows of dim, 2, 1, naux (aaux NULL if naux = 0) */
+
+    /* Workspace, cap + n entries unless noted. */
+    double *crowd;
+    size_t *idx;
+    unsigned char *keep, *mark;
+    double *gf;    /* 2 x cap: objectives of the guide set */
+    size_t *gmap;  /* cap: guide-set slot -> archive slot */
+    size_t *front; /* front guides (guide-set slots) */
+    size_t *guide; /* n: archive slot guiding each particle */
+
+    long iter, sims;
+    int done;
+    qc_rng rng;
+};
+
+/* --- parameters ------------------------------------------------------------ */
+
+static int unit_fraction(double v)
+{
+    return isfinite(v) && v >= 0.0 && v <= 1.0;
+}
+
+static int validate(const qc_moqpso_params *p, qc_error *err)
+{
+    const qc_moqpso_spec *s;
+    if (!p)
+        return qc_fail(err, QC_EINVAL, NULL, "no parameters");
+    s = &p->spec;
+    if (p->dim < 1 || p->dim > QC_MAX_DIMENSIONS)
+        return qc_fail(err, QC_EINVAL, "/dimensions", "dimensions must be 1..%d, got %d",
+                       QC_MAX_DIMENSIONS, p->dim);
+    if (!p->lo || !p->hi)
+        return qc_fail(err, QC_EINVAL, "/bounds", "bounds are missing");
+    for (int d = 0; d < p->dim; d++)
+        if (!isfinite(p->lo[d]) || !isfinite(p->hi[d]) || !(p->lo[d] < p->hi[d]))
+            return qc_fail(err, QC_EINVAL, "/bounds",
+                           "bounds of variable %d must be finite with lo < hi", d);
+    if (p->cost < 1 || p->cost > QC_MAX_BUDGET)
+        return qc_fail(err, QC_EINVAL, NULL, "cost per evaluation must be 1..%d simulations",
+                       QC_MAX_BUDGET);
+    if (p->naux < 0 || p->naux > MAX_AUX)
+        return qc_fail(err, QC_EINVAL, NULL, "naux must be 0..%d", MAX_AUX);
+    if (s->particles < 1 || s->particles > QC_MAX_PARTICLES)
+        return qc_fail(err, QC_EINVAL, "/robust/particles", "particles must be 1..%d",
+                       QC_MAX_PARTICLES);
+    if (s->archive < 1 || s->archive > QC_MAX_ARCHIVE)
+        return qc_fail(err, QC_EINVAL, "/robust/archive", "archive must be 1..%d", QC_MAX_ARCHIVE);
+    if (s->budget > QC_MAX_BUDGET)
+        return qc_fail(err, QC_EINVAL, "/robust/budget", "budget must be at most %d",
+                       QC_MAX_BUDGET);
+    if ((long long)s->budget < (long long)p->cost * s->particles)
+        return qc_fail(err, QC_EINVAL, "/robust/budget",
+                       "budget %ld is less than one swarm evaluation (%lld simulations)", s->budget,
+                       (long long)p->cost * s->particles);
+    if (!isfinite(s->beta_min) || s->beta_min < 0)
+        return qc_fail(err, QC_EINVAL, "/robust/beta_min", "beta_min must be >= 0");
+    if (!isfinite(s->beta_max) || s->beta_max < s->beta_min)
+        return qc_fail(err, QC_EINVAL, "/robust/beta_max", "beta_max must be >= beta_min");
+    if (!unit_fraction(s->guide_perc))
+        return qc_fail(err, QC_EINVAL, "/robust/guide_perc", "guide_perc must be in [0, 1]");
+    if (!unit_fraction(s->guide_prox))
+        return qc_fail(err, QC_EINVAL, "/robust/guide_prox", "guide_prox must be in [0, 1]");
+    if (!unit_fraction(s->extreme_guide))
+        return qc_fail(err, QC_EINVAL, "/robust/extreme_guide", "extreme_guide must be in [0, 1]");
+    if (s->extreme_guide + s->guide_prox > 1.0)
+        return qc_fail(err, QC_EINVAL, "/robust/guide_prox",
+                       "extreme_guide + guide_prox must not exceed 1");
+    if (!unit_fraction(s->mutation))
+        return qc_fail(err, QC_EINVAL, "/robust/mutation", "mutation must be in [0, 1]");
+    if (!isfinite(s->cluster_tol) || s->cluster_tol < 0)
+        return qc_fail(err, QC_EINVAL, "/robust/cluster_tol", "cluster_tol must be >= 0");
+    return QC_OK;
+}
+
+/* --- allocation ------------------------------------------------------------ */
+
+void qc_moqpso_free(qc_moqpso *o)
+{
+    if (!o)
+        return;
+    free(o->lo);
+    free(o->hi);
+    free(o->x);
+    free(o->px);
+    free(o->pf);
+    free(o->pv);
+    free(o->mbest);
+    free(o->ax);
+    free(o->af);
+    free(o->av);
+    free(o->aaux);
+    free(o->crowd);
+    free(o->idx);
+    free(o->keep);
+    free(o->mark);
+    free(o->gf);
+    free(o->gmap);
+    free(o->front);
+    free(o->guide);
+    free(o);
+}
+
+/* The object for valid params, every array allocated and zeroed (so that a
+ * checkpoint taken before the first tell holds no indeterminate bytes). */
+static qc_moqpso *alloc_state(const qc_moqpso_params *p)
+{
+    qc_moqpso *o = calloc(1, sizeof *o);
+    if (!o)
+        return NULL;
+    size_t dim = (size_t)p->dim, n = (size_t)p->spec.particles;
+    o->dim = p->dim;
+    o->n = p->spec.particles;
+    o->naux = p->naux;
+    o->spec = p->spec;
+    o->cost = p->cost;
+    o->max_iter = p->spec.budget / (p->cost * p->spec.particles);
+    o->cap = (size_t)p->spec.archive;
+    size_t room = o->cap + n;
+    o->lo = calloc(dim, sizeof *o->lo);
+    o->hi = calloc(dim, sizeof *o->hi);
+    o->x = calloc(n * dim, sizeof *o->x);
+    o->px = calloc(n * dim, sizeof *o->px);
+    o->pf = calloc(2 * n, sizeof *o->pf);
+    o->pv = calloc(n, sizeof *o->pv);
+    o->mbest = calloc(dim, sizeof *o->mbest);
+    o->ax = calloc(room * dim, sizeof *o->ax);
+    o->af = calloc(2 * room, sizeof *o->af);
+    o->av = calloc(room, sizeof *o->av);
+    o->aaux = o->naux ? calloc(room * (size_t)o->naux, sizeof *o->aaux) : NULL;
+    o->crowd = calloc(room, sizeof *o->crowd);
+    o->idx = calloc(room, sizeof *o->idx);
+    o->keep = calloc(room, sizeof *o->keep);
+    o->mark = calloc(room, sizeof *o->mark);
+    o->gf = calloc(2 * o->cap, sizeof *o->gf);
+    o->gmap = calloc(o->cap, sizeof *o->gmap);
+    o->front = calloc(o->cap, sizeof *o->front);
+    o->guide = calloc(n, sizeof *o->guide);
+    if (!o->lo || !o->hi || !o->x || !o->px || !o->pf || !o->pv || !o->mbest || !o->ax || !o->af ||
+        !o->av || (o->naux && !o->aaux) || !o->crowd || !o->idx || !o->keep || !o->mark || !o->gf ||
+        !o->gmap || !o->front || !o->guide) {
+        qc_moqpso_free(o);
+        return NULL;
+    }
+    memcpy(o->lo, p->lo, dim * sizeof *o->lo);
+    memcpy(o->hi, p->hi, dim * sizeof *o->hi);
+    return o;
+}
+
+int qc_moqpso_create(const qc_moqpso_params *p, unsigned long long seed, qc_moqpso **out,
+                     qc_error *err)
+{
+    int rc = validate(p, err);
+    *out = NULL;
+    if (rc != QC_OK)
+        return rc;
+    qc_moqpso *o = alloc_state(p);
+    if (!o)
+        return qc_fail(err, QC_ENOMEM, NULL, "out of memory for a swarm of %d particles",
+                       p->spec.particles);
+    qc_rng_seed(&o->rng, seed);
+    for (int i = 0; i < o->n; i++)
+        for (int d = 0; d < o->dim; d++)
+            o->x[(size_t)i * o->dim + d] =
+                o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
+    *out = o;
+    return QC_OK;
+}
+
+/* --- archive --------------------------------------------------------------- */
+
+static void copy_slot(qc_moqpso *o, size_t to, size_t from)
+{
+    const size_t dim = (size_t)o->dim, na = (size_t)o->naux;
+    if (to == from)
+        return;
+    memcpy(o->ax + to * dim, o->ax + from * dim, dim * sizeof *o->ax);
+    o->af[2 * to] = o->af[2 * from];
+    o->af[2 * to + 1] = o->af[2 * from + 1];
+    o->av[to] = o->av[from];
+    if (na)
+        memcpy(o->aaux + to * na, o->aaux + from * na, na * sizeof *o->aaux);
+}
+
+/* Keep the slots [0, s) with keep[] set, in order; returns how many. */
+static size_t compact(qc_moqpso *o, size_t s)
+{
+    size_t k = 0;
+    for (size_t j = 0; j < s; j++)
+        if (o->keep[j])
+            copy_slot(o, k++, j);
+    return k;
+}
+
+/* Per-objective scale mapping the n points f (those with keep[] set, all
+ * when keep is NULL) onto a unit range; a zero range gets scale 1. */
+static void objective_scale(const double *f, size_t n, const unsigned char *keep, double scale[2])
+{
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t j = 0; j < n; j++) {
+        if (keep && !keep[j])
+            continue;
+        for (int m = 0; m < 2; m++) {
+            lo[m] = fmin(lo[m], f[2 * j + m]);
+            hi[m] = fmax(hi[m], f[2 * j + m]);
+        }
+    }
+    for (int m = 0; m < 2; m++)
+        scale[m] = hi[m] > lo[m] ? 1.0 / (hi[m] - lo[m]) : 1.0;
+}
+
+static double scaled_dist(const double *a, const double *b, const double scale[2])
+{
+    double d0 = (a[0] - b[0]) * scale[0], d1 = (a[1] - b[1]) * scale[1];
+    return sqrt(d0 * d0 + d1 * d1);
+}
+
+/* a beats b by more than tol in one objective and is within tol of it in the
+ * other (tol in objective units). tol = 0 is Pareto domination. */
+static int eps_dominates(const double *a, const double *b, const double tol[2])
+{
+    return a[0] <= b[0] + tol[0] && a[1] <= b[1] + tol[1] &&
+           (a[0] < b[0] - tol[0] || a[1] < b[1] - tol[1]);
+}
+
+/* Tolerances of `frac` of the normalised range, in objective units. */
+static void eps_of(double frac, const double scale[2], double tol[2])
+{
+    tol[0] = frac / scale[0];
+    tol[1] = frac / scale[1];
+}
+
+/* Merge the told swarm into the archive (steps 1-4 of the opening comment). */
+static void archive_update(qc_moqpso *o, const double *f, const double *viol, const double *aux)
+{
+    const size_t dim = (size_t)o->dim, na = (size_t)o->naux, n = (size_t)o->n;
+    size_t s = o->k;
+    for (size_t i = 0; i < n; i++, s++) {
+        memcpy(o->ax + s * dim, o->x + i * dim, dim * sizeof *o->ax);
+        o->af[2 * s] = f[2 * i];
+        o->af[2 * s + 1] = f[2 * i + 1];
+        o->av[s] = viol[i];
+        if (na)
+            memcpy(o->aaux + s * na, aux + i * na, na * sizeof *o->aaux);
+    }
+
+    /* 1. Non-dominated filter. Constrained domination is transitive, so
+     * testing against every point (dropped or not) gives the same set. */
+    for (size_t j = 0; j < s; j++) {
+        o->keep[j] = 1;
+        for (size_t i = 0; i < s; i++)
+            if (i != j && qc_pareto_dominates(o->af + 2 * i, o->av[i], o->af + 2 * j, o->av[j])) {
+                o->keep[j] = 0;
+                break;
+            }
+    }
+
+    /* 2. Drop points that another feasible survivor eps-dominates. The
+     * marks go to a second array so the test only sees step 1's survivors
+     * and does not depend on the order. */
+    double scale[2], tol[2];
+    objective_scale(o->af, s, o->keep, scale);
+    eps_of(ARCHIVE_EPS / (double)o->cap, scale, tol);
+    for (size_t j = 0; j < s; j++) {
+        o->mark[j] = o->keep[j];
+        if (!o->keep[j] || o->av[j] > 0)
+            continue;
+        for (size_t i = 0; i < s; i++)
+            if (i != j && o->keep[i] && o->av[i] <= 0 &&
+                eps_dominates(o->af + 2 * i, o->af + 2 * j, tol)) {
+                o->mark[j] = 0;
+                break;
+            }
+    }
+    memcpy(o->keep, o->mark, s * sizeof *o->keep);
+
+    /* 3. Cluster merge in normalised objective space. */
+    objective_scale(o->af, s, o->keep, scale);
+    for (size_t j = 0; j < s; j++) {
+        if (!o->keep[j])
+            continue;
+        for (size_t i = 0; i < j; i++)
+            if (o->keep[i] &&
+                scaled_dist(o->af + 2 * i, o->af + 2 * j, scale) <= o->spec.cluster_tol) {
+                o->keep[j] = 0;
+                break;
+            }
+    }
+    s = compact(o, s);
+
+    /* 4. Cap by crowding, recomputed after each removal. */
+    while (s > o->cap) {
+        qc_pareto_crowding_ws(o->af, s, o->crowd, o->idx);
+        size_t worst = 0;
+        for (size_t j = 1; j < s; j++)
+            if (o->crowd[j] <= o->crowd[worst])
+                worst = j;
+        for (size_t j = 0; j < s; j++)
+            o->keep[j] = j != worst;
+        s = compact(o, s);
+    }
+    o->k = s;
+}
+
+/* --- the next swarm -------------------------------------------------------- */
+
+/* Slot (in the guide set gf[0..g)) with the smallest objective m; ties: the
+ * smaller other objective, then the earlier slot. */
+static size_t extreme(const double *gf, size_t g, int m)
+{
+    size_t best = 0;
+    for (size_t j = 1; j < g; j++) {
+        const double *a = gf + 2 * j, *b = gf + 2 * best;
+        if (a[m] < b[m] || (a[m] == b[m] && a[1 - m] < b[1 - m]))
+            best = j;
+    }
+    return best;
+}
+
+/* Number of front guides: ceil(guide_perc g), 1..g. The small slack keeps
+ * 0.15 x 100 (15.000000000000002 in binary) at 15. */
+static size_t front_size(double perc, size_t g)
+{
+    double want = ceil(perc * (double)g - 1e-9);
+    size_t m = want < 1.0 ? 1 : (size_t)want;
+    return m > g ? g : m;
+}
+
+/* Guide-set slot nearest to the objectives f (normalised; ties: earlier). */
+static size_t nearest(const double *gf, size_t g, const double *f, const double scale[2])
+{
+    size_t best = 0;
+    double best_d = INFINITY;
+    for (size_t j = 0; j < g; j++) {
+        double d = scaled_dist(gf + 2 * j, f, scale);
+        if (d < best_d) {
+            best_d = d;
+            best = j;
+        }
+    }
+    return best;
+}
+
+/* Fill o->guide[] (archive slots) for the coming move: the guide rules of
+ * the opening comment. */
+static void choose_guides(qc_moqpso *o)
+{
+    const size_t k = o->k, n = (size_t)o->n;
+    double scale[2], tol[2];
+
+    /* The guide set: members no other member eps-dominates at the coarser
+     * GUIDE_EPS. eps-domination has no cycles (it lowers f1 + f2), so at
+     * least one member qualifies. gmap[] maps guide-set slots to archive
+     * slots, gf[] holds their objectives. */
+    objective_scale(o->af, k, NULL, scale);
+    eps_of(GUIDE_EPS / (double)o->cap, scale, tol);
+    size_t g = 0;
+    for (size_t j = 0; j < k; j++) {
+        int beaten = 0;
+        if (o->av[j] <= 0)
+            for (size_t i = 0; i < k && !beaten; i++)
+                beaten =
+                    i != j && o->av[i] <= 0 && eps_dominates(o->af + 2 * i, o->af + 2 * j, tol);
+        if (!beaten) {
+            o->gmap[g] = j;
+            o->gf[2 * g] = o->af[2 * j];
+            o->gf[2 * g + 1] = o->af[2 * j + 1];
+            g++;
+        }
+    }
+    objective_scale(o->gf, g, NULL, scale);
+    const size_t ext[2] = {extreme(o->gf, g, 0), extreme(o->gf, g, 1)};
+
+    /* Front guides: the m largest crowding distances, ties to the earlier slot. */
+    qc_pareto_crowding_ws(o->gf, g, o->crowd, o->idx);
+    const size_t m = front_size(o->spec.guide_perc, g);
+    memset(o->mark, 0, g * sizeof *o->mark);
+    for (size_t r = 0; r < m; r++) {
+        size_t best = SIZE_MAX;
+        for (size_t j = 0; j < g; j++)
+            if (!o->mark[j] && (best == SIZE_MAX || o->crowd[j] > o->crowd[best]))
+                best = j;
+        o->mark[best] = 1;
+        o->front[r] = best;
+    }
+
+    size_t n_ext = (size_t)lround(o->spec.extreme_guide * (double)n);
+    size_t n_prox = (size_t)lround(o->spec.guide_prox * (double)n);
+    if (n_ext > n)
+        n_ext = n;
+    if (n_prox > n - n_ext)
+        n_prox = n - n_ext;
+    for (size_t i = 0; i < n; i++) {
+        size_t slot;
+        const double *pf = o->pf + 2 * i;
+        if (i < n_ext) {
+            double d0 = scaled_dist(o->gf + 2 * ext[0], pf, scale);
+            double d1 = scaled_dist(o->gf + 2 * ext[1], pf, scale);
+            slot = d1 < d0 ? ext[1] : ext[0];
+        } else if (i < n_ext + n_prox) {
+            slot = nearest(o->gf, g, pf, scale);
+        } else {
+            slot = o->front[qc_rng_below(&o->rng, m)];
+        }
+        o->guide[i] = o->gmap[slot];
+    }
+}
+
+/* beta for the swarm of evaluation number e (2..T): beta_max at 2, beta_min
+ * at T. */
+static double beta_at(const qc_moqpso *o, long e)
+{
+    double frac = o->max_iter > 2 ? (double)(e - 2) / (double)(o->max_iter - 2) : 0.0;
+    return o->spec.beta_max - (o->spec.beta_max - o->spec.beta_min) * frac;
+}
+
+static void move_swarm(qc_moqpso *o)
+{
+    const size_t n = (size_t)o->n, dim = (size_t)o->dim;
+    choose_guides(o);
+    for (size_t d = 0; d < dim; d++) {
+        double s = 0.0;
+        for (size_t i = 0; i < n; i++)
+            s += o->px[i * dim + d];
+        o->mbest[d] = s / (double)n;
+    }
+    const double beta = beta_at(o, o->iter + 1);
+    const double pmut =
+        o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
+    for (size_t i = 0; i < n; i++) {
+        double *x = o->x + i * dim;
+        const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
+        for (size_t d = 0; d < dim; d++) {
+            double phi = qc_rng_uniform(&o->rng);
+            double u = qc_rng_uniform_pos(&o->rng);
+            double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
+            double p = phi * pb[d] + (1.0 - phi) * g[d];
+            double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
+            x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
+        }
+        if (qc_rng_uniform(&o->rng) < pmut) {
+            size_t d = (size_t)qc_rng_below(&o->rng, dim);
+            x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
+        }
+    }
+}
+
+/* --- ask / tell ------------------------------------------------------------ */
+
+const double *qc_moqpso_ask(const qc_moqpso *o, size_t *n)
+{
+    if (o->done) {
+        *n = 0;
+        return NULL;
+    }
+    *n = (size_t)o->n;
+    return o->x;
+}
+
+int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const double *aux,
+                   qc_error *err)
+{
+    const size_t n = (size_t)o->n, dim = (size_t)o->dim;
+    if (o->done)
+        return qc_fail(err, QC_EINVAL, NULL, "the optimizer has finished; nothing was asked");
+    if (!f || !viol || (o->naux && !aux))
+        return qc_fail(err, QC_EINVAL, NULL, "objectives, violations or aux values missing");
+    /* Check everything first so that a refused tell leaves the state as it was. */
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(f[2 * i]) || !isfinite(f[2 * i + 1]) || !isfinite(viol[i]))
+            return qc_fail(err, QC_ENUMERIC, NULL,
+                           "evaluation %zu is not finite (f %g %g, viol %g)", i, f[2 * i],
+                           f[2 * i + 1], viol[i]);
+        if (viol[i] < 0)
+            return qc_fail(err, QC_EINVAL, NULL, "evaluation %zu has a negative violation %g", i,
+                           viol[i]);
+    }
+
+    for (size_t i = 0; i < n; i++) {
+        const double *fi = f + 2 * i;
+        int take;
+        if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]))
+            take = 1;
+        else if (qc_pareto_dominates(o->pf + 2 * i, o->pv[i], fi, viol[i]))
+            take = 0;
+        else
+            take = qc_rng_uniform(&o->rng) < 0.5;
+        if (take) {
+            memcpy(o->px + i * dim, o->x + i * dim, dim * sizeof *o->px);
+            o->pf[2 * i] = fi[0];
+            o->pf[2 * i + 1] = fi[1];
+            o->pv[i] = viol[i];
+        }
+    }
+    archive_update(o, f, viol, aux);
+    o->iter++;
+    o->sims += o->cost * o->n;
+    if (o->iter >= o->max_iter) {
+        o->done = 1;
+        return QC_OK;
+    }
+    move_swarm(o);
+    return QC_CONTINUE;
+}
+
+/* --- queries --------------------------------------------------------------- */
+
+long qc_moqpso_iteration(const qc_moqpso *o)
+{
+    return o->iter;
+}
+
+long qc_moqpso_simulations(const qc_moqpso *o)
+{
+    return o->sims;
+}
+
+long qc_moqpso_budget_used_max(const qc_moqpso *o)
+{
+    return o->max_iter * o->n * o->cost;
+}
+
+size_t qc_moqpso_archive_size(const qc_moqpso *o)
+{
+    return o->k;
+}
+
+const double *qc_moqpso_archive_x(const qc_moqpso *o)
+{
+    return o->ax;
+}
+
+const double *qc_moqpso_archive_f(const qc_moqpso *o)
+{
+    return o->af;
+}
+
+const double *qc_moqpso_archive_viol(const qc_moqpso *o)
+{
+    return o->av;
+}
+
+const double *qc_moqpso_archive_aux(const qc_moqpso *o)
+{
+    return o->aaux;
+}
+
+/* --- checkpoints ----------------------------------------------------------- */
+
+/* The parameters as bytes: saved first and compared byte for byte on load, so
+ * a checkpoint only resumes the run it came from. */
+static void put_params(qc_buf *b, const qc_moqpso_params *p)
+{
+    const qc_moqpso_spec *s = &p->spec;
+    qc_buf_put_i64(b, p->dim);
+    qc_buf_put_f64s(b, p->lo, (size_t)p->dim);
+    qc_buf_put_f64s(b, p->hi, (size_t)p->dim);
+    qc_buf_put_i64(b, p->cost);
+    qc_buf_put_i64(b, p->naux);
+    qc_buf_put_i64(b, s->particles);
+    qc_buf_put_i64(b, s->budget);
+    qc_buf_put_f64(b, s->beta_min);
+    qc_buf_put_f64(b, s->beta_max);
+    qc_buf_put_f64(b, s->guide_perc);
+    qc_buf_put_f64(b, s->guide_prox);
+    qc_buf_put_f64(b, s->extreme_guide);
+    qc_buf_put_f64(b, s->mutation);
+    qc_buf_put_f64(b, s->cluster_tol);
+    qc_buf_put_i64(b, s->archive);
+}
+
+int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
+{
+    const size_t n = (size_t)o->n, dim = (size_t)o->dim, k = o->k;
+    qc_moqpso_params p = {
+        .dim = o->dim, .lo = o->lo, .hi = o->hi, .spec = o->spec, .cost = o->cost, .naux = o->naux};
+    qc_buf_put(b, moqpso_magic, sizeof moqpso_magic);
+    put_params(b, &p);
+    qc_buf_put_i64(b, o->iter);
+    qc_buf_put_i64(b, o->sims);
+    qc_buf_put_i64(b, o->done);
+    for (int j = 0; j < 4; j++)
+        qc_buf_put_u64(b, o->rng.s[j]);
+    qc_buf_put_f64s(b, o->x, n * dim);
+    qc_buf_put_f64s(b, o->px, n * dim);
+    qc_buf_put_f64s(b, o->pf, 2 * n);
+    qc_buf_put_f64s(b, o->pv, n);
+    qc_buf_put_u64(b, k);
+    qc_buf_put_f64s(b, o->ax, k * dim);
+    qc_buf_put_f64s(b, o->af, 2 * k);
+    qc_buf_put_f64s(b, o->av, k);
+    if (o->naux)
+        qc_buf_put_f64s(b, o->aaux, k * (size_t)o->naux);
+    return b->failed ? QC_ENOMEM : QC_OK;
+}
+
+static int check_params(const qc_moqpso_params *p, qc_reader *r, qc_error *err)
+{
+    qc_buf echo;
+    qc_buf_init(&echo);
+    put_params(&echo, p);
+    if (echo.failed) {
+        qc_buf_free(&echo);
+        return qc_fail(err, QC_ENOMEM, NULL, "out of memory checking a checkpoint");
+    }
+    int same = r->len - r->pos >= echo.len && memcmp(r->data + r->pos, echo.data, echo.len) == 0;
+    if (same)
+        r->pos += echo.len;
+    qc_buf_free(&echo);
+    if (!same)
+        return qc_fail(err, QC_EFORMAT, NULL,
+                       "the MOQPSO checkpoint was made with other parameters (or is truncated)");
+    return QC_OK;
+}
+
+static int all_finite(const double *v, size_t n)
+{
+    for (size_t j = 0; j < n; j++)
+        if (!isfinite(v[j]))
+            return 0;
+    return 1;
+}
+
+int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_error *err)
+{
+    char magic[sizeof moqpso_magic];
+    int rc = validate(p, err);
+    *out = NULL;
+    if (rc != QC_OK)
+        return rc;
+    qc_reader_get(r, magic, sizeof magic);
+    if (r->failed || memcmp(magic, moqpso_magic, sizeof magic) != 0)
+        return qc_fail(err, QC_EFORMAT, NULL, "not a MOQPSO checkpoint of this version");
+    rc = check_params(p, r, err);
+    if (rc != QC_OK)
+        return rc;
+    qc_moqpso *o = alloc_state(p);
+    if (!o)
+        return qc_fail(err, QC_ENOMEM, NULL, "out of memory loading a MOQPSO checkpoint");
+    const size_t n = (size_t)o->n, dim = (size_t)o->dim, na = (size_t)o->naux;
+    int64_t iter = qc_reader_i64(r), sims = qc_reader_i64(r), done = qc_reader_i64(r);
+    for (int j = 0; j < 4; j++)
+        o->rng.s[j] = qc_reader_u64(r);
+    qc_reader_f64s(r, o->x, n * dim);
+    qc_reader_f64s(r, o->px, n * dim);
+    qc_reader_f64s(r, o->pf, 2 * n);
+    qc_reader_f64s(r, o->pv, n);
+    uint64_t k = qc_reader_u64(r);
+    int ok = !r->failed && k <= o->cap;
+    if (ok) {
+        qc_reader_f64s(r, o->ax, (size_t)k * dim);
+        qc_reader_f64s(r, o->af, 2 * (size_t)k);
+        qc_reader_f64s(r, o->av, (size_t)k);
+        if (na)
+            qc_reader_f64s(r, o->aaux, (size_t)k * na);
+    }
+    if (r->failed) {
+        qc_moqpso_free(o);
+        return qc_fail(err, QC_EFORMAT, NULL, "the MOQPSO checkpoint is truncated");
+    }
+    ok = ok && iter >= 0 && iter <= o->max_iter && sims == iter * o->n * o->cost &&
+         done == (iter == o->max_iter) && (k == 0) == (iter == 0) &&
+         (o->rng.s[0] | o->rng.s[1] | o->rng.s[2] | o->rng.s[3]) && all_finite(o->x, n * dim) &&
+         all_finite(o->px, n * dim) && all_finite(o->pf, 2 * n) && all_finite(o->pv, n) &&
+         all_finite(o->ax, (size_t)k * dim) && all_finite(o->af, 2 * (size_t)k) &&
+         all_finite(o->av, (size_t)k);
+    if (!ok) {
+        qc_moqpso_free(o);
+        return qc_fail(err, QC_EFORMAT, NULL, "the MOQPSO checkpoint is inconsistent");
+    }
+    o->iter = (long)iter;
+    o->sims = (long)sims;
+    o->done = (int)done;
+    o->k = (size_t)k;
+    *out = o;
+    return QC_OK;
+}
