@@ -109,20 +109,31 @@ static int inverse3(const double A[3][3], double R[3][3])
     return 0;
 }
 
+/* M, C, K of design x and the inverse of the effective stiffness
+ * Kh = K + 4M/dt^2 + 2C/dt, factored once per design. -1 for an invalid
+ * design or a singular Kh. */
+static int newmark_setup(const qc_model *m, const double *x, double M[3], double C[3][3],
+                         double K[3][3], double Ki[3][3])
+{
+    if (!valid_design(m, x))
+        return -1;
+    matrices(m, x, M, C, K);
+    const double dt = m->dt, c0 = 4.0 / (dt * dt), c2 = 2.0 / dt;
+    double Kh[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            Kh[i][j] = K[i][j] + c2 * C[i][j] + (i == j ? c0 * M[i] : 0.0);
+    return inverse3(Kh, Ki);
+}
+
 int qc_model_reference(const qc_model *m, const double *x, double *aw, double *ws_max,
                        const qc_history *h)
 {
     *aw = *ws_max = NAN;
-    if (!valid_design(m, x))
+    double M[3], C[3][3], K[3][3], Ki[3][3];
+    if (newmark_setup(m, x, M, C, K, Ki) != 0)
         return QC_ENUMERIC;
-    double M[3], C[3][3], K[3][3], Kh[3][3], Ki[3][3];
-    matrices(m, x, M, C, K);
     const double dt = m->dt, c0 = 4.0 / (dt * dt), c1 = 4.0 / dt, c2 = 2.0 / dt;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            Kh[i][j] = K[i][j] + c2 * C[i][j] + (i == j ? c0 * M[i] : 0.0);
-    if (inverse3(Kh, Ki) != 0)
-        return QC_ENUMERIC;
 
     const double kp1 = x[QC_X_KP1], s = qc_model_static_offset(m, x);
     const double *xi = m->road.xi, *xid = m->road.xidot;
@@ -207,16 +218,10 @@ typedef struct lanes {
 /* Per-design coefficients; returns 0, or -1 for an invalid design. */
 static int lane_setup(const qc_model *m, const double *x, lanes *L, int l)
 {
-    if (!valid_design(m, x))
+    double M[3], C[3][3], K[3][3], Ki[3][3];
+    if (newmark_setup(m, x, M, C, K, Ki) != 0)
         return -1;
-    double M[3], C[3][3], K[3][3], Kh[3][3], Ki[3][3];
-    matrices(m, x, M, C, K);
     const double dt = m->dt, c0 = 4.0 / (dt * dt), c1 = 4.0 / dt, c2 = 2.0 / dt;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            Kh[i][j] = K[i][j] + c2 * C[i][j] + (i == j ? c0 * M[i] : 0.0);
-    if (inverse3(Kh, Ki) != 0)
-        return -1;
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
             /* P = Ki (c0 M + c2 C - K), Q = c1 Ki M */
