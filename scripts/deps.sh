@@ -3,8 +3,9 @@
 # Usage: scripts/deps.sh [build] [test]   (build is always implied)
 set -euo pipefail
 
-need_node=0
-want=(cmake make gcc pkg-config libjansson-dev libsqlite3-dev libmicrohttpd-dev sqlite3 curl)
+# Node.js and npm: the web page's plotting library comes from the npm registry.
+need_node=1
+want=(cmake make gcc libc6-dev pkg-config ca-certificates libjansson-dev libsqlite3-dev libmicrohttpd-dev sqlite3 curl)
 for what in "$@"; do
   case "$what" in
     build) ;;
