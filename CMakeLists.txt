@@ -25,6 +25,16 @@ if(QCAR_SANITIZER STREQUAL "address")
 elseif(QCAR_SANITIZER STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+elseif(QCAR_SANITIZER STREQUAL "fuzzer")
+  # libFuzzer targets (tests/fuzz) with ASan+UBSan; clang only (CC=clang).
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "QCAR_SANITIZER=fuzzer needs clang (CC=clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(NOT QCAR_SANITIZER STREQUAL "")
+  message(FATAL_ERROR "QCAR_SANITIZER=${QCAR_SANITIZER}: use '', address, thread or fuzzer")
 endif()
 
 # core/: the numerics. Links libm only; the compiler enforces the boundary.
@@ -84,4 +94,34 @@ foreach(t ${QCAR_SERVER_TESTS})
 endforeach()
 if(EXISTS ${CMAKE_SOURCE_DIR}/tests/cli.cmake)
   include(${CMAKE_SOURCE_DIR}/tests/cli.cmake)
+endif()
+
+# Fuzz targets (tests/fuzz): libFuzzer binaries in a QCAR_SANITIZER=fuzzer
+# build; in every other build the same targets link a small driver that
+# replays the regression inputs (tests/fuzz/regress/<target>) under ctest.
+if(TARGET qcard)
+  set(QCAR_FUZZ_DAEMON_SOURCES
+    ${CMAKE_SOURCE_DIR}/server/http.c ${CMAKE_SOURCE_DIR}/server/api.c
+    ${CMAKE_SOURCE_DIR}/server/static.c ${CMAKE_SOURCE_DIR}/server/worker.c
+    ${CMAKE_SOURCE_DIR}/server/metrics.c ${CMAKE_SOURCE_DIR}/server/log.c)
+  foreach(t jobspec route)
+    set(src ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${t}.c)
+    if(QCAR_SANITIZER STREQUAL "fuzzer")
+      add_executable(fuzz_${t} ${src})
+      target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    else()
+      add_executable(fuzz_${t} ${src} ${CMAKE_SOURCE_DIR}/tests/fuzz/driver.c)
+    endif()
+    target_link_libraries(fuzz_${t} PRIVATE qcserver)
+    if(t STREQUAL "route")
+      target_sources(fuzz_${t} PRIVATE ${QCAR_FUZZ_DAEMON_SOURCES})
+      target_link_libraries(fuzz_${t} PRIVATE qcstore PkgConfig::MHD PkgConfig::SQLITE3)
+    endif()
+    set(replay "")
+    if(QCAR_SANITIZER STREQUAL "fuzzer")
+      set(replay -runs=0) # run each input once, do not fuzz
+    endif()
+    add_test(NAME fuzz.regress_${t}
+             COMMAND fuzz_${t} ${replay} ${CMAKE_SOURCE_DIR}/tests/fuzz/regress/${t})
+  endforeach()
 endif()

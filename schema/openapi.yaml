@@ -470,6 +470,12 @@ components:
           oneOf: [{$ref: '#/components/schemas/Timestamp'}, {type: 'null'}]
         updated_at: {$ref: '#/components/schemas/Timestamp'}
         attempts: {type: integer, minimum: 0, description: claims that did not end in a clean release}
+        instance:
+          oneOf: [{type: string}, {type: 'null'}]
+          description: |
+            The qcard instance (`--instance`, default HOST:PID) of the latest claim of this job:
+            the one running it now, or the one that ran it last; null before the first claim.
+            With several instances on one PostgreSQL database, any of them may run any job.
         cancel_requested: {type: boolean}
         run_seconds: {type: number, minimum: 0, description: compute time over all attempts}
         error:

@@ -5,11 +5,11 @@ set -euo pipefail
 
 # Node.js and npm: the web page's plotting library comes from the npm registry.
 need_node=1
-want=(cmake make gcc libc6-dev pkg-config ca-certificates libjansson-dev libsqlite3-dev libmicrohttpd-dev sqlite3 curl)
+want=(cmake make gcc libc6-dev pkg-config ca-certificates libjansson-dev libsqlite3-dev libmicrohttpd-dev libpq-dev sqlite3 curl)
 for what in "$@"; do
   case "$what" in
     build) ;;
-    test) want+=(clang llvm libclang-rt-14-dev chromium wrk); need_node=1 ;;
+    test) want+=(clang llvm libclang-rt-14-dev chromium wrk postgresql); need_node=1 ;;
     *) echo "deps.sh: unknown set '$what'" >&2; exit 2 ;;
   esac
 done

@@ -2,9 +2,10 @@
  * api.c - routes and handlers of the v1 API (see api.h and
  * schema/openapi.yaml, which describes every answer below).
  *
- * Request flow: route by path (a fixed table of templates), then method
- * (405 with Allow), then authentication for writes (Bearer token, when
- * configured), then the handler. Handlers translate: JSON <-> qc_job (via
+ * Request flow: route by path and method (qcd_api_match, a pure function
+ * of the two strings: 404, or 405 with Allow), then authentication (--token
+ * for writes, --token-read for reads but health and the contracts: 401, or
+ * 403 for the read token on a write), then the handler. Handlers translate: JSON <-> qc_job (via
  * server/jobspec), store rows <-> job resources, stored result bytes ->
  * responses. Every error is an RFC 9457 problem (http.h); validation problems
  * carry `errors`, a list of {path, message} from the job-spec layer.
@@ -14,7 +15,8 @@
  * (unknown field, wrong type, out of range: then `errors` names each field
  * and rule), 413 body too large, 415
  * not application/json, 404, 405, 409 (state conflicts), 429 queue full,
- * 503 database busy or shutting down.
+ * 503 database busy, storage unavailable (read-only, full: nothing stored)
+ * or shutting down.
  */
 #include "api.h"
 #include "jobspec.h"
@@ -26,6 +28,7 @@
 #include "static.h"
 #include "store.h"
 
+#include <errno.h>
 #include <inttypes.h>
 #include <math.h>
 #include <pthread.h>
@@ -37,7 +40,7 @@
 
 struct qcd_api {
     qcd_api_config cfg;
-    char *db_path, *token;
+    char *db_path, *token, *token_read;
     qcd_static *web;
     char *openapi, *job_schema, *result_schema;
     size_t openapi_len, job_schema_len, result_schema_len;
@@ -89,12 +92,14 @@ qcd_api *qcd_api_create(const qcd_api_config *cfg, char *err, size_t errlen)
     api->cfg = *cfg;
     api->db_path = strdup(cfg->db_path);
     api->token = cfg->token && cfg->token[0] ? strdup(cfg->token) : NULL;
+    api->token_read = cfg->token_read && cfg->token_read[0] ? strdup(cfg->token_read) : NULL;
     api->web = qcd_static_open(cfg->web_dir);
     if (!api->db_path || !api->web || pthread_key_create(&api->store_key, close_store) != 0) {
         snprintf(err, errlen, "out of memory");
         qcd_static_free(api->web);
         free(api->db_path);
         free(api->token);
+        free(api->token_read);
         free(api);
         return NULL;
     }
@@ -126,6 +131,7 @@ void qcd_api_free(qcd_api *api)
     free(api->result_schema);
     free(api->db_path);
     free(api->token);
+    free(api->token_read);
     free(api);
 }
 
@@ -145,13 +151,21 @@ static enum MHD_Result store_problem(qcd_request *rq, int rc, qcd_store *s)
     }
     qcd_log(QCD_LOG_ERROR, "%s %s: store: %s (%s)", rq->method, rq->url, qcd_store_strerror(rc),
             s ? qcd_store_errmsg(s) : "no connection");
+    if (rc == QCD_EIO) { /* nothing was stored: say so, and that it may pass */
+        static const char *const h[] = {"Retry-After", "10", ARRAY_END};
+        char d[300];
+        snprintf(d, sizeof d, "the database cannot store this now (%s); nothing was changed",
+                 s ? qcd_store_errmsg(s) : "no connection");
+        return qcd_http_problem(rq, 503, "storage-unavailable", NULL, d, NULL, h);
+    }
     return qcd_http_problem(rq, 500, "internal", NULL, "database error", NULL, NULL);
 }
 
 static enum MHD_Result no_store(qcd_request *rq)
 {
+    static const char *const h[] = {"Retry-After", "10", ARRAY_END};
     return qcd_http_problem(rq, 503, "database-unavailable", NULL, "the database cannot be opened",
-                            NULL, NULL);
+                            NULL, h);
 }
 
 static enum MHD_Result not_found_job(qcd_request *rq, const char *id)
@@ -223,6 +237,7 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     json_object_set_new(j, "finished_at", time_or_null(r->finished_at));
     json_object_set_new(j, "updated_at", time_or_null(r->updated_at));
     json_object_set_new(j, "attempts", json_integer(r->attempts));
+    json_object_set_new(j, "instance", r->instance ? json_string(r->instance) : json_null());
     json_object_set_new(j, "cancel_requested", json_boolean(r->cancel_requested));
     json_object_set_new(j, "run_seconds", json_real(r->run_seconds));
     if (r->has_error) {
@@ -313,11 +328,18 @@ static json_t *spec_errors(const qc_spec_errors *errs, const char *prefix)
     return a;
 }
 
+/* Append {path, message}; both may quote the request (cut at a byte count),
+ * so they are made valid UTF-8 first (jansson refuses anything else). */
 static void add_error(json_t *errors, const char *path, const char *message)
 {
+    char p[256], m[512];
+    snprintf(p, sizeof p, "%s", path);
+    snprintf(m, sizeof m, "%s", message);
+    qcd_utf8_sanitize(p);
+    qcd_utf8_sanitize(m);
     json_t *e = json_object();
-    json_object_set_new(e, "path", json_string(path));
-    json_object_set_new(e, "message", json_string(message));
+    json_object_set_new(e, "path", json_string(p));
+    json_object_set_new(e, "message", json_string(m));
     json_array_append_new(errors, e);
 }
 
@@ -333,17 +355,53 @@ static enum MHD_Result invalid(qcd_request *rq, json_t *errors, size_t dropped)
                             NULL);
 }
 
-static int authorized(const qcd_api *api, const qcd_request *rq)
+/* The bearer token of the request, or NULL when there is none. */
+static const char *bearer(const qcd_request *rq)
 {
-    if (!api->token)
-        return 1;
     const char *h = qcd_http_header(rq, "Authorization");
     if (!h || strncasecmp(h, "Bearer ", 7) != 0)
-        return 0;
+        return NULL;
     h += 7;
     while (*h == ' ')
         h++;
-    return qcd_secure_equal(h, api->token);
+    return h;
+}
+
+/* 0 when the request may go on, else the status to answer: 401 (no or a
+ * wrong token), 403 (the read token on a write). Both tokens are compared
+ * in constant time (qcd_secure_equal), each every time, so the answer's
+ * timing does not tell which one matched. */
+static int authorized(const qcd_api *api, const qcd_request *rq, int write, int read_protected)
+{
+    int need = write ? api->token != NULL : read_protected && api->token_read != NULL;
+    if (!need)
+        return 0;
+    const char *t = bearer(rq);
+    if (!t)
+        return 401;
+    int w = api->token ? qcd_secure_equal(t, api->token) : 0;
+    int r = api->token_read ? qcd_secure_equal(t, api->token_read) : 0;
+    if (w)
+        return 0;
+    if (r)
+        return write ? 403 : 0;
+    return 401;
+}
+
+static enum MHD_Result unauthorized(qcd_request *rq, int status)
+{
+    if (status == 403)
+        return qcd_http_problem(rq, 403, "forbidden", NULL,
+                                "the read token (--token-read) cannot write; use the write token",
+                                NULL, NULL);
+    int sent = qcd_http_header(rq, "Authorization") != NULL;
+    static const char *const h0[] = {"WWW-Authenticate", "Bearer realm=\"qcard\"", ARRAY_END};
+    static const char *const h1[] = {"WWW-Authenticate",
+                                     "Bearer realm=\"qcard\", error=\"invalid_token\"", ARRAY_END};
+    return qcd_http_problem(rq, 401, "unauthorized", NULL,
+                            sent ? "the bearer token is not valid here"
+                                 : "this daemon needs Authorization: Bearer <token> here",
+                            NULL, sent ? h1 : h0);
 }
 
 /* ---- handlers ----------------------------------------------------------- */
@@ -406,10 +464,12 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
     if (rc != QCD_OK)
         return store_problem(rq, rc, s);
     qcd_metrics_job_submitted();
-    qcd_workers_wake(api->cfg.workers);
     qcd_log(QCD_LOG_INFO, "job %s: submitted", id);
     qcd_job_row row;
     rc = qcd_store_get(s, id, 1, &row);
+    /* Wake a runner after reading the row back: the 202 shows the job as
+     * submitted, not already claimed. */
+    qcd_workers_wake(api->cfg.workers);
     if (rc != QCD_OK)
         return store_problem(rq, rc, s);
     char loc[64];
@@ -423,71 +483,49 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
 typedef struct arg_check {
     const char *const *allowed;
     const char *bad;
+    unsigned bare; /* bit i: allowed[i] was given without "=value" */
 } arg_check;
 
 static enum MHD_Result arg_iter(void *cls, enum MHD_ValueKind kind, const char *key,
                                 const char *value)
 {
     (void)kind;
-    (void)value;
     arg_check *a = cls;
     for (size_t i = 0; a->allowed[i]; i++)
-        if (strcmp(key, a->allowed[i]) == 0)
+        if (strcmp(key, a->allowed[i]) == 0) {
+            if (!value)
+                a->bare |= 1u << i;
             return MHD_YES;
+        }
     a->bad = key;
     return MHD_NO;
+}
+
+/* The value of query parameter i of ac: "" when given bare ("?limit"), so
+ * that it is refused rather than taken as absent. */
+static const char *arg_value(const qcd_request *rq, const arg_check *ac, size_t i)
+{
+    const char *v = qcd_http_query(rq, ac->allowed[i]);
+    return v ? v : (ac->bare & (1u << i)) ? "" : NULL;
 }
 
 static enum MHD_Result list_jobs(qcd_api *api, qcd_request *rq)
 {
     static const char *const allowed[] = {"status", "limit", "cursor", NULL};
-    arg_check ac = {allowed, NULL};
+    arg_check ac = {allowed, NULL, 0};
     MHD_get_connection_values(rq->conn, MHD_GET_ARGUMENT_KIND, arg_iter, &ac);
     json_t *errors = json_array();
-    if (ac.bad) {
-        char m[160];
-        snprintf(m, sizeof m, "unknown query parameter '%.60s' (status, limit, cursor)", ac.bad);
-        add_error(errors, "", m);
-    }
-    const char *sv = qcd_http_query(rq, "status");
-    int status = -1;
-    if (sv && (status = qcd_status_parse(sv)) < 0)
-        add_error(errors, "status", "must be one of queued, running, succeeded, failed, cancelled");
-    const char *lv = qcd_http_query(rq, "limit");
-    long limit = QCD_LIST_DEFAULT;
-    if (lv) {
-        char *end;
-        limit = strtol(lv, &end, 10);
-        if (*lv == '\0' || *end != '\0' || limit < 1 || limit > QCD_LIST_MAX) {
-            char m[64];
-            snprintf(m, sizeof m, "must be an integer from 1 to %d", QCD_LIST_MAX);
-            add_error(errors, "limit", m);
-        }
-    }
-    const char *cv = qcd_http_query(rq, "cursor");
-    int64_t after_created = 0;
-    char after_id[33] = "";
-    if (cv) {
-        char raw[96];
-        long n = strlen(cv) < 120 ? qcd_b64url_decode(cv, raw, sizeof raw - 1) : -1;
-        long long created = 0;
-        int ok = 0;
-        if (n > 0) {
-            raw[n] = '\0';
-            char idbuf[40];
-            if (sscanf(raw, "v1:%lld:%39s", &created, idbuf) == 2 && qcd_valid_id(idbuf)) {
-                memcpy(after_id, idbuf, 33); /* qcd_valid_id: exactly 32 digits */
-                after_created = created;
-                ok = 1;
-            }
-        }
-        if (!ok)
-            add_error(errors, "cursor", "not a cursor this API returned");
-    }
-    if (json_array_size(errors) > 0)
+    qcd_list_query lq;
+    if (qcd_api_list_query(arg_value(rq, &ac, 0), arg_value(rq, &ac, 1), arg_value(rq, &ac, 2),
+                           ac.bad, &lq, errors) != 0)
         return qcd_http_problem(rq, 400, "bad-query", NULL, "invalid query parameters", errors,
                                 NULL);
     json_decref(errors);
+    int status = lq.status;
+    long limit = lq.limit;
+    const char *cv = lq.has_cursor ? lq.after_id : NULL;
+    int64_t after_created = lq.after_created;
+    const char *after_id = lq.after_id;
     qcd_store *s = thread_store(api);
     if (!s)
         return no_store(rq);
@@ -901,48 +939,144 @@ static enum MHD_Result contract(qcd_request *rq, const char *text, size_t len, c
 
 /* ---- routing -------------------------------------------------------------- */
 
-qcd_route qcd_api_route(const char *url)
-{
-    static const char prefix[] = "/api/v1/jobs/";
-    if (strcmp(url, "/api/v1/jobs") == 0)
-        return QCD_ROUTE_JOBS;
-    if (strncmp(url, prefix, sizeof prefix - 1) == 0) {
-        const char *sub = strchr(url + sizeof prefix - 1, '/');
-        if (!sub)
-            return QCD_ROUTE_JOB;
-        static const struct {
-            const char *name;
-            qcd_route r;
-        } subs[] = {{"/cancel", QCD_ROUTE_CANCEL},
-                    {"/result", QCD_ROUTE_RESULT},
-                    {"/pareto", QCD_ROUTE_PARETO},
-                    {"/statistics", QCD_ROUTE_STATISTICS},
-                    {"/histograms", QCD_ROUTE_HISTOGRAMS}};
-        for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++)
-            if (strcmp(sub, subs[i].name) == 0)
-                return subs[i].r;
-        return QCD_ROUTE_OTHER;
-    }
-    static const struct {
-        const char *path;
-        qcd_route r;
-    } fixed[] = {{"/api/v1/evaluate", QCD_ROUTE_EVALUATE},
-                 {"/api/v1/health", QCD_ROUTE_HEALTH},
-                 {"/metrics", QCD_ROUTE_METRICS},
-                 {"/api/v1/schema/job", QCD_ROUTE_SCHEMA},
-                 {"/api/v1/schema/result", QCD_ROUTE_RESULT_SCHEMA},
-                 {"/api/v1/openapi.yaml", QCD_ROUTE_OPENAPI}};
-    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
-        if (strcmp(url, fixed[i].path) == 0)
-            return fixed[i].r;
-    if (strncmp(url, "/api/", 5) == 0 || strcmp(url, "/api") == 0)
-        return QCD_ROUTE_OTHER;
-    return QCD_ROUTE_STATIC;
-}
-
 static int is(const char *m, const char *want)
 {
     return strcmp(m, want) == 0;
+}
+
+void qcd_api_match(const char *method, const char *url, qcd_match *mt)
+{
+    static const char prefix[] = "/api/v1/jobs";
+    const size_t pl = sizeof prefix - 1;
+    memset(mt, 0, sizeof *mt);
+    mt->route = QCD_ROUTE_OTHER;
+    if (!url || !method)
+        return;
+    if (strcmp(url, prefix) == 0) {
+        mt->route = QCD_ROUTE_JOBS;
+    } else if (strncmp(url, prefix, pl) == 0 && url[pl] == '/') {
+        const char *rest = url + pl + 1;
+        const char *slash = strchr(rest, '/');
+        size_t idl = slash ? (size_t)(slash - rest) : strlen(rest);
+        if (idl == 0 || idl >= sizeof mt->id)
+            return; /* 404: no such resource */
+        memcpy(mt->id, rest, idl);
+        mt->id[idl] = '\0';
+        mt->id_ok = qcd_valid_id(mt->id);
+        const char *sub = slash ? slash + 1 : NULL;
+        static const struct {
+            const char *name;
+            qcd_route r;
+        } subs[] = {{"cancel", QCD_ROUTE_CANCEL},
+                    {"result", QCD_ROUTE_RESULT},
+                    {"pareto", QCD_ROUTE_PARETO},
+                    {"statistics", QCD_ROUTE_STATISTICS},
+                    {"histograms", QCD_ROUTE_HISTOGRAMS}};
+        if (!sub)
+            mt->route = QCD_ROUTE_JOB;
+        for (size_t i = 0; sub && i < sizeof subs / sizeof subs[0]; i++)
+            if (is(sub, subs[i].name))
+                mt->route = subs[i].r;
+        if (mt->route == QCD_ROUTE_OTHER)
+            return; /* 404 */
+    } else {
+        static const struct {
+            const char *path;
+            qcd_route r;
+        } fixed[] = {{"/api/v1/evaluate", QCD_ROUTE_EVALUATE},
+                     {"/api/v1/health", QCD_ROUTE_HEALTH},
+                     {"/metrics", QCD_ROUTE_METRICS},
+                     {"/api/v1/schema/job", QCD_ROUTE_SCHEMA},
+                     {"/api/v1/schema/result", QCD_ROUTE_RESULT_SCHEMA},
+                     {"/api/v1/openapi.yaml", QCD_ROUTE_OPENAPI}};
+        for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+            if (is(url, fixed[i].path))
+                mt->route = fixed[i].r;
+        if (mt->route == QCD_ROUTE_OTHER) {
+            if (strncmp(url, "/api/", 5) != 0 && !is(url, "/api"))
+                mt->route = QCD_ROUTE_STATIC;
+            return; /* static files check their own methods; /api/... is a 404 */
+        }
+    }
+    int get = is(method, "GET") || is(method, "HEAD");
+    switch (mt->route) {
+    case QCD_ROUTE_JOBS:
+        mt->allow = "GET, HEAD, POST";
+        mt->method_ok = get || is(method, "POST");
+        break;
+    case QCD_ROUTE_JOB:
+        mt->allow = "GET, HEAD, DELETE";
+        mt->method_ok = get || is(method, "DELETE");
+        break;
+    case QCD_ROUTE_CANCEL:
+    case QCD_ROUTE_EVALUATE:
+        mt->allow = "POST";
+        mt->method_ok = is(method, "POST");
+        break;
+    default:
+        mt->allow = "GET, HEAD";
+        mt->method_ok = get;
+        break;
+    }
+    mt->write = mt->method_ok && !get;
+    /* Reads that need --token-read when it is set: everything but the
+     * liveness check and the published contracts. */
+    mt->read_protected = get && mt->route != QCD_ROUTE_HEALTH && mt->route != QCD_ROUTE_SCHEMA &&
+                         mt->route != QCD_ROUTE_RESULT_SCHEMA && mt->route != QCD_ROUTE_OPENAPI;
+}
+
+qcd_route qcd_api_route(const char *url)
+{
+    qcd_match mt;
+    qcd_api_match("GET", url, &mt);
+    return mt.route;
+}
+
+int qcd_api_list_query(const char *status, const char *limit, const char *cursor,
+                       const char *unknown, qcd_list_query *q, json_t *errors)
+{
+    memset(q, 0, sizeof *q);
+    q->status = -1;
+    q->limit = QCD_LIST_DEFAULT;
+    size_t before = json_array_size(errors);
+    if (unknown) {
+        char m[160];
+        snprintf(m, sizeof m, "unknown query parameter '%.60s' (status, limit, cursor)", unknown);
+        add_error(errors, "", m);
+    }
+    if (status && (q->status = qcd_status_parse(status)) < 0)
+        add_error(errors, "status", "must be one of queued, running, succeeded, failed, cancelled");
+    if (limit) {
+        char *end;
+        errno = 0;
+        long v = strtol(limit, &end, 10);
+        if (errno || *limit == '\0' || *end != '\0' || v < 1 || v > QCD_LIST_MAX) {
+            char m[64];
+            snprintf(m, sizeof m, "must be an integer from 1 to %d", QCD_LIST_MAX);
+            add_error(errors, "limit", m);
+        } else {
+            q->limit = v;
+        }
+    }
+    if (cursor) {
+        char raw[96];
+        long n = strlen(cursor) < 120 ? qcd_b64url_decode(cursor, raw, sizeof raw - 1) : -1;
+        long long created = 0;
+        int ok = 0;
+        if (n > 0) {
+            raw[n] = '\0';
+            char idbuf[40];
+            if (sscanf(raw, "v1:%lld:%39s", &created, idbuf) == 2 && qcd_valid_id(idbuf)) {
+                memcpy(q->after_id, idbuf, 33); /* qcd_valid_id: exactly 32 digits */
+                q->after_created = created;
+                ok = 1;
+            }
+        }
+        if (!ok)
+            add_error(errors, "cursor", "not a cursor this API returned");
+        q->has_cursor = ok;
+    }
+    return json_array_size(errors) > before ? -1 : 0;
 }
 
 enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
@@ -950,96 +1084,29 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
     qcd_api *api = ctx;
     const char *url = rq->url, *m = rq->method;
     int get = is(m, "GET") || is(m, "HEAD");
-    static const char prefix[] = "/api/v1/jobs";
-    const size_t pl = sizeof prefix - 1;
 
-    /* Which route? */
-    char id[40] = "";
-    const char *sub = NULL;
-    if (strcmp(url, prefix) == 0) {
-        rq->route = QCD_ROUTE_JOBS;
-    } else if (strncmp(url, prefix, pl) == 0 && url[pl] == '/') {
-        const char *rest = url + pl + 1;
-        const char *slash = strchr(rest, '/');
-        size_t idl = slash ? (size_t)(slash - rest) : strlen(rest);
-        if (idl == 0 || idl >= sizeof id) {
-            rq->route = QCD_ROUTE_OTHER;
-            return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
-        }
-        memcpy(id, rest, idl);
-        id[idl] = '\0';
-        sub = slash ? slash + 1 : NULL;
-        if (!sub)
-            rq->route = QCD_ROUTE_JOB;
-        else if (is(sub, "cancel"))
-            rq->route = QCD_ROUTE_CANCEL;
-        else if (is(sub, "result"))
-            rq->route = QCD_ROUTE_RESULT;
-        else if (is(sub, "pareto"))
-            rq->route = QCD_ROUTE_PARETO;
-        else if (is(sub, "statistics"))
-            rq->route = QCD_ROUTE_STATISTICS;
-        else if (is(sub, "histograms"))
-            rq->route = QCD_ROUTE_HISTOGRAMS;
-        else {
-            rq->route = QCD_ROUTE_OTHER;
-            return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
-        }
-    } else if (is(url, "/api/v1/evaluate")) {
-        rq->route = QCD_ROUTE_EVALUATE;
-    } else if (is(url, "/api/v1/health")) {
-        rq->route = QCD_ROUTE_HEALTH;
-    } else if (is(url, "/metrics")) {
-        rq->route = QCD_ROUTE_METRICS;
-    } else if (is(url, "/api/v1/schema/job")) {
-        rq->route = QCD_ROUTE_SCHEMA;
-    } else if (is(url, "/api/v1/schema/result")) {
-        rq->route = QCD_ROUTE_RESULT_SCHEMA;
-    } else if (is(url, "/api/v1/openapi.yaml")) {
-        rq->route = QCD_ROUTE_OPENAPI;
-    } else if (strncmp(url, "/api/", 5) == 0 || is(url, "/api")) {
-        rq->route = QCD_ROUTE_OTHER;
-        return qcd_http_problem(rq, 404, "not-found", NULL, "no such API resource", NULL, NULL);
-    } else {
+    /* Which route, and does it take this method? (qcd_api_match) */
+    qcd_match mt;
+    qcd_api_match(m, url, &mt);
+    rq->route = mt.route;
+    const char *id = mt.id;
+    if (mt.route == QCD_ROUTE_STATIC)
         return qcd_static_serve(api->web, rq);
-    }
-
-    /* Which methods does it take? */
-    const char *allow;
-    int write = is(m, "POST") || is(m, "DELETE");
-    int ok;
-    switch (rq->route) {
-    case QCD_ROUTE_JOBS:
-        allow = "GET, HEAD, POST";
-        ok = get || is(m, "POST");
-        break;
-    case QCD_ROUTE_JOB:
-        allow = "GET, HEAD, DELETE";
-        ok = get || is(m, "DELETE");
-        break;
-    case QCD_ROUTE_CANCEL:
-    case QCD_ROUTE_EVALUATE:
-        allow = "POST";
-        ok = is(m, "POST");
-        break;
-    default:
-        allow = "GET, HEAD";
-        ok = get;
-        break;
-    }
-    if (!ok)
-        return method_not_allowed(rq, allow);
-    if (write && !authorized(api, rq)) {
-        static const char *const h[] = {"WWW-Authenticate", "Bearer realm=\"qcard\"", ARRAY_END};
-        return qcd_http_problem(rq, 401, "unauthorized", NULL,
-                                "this daemon needs Authorization: Bearer <token> for writes", NULL,
-                                h);
-    }
-    if (write && atomic_load(&api->draining)) {
+    if (mt.route == QCD_ROUTE_OTHER)
+        return qcd_http_problem(rq, 404, "not-found", NULL,
+                                strncmp(url, "/api/v1/jobs/", 13) == 0 ? "no such resource"
+                                                                       : "no such API resource",
+                                NULL, NULL);
+    if (!mt.method_ok)
+        return method_not_allowed(rq, mt.allow);
+    int auth = authorized(api, rq, mt.write, mt.read_protected);
+    if (auth != 0)
+        return unauthorized(rq, auth);
+    if (mt.write && atomic_load(&api->draining)) {
         static const char *const h[] = {"Retry-After", "5", ARRAY_END};
         return qcd_http_problem(rq, 503, "shutting-down", NULL, "qcard is shutting down", NULL, h);
     }
-    if (id[0] && !qcd_valid_id(id))
+    if (id[0] && !mt.id_ok)
         return not_found_job(rq, id);
 
     switch (rq->route) {

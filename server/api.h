@@ -13,6 +13,7 @@
 #define QCD_API_H
 
 #include "http.h"
+#include <stdint.h>
 #include "pool.h"
 #include "worker.h"
 
@@ -25,8 +26,9 @@
 
 typedef struct qcd_api_config {
     const char *db_path;
-    const char *token; /* NULL or "": no authentication */
-    long max_queue;    /* 0 = unlimited */
+    const char *token;      /* NULL or "": writes need no authentication */
+    const char *token_read; /* NULL or "": reads need no authentication */
+    long max_queue;         /* 0 = unlimited */
     const char *web_dir;
     const char *schema_dir;
     qc_pool *pool;
@@ -49,5 +51,41 @@ enum MHD_Result qcd_api_handle(void *api, qcd_request *rq);
 
 /* The route template a path belongs to (for metrics). */
 qcd_route qcd_api_route(const char *url);
+
+/* Routing without the HTTP layer (the handler's first step, and a fuzz
+ * target): which route a method and percent-decoded path (no query) name.
+ * route is QCD_ROUTE_STATIC for a static file (which checks its own method)
+ * and QCD_ROUTE_OTHER for a path that names nothing (404). For the others,
+ * allow lists the methods the route takes and method_ok says whether this
+ * one is among them; write marks a state-changing request (--token) and
+ * read_protected a read that --token-read guards. id is the {id} segment
+ * (at most 32 bytes copied; longer ones give QCD_ROUTE_OTHER) and id_ok
+ * whether it has the shape of a job id. Never reads past the strings. */
+typedef struct qcd_match {
+    qcd_route route;
+    char id[33];
+    int id_ok;
+    const char *allow; /* static text, NULL for STATIC and OTHER */
+    int method_ok;
+    int write;
+    int read_protected;
+} qcd_match;
+void qcd_api_match(const char *method, const char *url, qcd_match *out);
+
+/* GET /api/v1/jobs query parameters, validated. */
+typedef struct qcd_list_query {
+    int status; /* -1 = any */
+    long limit; /* 1..QCD_LIST_MAX */
+    int has_cursor;
+    int64_t after_created;
+    char after_id[33];
+} qcd_list_query;
+
+/* Parse the values of ?status=, ?limit=, ?cursor= (each NULL when absent);
+ * unknown is the first other parameter name (NULL if none). Returns 0, or
+ * -1 after appending one {path, message} per problem to errors (borrowed
+ * array). *q holds the defaults for fields that were absent or invalid. */
+int qcd_api_list_query(const char *status, const char *limit, const char *cursor,
+                       const char *unknown, qcd_list_query *q, json_t *errors);
 
 #endif

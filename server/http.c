@@ -22,6 +22,7 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +35,7 @@ struct qcd_http {
     qcd_http_config cfg;
     int port;
     char host[64];
+    int loopback;
     MHD_socket quiesced; /* listen socket returned by MHD_quiesce_daemon */
 };
 
@@ -42,9 +44,38 @@ typedef struct req_state {
     size_t len, cap;
     int too_big;
     int has_body;
-    int answered; /* a response was queued at the headers stage */
+    int answered;     /* a response was queued at the headers stage */
+    int begun;        /* the headers stage has run */
+    int nul_in_url;   /* the raw request target holds %00 */
+    int url_too_long; /* ... is longer than QCD_HTTP_URL_MAX */
     double started;
 } req_state;
+
+/* MHD calls this with the raw request target (before percent-decoding) as
+ * soon as the request line is read; what it returns becomes *con_cls. It is
+ * the only place that sees the raw target: MHD decodes "%00" into a NUL that
+ * silently cuts the path the handler sees ("/index.html%00.js" would serve
+ * /index.html), so the request is refused instead; and targets past
+ * QCD_HTTP_URL_MAX get a 414 problem here rather than reaching the routes.
+ * MHD does not always call the completion callback for a request it refuses
+ * itself after this point (a header block past the connection memory), so
+ * nothing is allocated here: the flags travel as a tagged integer (bit 0
+ * set, which no req_state pointer has), turned into a req_state at the
+ * headers stage. */
+enum { URI_TAG = 1, URI_NUL = 2, URI_LONG = 4 };
+
+static void *uri_cb(void *cls, const char *uri, struct MHD_Connection *conn)
+{
+    (void)cls;
+    (void)conn;
+    uintptr_t flags = URI_TAG;
+    if (strlen(uri) > QCD_HTTP_URL_MAX)
+        flags |= URI_LONG;
+    for (const char *p = uri; (p = strchr(p, '%')) != NULL; p++)
+        if (p[1] == '0' && p[2] == '0')
+            flags |= URI_NUL;
+    return (void *)flags;
+}
 
 static const char *status_title(unsigned status)
 {
@@ -63,6 +94,10 @@ static const char *status_title(unsigned status)
         return "Length Required";
     case 413:
         return "Content Too Large";
+    case 414:
+        return "URI Too Long";
+    case 403:
+        return "Forbidden";
     case 415:
         return "Unsupported Media Type";
     case 422:
@@ -175,9 +210,17 @@ enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *t
     json_object_set_new(p, "type", json_string(turi));
     json_object_set_new(p, "title", json_string(title ? title : status_title(status)));
     json_object_set_new(p, "status", json_integer(status));
-    if (detail)
-        json_object_set_new(p, "detail", json_string(detail));
-    json_object_set_new(p, "instance", json_string(rq->url ? rq->url : "/"));
+    /* detail and instance may quote the request (path, query names): keep
+     * them valid UTF-8 so that jansson takes them, and bounded. */
+    char text[512];
+    if (detail) {
+        snprintf(text, sizeof text, "%s", detail);
+        qcd_utf8_sanitize(text);
+        json_object_set_new(p, "detail", json_string(text));
+    }
+    snprintf(text, sizeof text, "%s", rq->url ? rq->url : "/");
+    qcd_utf8_sanitize(text);
+    json_object_set_new(p, "instance", json_string(text));
     if (errors)
         json_object_set_new(p, "errors", errors);
     char *s = with_newline(json_dumps(p, JSON_COMPACT));
@@ -246,13 +289,30 @@ static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const c
     qcd_request rq = {.conn = conn, .method = method, .url = url, .body = ""};
     rq.route = h->cfg.classify ? h->cfg.classify(url) : QCD_ROUTE_OTHER;
 
-    if (!st) {
+    uintptr_t tag = (uintptr_t)st;
+    if (!st || (tag & URI_TAG)) { /* first call: the flags of uri_cb, if any */
         st = calloc(1, sizeof *st);
         if (!st)
             return MHD_NO;
         st->started = qcd_mono();
+        st->nul_in_url = (tag & URI_TAG) && (tag & URI_NUL);
+        st->url_too_long = (tag & URI_TAG) && (tag & URI_LONG);
         *con_cls = st;
+    }
+    if (!st->begun) {
+        st->begun = 1;
         rq.started = st->started;
+        if (st->url_too_long) {
+            st->answered = 1;
+            char d[128];
+            snprintf(d, sizeof d, "the request target is longer than %d bytes", QCD_HTTP_URL_MAX);
+            return qcd_http_problem(&rq, 414, "uri-too-long", NULL, d, NULL, NULL);
+        }
+        if (st->nul_in_url) {
+            st->answered = 1;
+            return qcd_http_problem(&rq, 400, "bad-request-target", NULL,
+                                    "the request target contains %00 (a NUL byte)", NULL, NULL);
+        }
         const char *te =
             MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_TRANSFER_ENCODING);
         const char *cl =
@@ -339,7 +399,7 @@ static void completed_cb(void *cls, struct MHD_Connection *conn, void **con_cls,
     (void)conn;
     (void)toe;
     req_state *st = *con_cls;
-    if (st) {
+    if (st && ((uintptr_t)st & URI_TAG) == 0) { /* not just uri_cb's flags */
         free(st->buf);
         free(st);
         *con_cls = NULL;
@@ -431,7 +491,7 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
         MHD_OPTION_PER_IP_CONNECTION_LIMIT, cfg->per_ip_limit, MHD_OPTION_CONNECTION_TIMEOUT,
         cfg->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT, cfg->connection_memory,
         MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, &completed_cb, (void *)h,
-        MHD_OPTION_END);
+        MHD_OPTION_URI_LOG_CALLBACK, &uri_cb, (void *)h, MHD_OPTION_END);
     if (!h->d) {
         snprintf(err, errlen, "cannot listen on %s (in use, or not an address of this host)",
                  cfg->listen);
@@ -440,10 +500,15 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
     }
     const union MHD_DaemonInfo *info = MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
     h->port = info ? info->port : 0;
-    if (ss.ss_family == AF_INET6)
-        inet_ntop(AF_INET6, &((struct sockaddr_in6 *)&ss)->sin6_addr, h->host, sizeof h->host);
-    else
-        inet_ntop(AF_INET, &((struct sockaddr_in *)&ss)->sin_addr, h->host, sizeof h->host);
+    if (ss.ss_family == AF_INET6) {
+        const struct in6_addr *a6 = &((struct sockaddr_in6 *)&ss)->sin6_addr;
+        inet_ntop(AF_INET6, a6, h->host, sizeof h->host);
+        h->loopback = IN6_IS_ADDR_LOOPBACK(a6);
+    } else {
+        const struct in_addr *a4 = &((struct sockaddr_in *)&ss)->sin_addr;
+        inet_ntop(AF_INET, a4, h->host, sizeof h->host);
+        h->loopback = (ntohl(a4->s_addr) >> 24) == 127;
+    }
     return h;
 }
 
@@ -455,6 +520,11 @@ int qcd_http_port(const qcd_http *h)
 const char *qcd_http_host(const qcd_http *h)
 {
     return h->host;
+}
+
+int qcd_http_loopback(const qcd_http *h)
+{
+    return h->loopback;
 }
 
 void qcd_http_quiesce(qcd_http *h)

@@ -21,6 +21,11 @@
 
 #include "metrics.h"
 
+/* Request targets (path and query, before decoding) longer than this get
+ * 414 problem+json. Longer than the per-connection memory (64 KiB) they never
+ * reach qcard: libmicrohttpd answers 414 itself, with its own HTML body. */
+#define QCD_HTTP_URL_MAX 8192
+
 typedef struct qcd_request {
     struct MHD_Connection *conn;
     const char *method;
@@ -55,6 +60,8 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen);
 /* The bound port (after start with port 0) and address as text. */
 int qcd_http_port(const qcd_http *h);
 const char *qcd_http_host(const qcd_http *h);
+/* Non-zero when the bound address is a loopback one (127.0.0.0/8, ::1). */
+int qcd_http_loopback(const qcd_http *h);
 /* Stop accepting new connections (in-flight requests finish). */
 void qcd_http_quiesce(qcd_http *h);
 /* Stop MHD (joins its threads) and free. NULL is fine. */

@@ -70,6 +70,23 @@ static struct {
     double started;
 } m = {.mu = PTHREAD_MUTEX_INITIALIZER};
 
+/* --instance, escaped for a label value (\\, \" and \n). */
+static char instance_label[400];
+
+void qcd_metrics_set_instance(const char *name)
+{
+    size_t o = 0;
+    for (const char *c = name ? name : ""; *c && o + 3 < sizeof instance_label; c++) {
+        if (*c == '\\' || *c == '"' || *c == '\n') {
+            instance_label[o++] = '\\';
+            instance_label[o++] = *c == '\n' ? 'n' : *c;
+        } else {
+            instance_label[o++] = *c;
+        }
+    }
+    instance_label[o] = '\0';
+}
+
 void qcd_metrics_init(int workers, int threads)
 {
     pthread_mutex_lock(&m.mu);
@@ -219,6 +236,11 @@ char *qcd_metrics_render(const long counts[QCD_NSTATUS], size_t *len)
               "# TYPE qcar_build_info gauge\n"
               "qcar_build_info{version=\"%s\",libmicrohttpd=\"%s\",sqlite=\"%s\"} 1\n",
               QCAR_VERSION, MHD_get_version(), sqlite3_libversion());
+    sb_printf(&b,
+              "# HELP qcar_instance_info This qcard instance (--instance): its lease owners "
+              "are INSTANCE/wN.\n"
+              "# TYPE qcar_instance_info gauge\nqcar_instance_info{instance=\"%s\"} 1\n",
+              instance_label);
     sb_printf(&b,
               "# HELP qcar_uptime_seconds Seconds since qcard started.\n"
               "# TYPE qcar_uptime_seconds gauge\nqcar_uptime_seconds %.3f\n",

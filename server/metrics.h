@@ -48,6 +48,10 @@ void qcd_metrics_running(int delta);
 
 /* The exposition text (malloc'd, free()). counts may be NULL when the
  * database could not be read (the jobs gauge is then left out). */
+/* The instance name shown as qcar_instance_info{instance="..."} 1 (copied;
+ * call before the HTTP server starts). */
+void qcd_metrics_set_instance(const char *name);
+
 char *qcd_metrics_render(const long counts[QCD_NSTATUS], size_t *len);
 
 #endif

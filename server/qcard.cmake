@@ -16,10 +16,50 @@ add_custom_command(
   COMMENT "Embedding schema/sql migrations"
   VERBATIM)
 
+# PostgreSQL backend (server/store_pg.c, migrations schema/sql/pg): on by
+# default and then libpq (Debian: libpq-dev) is required; -DQCAR_POSTGRES=OFF
+# builds without it (qcard then refuses postgresql:// URIs with a message).
+option(QCAR_POSTGRES "PostgreSQL backend for qcard (needs libpq)" ON)
+if(QCAR_POSTGRES)
+  pkg_check_modules(LIBPQ IMPORTED_TARGET libpq)
+  if(NOT LIBPQ_FOUND)
+    message(FATAL_ERROR "qcard: libpq not found. Install it (Debian: apt-get install libpq-dev, "
+                        "or scripts/deps.sh) or configure with -DQCAR_POSTGRES=OFF to build "
+                        "without the PostgreSQL backend.")
+  endif()
+endif()
+file(GLOB QCARD_PG_SQL CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schema/sql/pg/*.sql)
+set(QCARD_PG_MIGRATIONS_C ${CMAKE_BINARY_DIR}/generated/qcd_pg_migrations.c)
+add_custom_command(
+  OUTPUT ${QCARD_PG_MIGRATIONS_C}
+  COMMAND ${CMAKE_COMMAND} -DSQL_DIR=${CMAKE_SOURCE_DIR}/schema/sql/pg -DOUT=${QCARD_PG_MIGRATIONS_C}
+          -DVAR=qcd_pg_migrations -DCOUNT=qcd_pg_nmigrations
+          -P ${CMAKE_SOURCE_DIR}/server/embed_sql.cmake
+  DEPENDS ${QCARD_PG_SQL} ${CMAKE_SOURCE_DIR}/server/embed_sql.cmake
+  COMMENT "Embedding schema/sql/pg migrations"
+  VERBATIM)
+
 add_library(qcstore STATIC ${CMAKE_SOURCE_DIR}/server/store.c ${CMAKE_SOURCE_DIR}/server/qcd_util.c
-                           ${QCARD_MIGRATIONS_C})
+                           ${CMAKE_SOURCE_DIR}/server/store_pg.c
+                           ${QCARD_MIGRATIONS_C} ${QCARD_PG_MIGRATIONS_C})
 target_include_directories(qcstore PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(qcstore PUBLIC PkgConfig::SQLITE3 Threads::Threads)
+if(QCAR_POSTGRES)
+  target_link_libraries(qcstore PUBLIC PkgConfig::LIBPQ)
+else()
+  target_compile_definitions(qcstore PRIVATE QCAR_NO_POSTGRES)
+endif()
+
+# The PostgreSQL store test (tests/pg/test_store_pg.c): skipped (exit 77)
+# unless QCAR_TEST_PG_URL names a database; tests/pg/run.sh runs it on its
+# throwaway cluster.
+if(QCAR_POSTGRES)
+  add_executable(test_store_pg ${CMAKE_SOURCE_DIR}/tests/pg/test_store_pg.c)
+  target_include_directories(test_store_pg PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(test_store_pg PRIVATE qcstore PkgConfig::LIBPQ)
+  add_test(NAME pg.test_store_pg COMMAND test_store_pg)
+  set_tests_properties(pg.test_store_pg PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 
 # The store test is globbed by the top-level file (tests/server/test_*.c)
 # and links qcserver; it also needs the store. The test target is defined

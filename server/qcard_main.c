@@ -38,8 +38,8 @@
 #endif
 
 typedef struct config {
-    const char *listen, *db, *web, *schema_dir, *token, *log_level;
-    long workers, threads, max_queue, http_threads;
+    const char *listen, *db, *web, *schema_dir, *token, *token_read, *log_level, *instance;
+    long workers, threads, max_queue, http_threads, idle_timeout, lease_seconds;
     int schema_dir_set;
 } config;
 
@@ -57,7 +57,12 @@ typedef struct option {
 static const option options[] = {
     {"--listen", "QCARD_LISTEN", OPT_STR, OFF(listen), 0, 0,
      "HOST:PORT to listen on (default 127.0.0.1:8080; port 0 picks a free one)"},
-    {"--db", "QCARD_DB", OPT_STR, OFF(db), 0, 0, "SQLite database file (default ./qcar.db)"},
+    {"--db", "QCARD_DB", OPT_STR, OFF(db), 0, 0,
+     "SQLite database file (default ./qcar.db), or a postgresql:// URI (several instances)"},
+    {"--instance", "QCARD_INSTANCE", OPT_STR, OFF(instance), 0, 0,
+     "name of this instance in lease owners, job status and metrics (default HOST:PID)"},
+    {"--lease-seconds", "QCARD_LEASE_SECONDS", OPT_LONG, OFF(lease_seconds), 1, 3600,
+     "a running job's lease; another instance takes it over this long after a crash (30)"},
     {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
      "folder served at / (default ./web, relative to the current directory)"},
     {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,
@@ -68,12 +73,16 @@ static const option options[] = {
      "compute threads shared by all jobs (default: the number of cores)"},
     {"--token", "QCARD_TOKEN", OPT_STR, OFF(token), 0, 0,
      "require Authorization: Bearer TOKEN for POST and DELETE (default: none)"},
+    {"--token-read", "QCARD_TOKEN_READ", OPT_STR, OFF(token_read), 0, 0,
+     "also require a token (this one or --token) for reads but health and the contracts"},
     {"--max-queue", "QCARD_MAX_QUEUE", OPT_LONG, OFF(max_queue), 0, 100000000,
      "refuse submissions (429) when this many jobs are queued (default 0 = no limit)"},
     {"--log-level", "QCARD_LOG_LEVEL", OPT_STR, OFF(log_level), 0, 0,
      "error, warn, info (default) or debug (one line per request)"},
     {"--http-threads", "QCARD_HTTP_THREADS", OPT_LONG, OFF(http_threads), 1, 64,
      "HTTP server threads (default 2)"},
+    {"--idle-timeout", "QCARD_IDLE_TIMEOUT", OPT_LONG, OFF(idle_timeout), 1, 3600,
+     "seconds a connection may stay idle or half-sent before it is closed (default 30)"},
 };
 #define NOPTIONS (sizeof options / sizeof options[0])
 
@@ -119,11 +128,15 @@ static int parse_config(config *c, int argc, char **argv)
                   .web = "./web",
                   .schema_dir = "./schema",
                   .token = NULL,
+                  .token_read = NULL,
                   .log_level = "info",
                   .workers = 1,
                   .threads = 0,
                   .max_queue = 0,
-                  .http_threads = 2};
+                  .http_threads = 2,
+                  .idle_timeout = 30,
+                  .instance = NULL,
+                  .lease_seconds = QCD_LEASE_MS / 1000};
     for (size_t i = 0; i < NOPTIONS; i++) {
         const char *v = getenv(options[i].env);
         if (v && *v && set_option(c, &options[i], v, options[i].env) != 0)
@@ -163,6 +176,11 @@ static int parse_config(config *c, int argc, char **argv)
     }
     if (c->threads == 0)
         c->threads = qc_pool_default_threads();
+    if (c->token_read && *c->token_read && !(c->token && *c->token)) {
+        fprintf(stderr, "qcard: --token-read needs --token (writes would be open while reads "
+                        "are not)\n");
+        return -1;
+    }
     return 0;
 }
 
@@ -248,12 +266,32 @@ int main(int argc, char **argv)
     }
     int version = 0;
     qcd_store_ping(st, &version);
+    if (qcd_store_quick_check(st, err, sizeof err) != QCD_OK) {
+        qcd_log(QCD_LOG_ERROR,
+                "database %s is damaged (%s): restore a backup or move it away; qcard will not "
+                "start on it",
+                c.db, err);
+        qcd_store_close(st);
+        return 1;
+    }
     qcd_store_close(st);
-    qcd_log(QCD_LOG_INFO, "database %s (schema version %d)", c.db, version);
+    /* A URI may carry a password: log it without its user information. */
+    const char *shown = c.db, *at = strchr(c.db, '@'), *scheme = strstr(c.db, "://");
+    char redacted[600];
+    if (scheme && at && at > scheme) {
+        snprintf(redacted, sizeof redacted, "%.*s://…%s", (int)(scheme - c.db), c.db, at);
+        shown = redacted;
+    }
+    qcd_log(QCD_LOG_INFO, "database %s (schema version %d)", shown, version);
 
     char host[100] = "localhost";
     gethostname(host, sizeof host - 1);
     host[sizeof host - 1] = '\0';
+    char instance[160];
+    if (c.instance && *c.instance)
+        snprintf(instance, sizeof instance, "%s", c.instance);
+    else
+        snprintf(instance, sizeof instance, "%s:%ld", host, (long)getpid());
     char schema_dir[PATH_MAX];
     find_schema_dir(&c, schema_dir, sizeof schema_dir);
 
@@ -263,8 +301,13 @@ int main(int argc, char **argv)
         qcd_log(QCD_LOG_ERROR, "cannot start %ld compute threads", c.threads);
         return 1;
     }
-    qcd_workers_config wc = {
-        .db_path = c.db, .host = host, .workers = (int)c.workers, .pool = pool};
+    qcd_metrics_set_instance(instance);
+    qcd_workers_config wc = {.db_path = c.db,
+                             .host = host,
+                             .instance = instance,
+                             .lease_ms = c.lease_seconds * 1000,
+                             .workers = (int)c.workers,
+                             .pool = pool};
     qcd_workers *workers = qcd_workers_start(&wc, err, sizeof err);
     if (!workers) {
         qcd_log(QCD_LOG_ERROR, "workers: %s", err);
@@ -273,6 +316,7 @@ int main(int argc, char **argv)
     }
     qcd_api_config ac = {.db_path = c.db,
                          .token = c.token,
+                         .token_read = c.token_read,
                          .max_queue = c.max_queue,
                          .web_dir = c.web,
                          .schema_dir = schema_dir,
@@ -291,7 +335,7 @@ int main(int argc, char **argv)
                           .threads = (int)c.http_threads,
                           .connection_limit = 256,
                           .per_ip_limit = 64,
-                          .timeout_s = 30,
+                          .timeout_s = (unsigned)c.idle_timeout,
                           .connection_memory = 64 * 1024,
                           .body_cap = QCD_BODY_CAP,
                           .handler = qcd_api_handle,
@@ -311,9 +355,16 @@ int main(int argc, char **argv)
            qcd_http_port(http));
     fflush(stdout);
     qcd_log(QCD_LOG_INFO,
-            "qcard %s: %ld worker(s), %ld compute thread(s), web %s, schema %s, token %s",
+            "qcard %s: %ld worker(s), %ld compute thread(s), web %s, schema %s, token %s%s",
             QCAR_VERSION, c.workers, c.threads, c.web, schema_dir,
-            c.token && *c.token ? "required" : "off");
+            c.token && *c.token ? "required for writes" : "off",
+            c.token_read && *c.token_read ? " and reads" : "");
+    if (qcd_http_loopback(http))
+        qcd_log(QCD_LOG_INFO, "listening on loopback only: other hosts cannot connect "
+                              "(--listen 0.0.0.0:PORT to change that)");
+    else
+        qcd_log(QCD_LOG_WARN, "listening on %s: reachable from other hosts%s", h,
+                c.token && *c.token ? "" : ", and without --token anyone there can submit jobs");
 
     unsigned char sig = 0;
     for (;;) {

@@ -41,6 +41,12 @@ long qcd_b64url_decode(const char *s, void *out, size_t cap);
 /* 64-bit FNV-1a of the bytes (ETags of stored, immutable documents). */
 uint64_t qcd_hash64(const void *data, size_t n);
 
+/* Make s valid UTF-8 in place: every byte that does not start a valid
+ * sequence (overlong, surrogate, past U+10FFFF, cut short) becomes '?'.
+ * jansson refuses invalid UTF-8 in strings, so text taken from a request
+ * (path, query names) goes through this before it enters a JSON answer. */
+void qcd_utf8_sanitize(char *s);
+
 /* Constant-time comparison of two NUL-terminated strings (tokens). */
 int qcd_secure_equal(const char *a, const char *b);
 

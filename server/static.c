@@ -98,8 +98,7 @@ const char *qcd_mime_type(const char *path)
     return "application/octet-stream";
 }
 
-/* Non-zero when every segment of the URL path is an ordinary name. */
-static int path_is_safe(const char *url)
+int qcd_static_path_safe(const char *url)
 {
     if (url[0] != '/')
         return 0;
@@ -140,7 +139,7 @@ enum MHD_Result qcd_static_serve(const qcd_static *s, qcd_request *rq)
         return qcd_http_problem(rq, 405, "method-not-allowed", NULL,
                                 "static files answer GET and HEAD only", NULL, allow);
     }
-    if (!s->real || !path_is_safe(rq->url))
+    if (!s->real || !qcd_static_path_safe(rq->url))
         return not_found(rq);
     char path[PATH_MAX];
     size_t ul = strlen(rq->url);

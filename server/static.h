@@ -22,6 +22,11 @@ const char *qcd_static_root(const qcd_static *s);
 
 enum MHD_Result qcd_static_serve(const qcd_static *s, qcd_request *rq);
 
+/* Non-zero when every segment of the (percent-decoded) URL path is an
+ * ordinary name: no ".", "..", hidden files, empty segments, backslashes or
+ * control bytes. The lexical guard of qcd_static_serve (a fuzz target). */
+int qcd_static_path_safe(const char *url);
+
 /* Content type of a file name by its extension. */
 const char *qcd_mime_type(const char *path);
 

@@ -19,8 +19,10 @@
  */
 #include "store.h"
 #include "qcd_util.h"
+#include "store_pg.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -70,7 +72,7 @@ enum {
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version"
+    "error_message, row_version, instance"
 
 static const char *const sql_text[ST_N] = {
     [ST_BEGIN] = "BEGIN IMMEDIATE",
@@ -96,7 +98,7 @@ static const char *const sql_text[ST_N] = {
     [ST_CLAIM] = "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = ?1, "
                  "lease_token = ?2, lease_until = ?3, heartbeat_at = ?4, "
                  "started_at = coalesce(started_at, ?4), updated_at = ?4, "
-                 "row_version = row_version + 1 "
+                 "row_version = row_version + 1, instance = ?5 "
                  "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
                  "ORDER BY created_at, id LIMIT 1) "
                  "RETURNING id, request, attempts, run_seconds, cancel_requested",
@@ -163,6 +165,7 @@ static const char *const sql_text[ST_N] = {
 struct qcd_store {
     sqlite3 *db;
     sqlite3_stmt *st[ST_N];
+    qcd_pg *pg; /* non-NULL: the PostgreSQL backend (store_pg.c) serves every call */
 };
 
 static atomic_long busy_total;
@@ -209,6 +212,8 @@ const char *qcd_store_strerror(int rc)
         return "database error";
     case QCD_ENOMEM:
         return "out of memory";
+    case QCD_EIO:
+        return "the database cannot be written (read-only, full, or an I/O error)";
     default:
         return "unknown store error";
     }
@@ -221,6 +226,8 @@ long qcd_store_busy_count(void)
 
 const char *qcd_store_errmsg(const qcd_store *s)
 {
+    if (s && s->pg)
+        return qcd_pg_errmsg(s->pg);
     return s && s->db ? sqlite3_errmsg(s->db) : "no database";
 }
 
@@ -238,9 +245,68 @@ static int map_rc(int rc)
         return QCD_BUSY;
     case SQLITE_NOMEM:
         return QCD_ENOMEM;
+    case SQLITE_READONLY:
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_PERM:
+        return QCD_EIO;
     default:
         return QCD_EDB;
     }
+}
+
+/* ---- crash points (tests only) ---------------------------------------------
+ *
+ * tests/crash kills qcard inside the windows that matter: while a checkpoint
+ * or a result is being committed. QCARD_TEST_CRASH=POINT:N:WHEN makes the
+ * N-th commit at POINT (checkpoint, result, claim, submit) kill the process
+ * with SIGKILL, WHEN = before (the transaction's writes done, COMMIT not
+ * started), during (a thread sends SIGKILL 0-2 ms after COMMIT starts, so it
+ * lands inside the WAL write or its fsync) or after (committed, the caller not
+ * told). Without the variable (every normal run) this is one branch on a flag
+ * read once. */
+enum { CRASH_BEFORE, CRASH_DURING, CRASH_AFTER };
+static struct {
+    pthread_once_t once;
+    int enabled, when;
+    long n;
+    char point[16];
+    atomic_long hits;
+} crash = {PTHREAD_ONCE_INIT, 0, 0, 0, "", 0};
+
+static void crash_init(void)
+{
+    const char *v = getenv("QCARD_TEST_CRASH");
+    char when[16] = "";
+    if (!v || sscanf(v, "%15[a-z]:%ld:%15[a-z]", crash.point, &crash.n, when) != 3 || crash.n < 1)
+        return;
+    crash.when = strcmp(when, "before") == 0   ? CRASH_BEFORE
+                 : strcmp(when, "during") == 0 ? CRASH_DURING
+                                               : CRASH_AFTER;
+    crash.enabled = 1;
+    fprintf(stderr, "qcard: QCARD_TEST_CRASH: SIGKILL at %s commit #%ld (%s)\n", crash.point,
+            crash.n, when);
+}
+
+static void *crash_killer(void *arg)
+{
+    unsigned us = (unsigned)(uintptr_t)arg;
+    struct timespec ts = {0, (long)us * 1000L};
+    nanosleep(&ts, NULL);
+    kill(getpid(), SIGKILL);
+    return NULL;
+}
+
+/* 1 when this commit at point is the one to crash at. */
+static int crash_armed(const char *point)
+{
+    pthread_once(&crash.once, crash_init);
+    if (!crash.enabled || strcmp(point, crash.point) != 0)
+        return 0;
+    return atomic_fetch_add(&crash.hits, 1) + 1 == crash.n;
 }
 
 /* The prepared statement `which`, reset and with bindings cleared. */
@@ -291,6 +357,25 @@ static int end_tx(qcd_store *s, int rc)
     if (!sqlite3_get_autocommit(s->db))
         simple(s, ST_ROLLBACK);
     return rc;
+}
+
+/* end_tx with a crash point around the COMMIT (see crash_armed). */
+static int end_tx_at(qcd_store *s, int rc, const char *point)
+{
+    if (!crash_armed(point))
+        return end_tx(s, rc);
+    if (crash.when == CRASH_BEFORE)
+        kill(getpid(), SIGKILL);
+    if (crash.when == CRASH_DURING) {
+        unsigned short r = 0;
+        qcd_random(&r, sizeof r);
+        pthread_t th;
+        if (pthread_create(&th, NULL, crash_killer, (void *)(uintptr_t)(r % 2000u)) != 0)
+            kill(getpid(), SIGKILL);
+    }
+    (void)end_tx(s, rc);
+    for (;;) /* after, or during when the commit was quicker than the killer */
+        kill(getpid(), SIGKILL);
 }
 
 static int event(qcd_store *s, const char *id, int64_t now, const char *kind, const char *detail)
@@ -379,9 +464,18 @@ qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err,
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
+    if (qcd_pg_is_uri(path)) {
+        if (!(s->pg = qcd_pg_open(path, migrate, busy_ms, err, errlen))) {
+            free(s);
+            return NULL;
+        }
+        return s;
+    }
     int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
     if (sqlite3_open_v2(path, &s->db, flags, NULL) != SQLITE_OK) {
         snprintf(err, errlen, "%s: %s", path, s->db ? sqlite3_errmsg(s->db) : "cannot open");
+        if (s->db)
+            goto explain;
         goto fail;
     }
     sqlite3_extended_result_codes(s->db, 1);
@@ -389,19 +483,76 @@ qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err,
     if (pragma(s->db, "PRAGMA journal_mode = WAL", err, errlen) != 0 ||
         pragma(s->db, "PRAGMA synchronous = FULL", err, errlen) != 0 ||
         pragma(s->db, "PRAGMA foreign_keys = ON", err, errlen) != 0)
+        goto explain;
+    /* SQLite silently opens a file it may not write read-only; a queue that
+     * cannot write would accept nothing and lose every heartbeat. */
+    if (sqlite3_db_readonly(s->db, "main") == 1) {
+        snprintf(err, errlen,
+                 "%s: the database is read-only (file or folder permissions, or a read-only "
+                 "file system); qcard needs to write it",
+                 path);
         goto fail;
+    }
     if (migrate && migrate_db(s->db, err, errlen) != 0)
-        goto fail;
+        goto explain;
     return s;
+explain:;
+    /* Say what to do about the common causes. */
+    int code = sqlite3_errcode(s->db) & 0xff;
+    size_t n = strlen(err);
+    const char *hint = NULL;
+    if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT)
+        hint = " (the file is damaged or not a qcard database: restore a backup or move it away)";
+    else if (code == SQLITE_READONLY || code == SQLITE_CANTOPEN || code == SQLITE_PERM)
+        hint = " (qcard must be able to write the database and create its -wal and -shm files "
+               "in the same folder)";
+    else if (code == SQLITE_FULL)
+        hint = " (the disk is full)";
+    else if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
+        hint = " (another process holds a lock on the database)";
+    if (hint && n + 1 < errlen)
+        snprintf(err + n, errlen - n, "%s", hint);
 fail:
     qcd_store_close(s);
     return NULL;
+}
+
+int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen)
+{
+    if (s->pg)
+        return QCD_OK; /* the server checks its own pages */
+    sqlite3_stmt *q;
+    if (sqlite3_prepare_v2(s->db, "PRAGMA quick_check(3)", -1, &q, NULL) != SQLITE_OK) {
+        snprintf(err, errlen, "quick_check: %s", sqlite3_errmsg(s->db));
+        return map_rc(sqlite3_errcode(s->db));
+    }
+    size_t n = 0;
+    int r, bad = 0;
+    err[0] = '\0';
+    while ((r = sqlite3_step(q)) == SQLITE_ROW) {
+        const char *t = (const char *)sqlite3_column_text(q, 0);
+        if (t && strcmp(t, "ok") == 0)
+            continue;
+        bad = 1;
+        if (n + 3 < errlen)
+            n += (size_t)snprintf(err + n, errlen - n, "%s%s", n ? "; " : "", t ? t : "?");
+        if (n >= errlen)
+            n = errlen - 1;
+    }
+    if (r != SQLITE_DONE && !bad) {
+        snprintf(err, errlen, "quick_check: %s", sqlite3_errmsg(s->db));
+        sqlite3_finalize(q);
+        return map_rc(r) == QCD_BUSY ? QCD_BUSY : QCD_EIO;
+    }
+    sqlite3_finalize(q);
+    return bad ? QCD_EIO : QCD_OK;
 }
 
 void qcd_store_close(qcd_store *s)
 {
     if (!s)
         return;
+    qcd_pg_close(s->pg);
     for (int i = 0; i < ST_N; i++)
         sqlite3_finalize(s->st[i]);
     sqlite3_close(s->db);
@@ -410,6 +561,8 @@ void qcd_store_close(qcd_store *s)
 
 int qcd_store_ping(qcd_store *s, int *version)
 {
+    if (s->pg)
+        return qcd_pg_ping(s->pg, version);
     sqlite3_stmt *q = stmt(s, ST_PING);
     if (!q)
         return map_rc(sqlite3_errcode(s->db));
@@ -442,10 +595,11 @@ void qcd_job_row_clear(qcd_job_row *r)
     free(r->request);
     free(r->spec);
     free(r->error_message);
+    free(r->instance);
     memset(r, 0, sizeof *r);
 }
 
-/* Fill r from the ROW_COLS columns (and request, spec at 17, 18 if with_text). */
+/* Fill r from the ROW_COLS columns (and request, spec at 18, 19 if with_text). */
 static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
 {
     memset(r, 0, sizeof *r);
@@ -470,10 +624,11 @@ static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
     r->error_code = sqlite3_column_int(q, 14);
     r->error_message = dup_col(q, 15);
     r->row_version = sqlite3_column_int64(q, 16);
+    r->instance = dup_col(q, 17);
     r->has_result = r->status == QCD_SUCCEEDED;
     if (with_text) {
-        r->request = dup_col(q, 17);
-        r->spec = dup_col(q, 18);
+        r->request = dup_col(q, 18);
+        r->spec = dup_col(q, 19);
         if (!r->request || !r->spec)
             goto nomem;
     }
@@ -488,6 +643,8 @@ nomem:
 int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
                      const char *spec, int64_t now, long max_queue)
 {
+    if (s->pg)
+        return qcd_pg_submit(s->pg, id, name, request, spec, max_queue);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -514,11 +671,13 @@ int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char 
     rc = exec_stmt(q);
     if (rc == QCD_OK)
         rc = event(s, id, now, "submitted", NULL);
-    return end_tx(s, rc);
+    return end_tx_at(s, rc, "submit");
 }
 
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
 {
+    if (s->pg)
+        return qcd_pg_get(s->pg, id, with_text, out);
     sqlite3_stmt *q = stmt(s, with_text ? ST_GET_TEXT : ST_GET);
     if (!q)
         return map_rc(sqlite3_errcode(s->db));
@@ -536,6 +695,8 @@ int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
 int qcd_store_list(qcd_store *s, int status, int64_t after_created, const char *after_id, int limit,
                    qcd_job_row *rows, int *n, int *more)
 {
+    if (s->pg)
+        return qcd_pg_list(s->pg, status, after_created, after_id, limit, rows, n, more);
     *n = 0;
     *more = 0;
     sqlite3_stmt *q = stmt(s, status >= 0 ? ST_LIST_STATUS : ST_LIST_ALL);
@@ -591,6 +752,8 @@ static int status_of(qcd_store *s, const char *id, int *status)
 
 int qcd_store_cancel(qcd_store *s, const char *id, int64_t now, int *was)
 {
+    if (s->pg)
+        return qcd_pg_cancel(s->pg, id, was);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -617,6 +780,8 @@ int qcd_store_cancel(qcd_store *s, const char *id, int64_t now, int *was)
 
 int qcd_store_delete(qcd_store *s, const char *id)
 {
+    if (s->pg)
+        return qcd_pg_delete(s->pg, id);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -646,6 +811,13 @@ void qcd_claim_clear(qcd_claim *c)
 
 int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_ms, qcd_claim *out)
 {
+    char instance[200];
+    snprintf(instance, sizeof instance, "%s", owner);
+    char *slash = strrchr(instance, '/');
+    if (slash)
+        *slash = '\0';
+    if (s->pg)
+        return qcd_pg_claim(s->pg, owner, instance, lease_ms, out);
     memset(out, 0, sizeof *out);
     int rc = begin(s);
     if (rc != QCD_OK)
@@ -658,6 +830,7 @@ int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_
     sqlite3_bind_int64(q, 2, token);
     sqlite3_bind_int64(q, 3, now + lease_ms);
     sqlite3_bind_int64(q, 4, now);
+    sqlite3_bind_text(q, 5, instance, -1, SQLITE_STATIC);
     int r = sqlite3_step(q);
     if (r == SQLITE_ROW) {
         const unsigned char *id = sqlite3_column_text(q, 0);
@@ -683,7 +856,7 @@ int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_
         end_tx(s, QCD_OK);
         return QCD_EMPTY;
     }
-    rc = end_tx(s, rc);
+    rc = end_tx_at(s, rc, "claim");
     if (rc != QCD_OK)
         qcd_claim_clear(out);
     return rc;
@@ -691,6 +864,8 @@ int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_
 
 int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len)
 {
+    if (s->pg)
+        return qcd_pg_checkpoint(s->pg, id, data, len);
     *data = NULL;
     *len = 0;
     sqlite3_stmt *q = stmt(s, ST_CKPT_GET);
@@ -747,6 +922,8 @@ int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now
                         const qcd_progress *p, double run_seconds, const void *ckpt,
                         size_t ckpt_len, int *cancel)
 {
+    if (s->pg)
+        return qcd_pg_heartbeat(s->pg, id, token, lease_ms, p, run_seconds, ckpt, ckpt_len, cancel);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -772,12 +949,14 @@ int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now
     sqlite3_reset(q);
     if (rc == QCD_OK && ckpt)
         rc = put_checkpoint(s, id, now, p, ckpt, ckpt_len);
-    return end_tx(s, rc);
+    return ckpt ? end_tx_at(s, rc, "checkpoint") : end_tx(s, rc);
 }
 
 int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                     int *cancel)
 {
+    if (s->pg)
+        return qcd_pg_renew(s->pg, id, token, lease_ms, cancel);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -816,6 +995,8 @@ int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
                      const char *etag)
 {
+    if (s->pg)
+        return qcd_pg_finish(s->pg, id, token, p, run_seconds, body, len, etag);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -847,12 +1028,14 @@ int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
     }
     if (rc == QCD_OK)
         rc = event(s, id, now, "succeeded", NULL);
-    return end_tx(s, rc);
+    return end_tx_at(s, rc, "result");
 }
 
 int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,
                    const char *message, double run_seconds)
 {
+    if (s->pg)
+        return qcd_pg_fail(s->pg, id, token, code, message, run_seconds);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -881,6 +1064,8 @@ int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int
 int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_t now,
                              double run_seconds)
 {
+    if (s->pg)
+        return qcd_pg_mark_cancelled(s->pg, id, token, run_seconds);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -907,6 +1092,8 @@ int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_
 int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
                       const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len)
 {
+    if (s->pg)
+        return qcd_pg_release(s->pg, id, token, p, run_seconds, ckpt, ckpt_len);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -961,6 +1148,8 @@ static void idlist_free(idlist *l)
 
 int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed)
 {
+    if (s->pg)
+        return qcd_pg_reap(s->pg, max_attempts, requeued, failed);
     *requeued = *failed = 0;
     int rc = begin(s);
     if (rc != QCD_OK)
@@ -1007,6 +1196,8 @@ static long owner_pid(const char *owner, const char *host)
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
                               int *requeued)
 {
+    if (s->pg)
+        return qcd_pg_requeue_orphans(s->pg, host, max_attempts, requeued);
     *requeued = 0;
     int rc = begin(s);
     if (rc != QCD_OK)
@@ -1071,6 +1262,8 @@ int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int m
 
 int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64])
 {
+    if (s->pg)
+        return qcd_pg_result(s->pg, id, body, len, etag);
     *body = NULL;
     *len = 0;
     etag[0] = '\0';
@@ -1104,6 +1297,8 @@ int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, cha
 
 int qcd_store_counts(qcd_store *s, long counts[QCD_NSTATUS])
 {
+    if (s->pg)
+        return qcd_pg_counts(s->pg, counts);
     for (int i = 0; i < QCD_NSTATUS; i++)
         counts[i] = 0;
     sqlite3_stmt *q = stmt(s, ST_COUNTS);

@@ -37,7 +37,8 @@ enum {
     QCD_EMPTY = 5,    /* nothing to claim */
     QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
     QCD_EDB = -2,     /* any other SQLite error (message in qcd_store_errmsg) */
-    QCD_ENOMEM = -3
+    QCD_ENOMEM = -3,
+    QCD_EIO = -4 /* storage fault: read-only, disk full, I/O error, corrupt file */
 };
 
 /* Job statuses, in the order of the API's enum. */
@@ -64,12 +65,19 @@ typedef struct qcd_migration {
 extern const qcd_migration qcd_migrations[];
 extern const int qcd_nmigrations;
 
-/* Open (creating if needed) the database at path. When migrate is non-zero,
+/* Open (creating if needed) the database at path. A postgresql:// or
+ * postgres:// URI opens the PostgreSQL backend instead (store_pg.h: same
+ * contract, migrations from schema/sql/pg, times from the database clock).
+ * When migrate is non-zero,
  * apply the embedded migrations past PRAGMA user_version, each in its own
  * transaction; a database newer than this binary is refused. busy_ms is the
  * busy timeout. On failure returns NULL and writes why into err. */
 qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err, size_t errlen);
 void qcd_store_close(qcd_store *s); /* NULL is fine */
+
+/* PRAGMA quick_check: QCD_OK, or QCD_EIO with what is wrong in err (the
+ * daemon refuses to start on a damaged database). */
+int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen);
 
 /* The last SQLite error message of this connection. */
 const char *qcd_store_errmsg(const qcd_store *s);
@@ -104,6 +112,7 @@ typedef struct qcd_job_row {
     char *error_message;
     int64_t row_version;
     int has_result;
+    char *instance; /* instance (--instance) of the latest claim, NULL = never claimed */
 } qcd_job_row;
 
 void qcd_job_row_clear(qcd_job_row *r);
@@ -143,7 +152,9 @@ typedef struct qcd_claim {
 
 void qcd_claim_clear(qcd_claim *c);
 
-/* Claim the oldest queued job for `owner`, leased until now + lease_ms. */
+/* Claim the oldest queued job for `owner` ("INSTANCE/wN": the part before
+ * the last '/' is recorded as the job's instance), leased until now +
+ * lease_ms. */
 int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_ms, qcd_claim *out);
 
 /* The stored checkpoint of a job: *data malloc'd (free()), QCD_NOTFOUND if

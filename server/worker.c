@@ -58,6 +58,7 @@ typedef struct slot {
 struct qcd_workers {
     qcd_workers_config cfg;
     char host[128];
+    char instance[160];
     char db_path[4096];
     pthread_mutex_t mu;
     pthread_cond_t cv;  /* runners wait here for work */
@@ -273,7 +274,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                 with_ckpt = 0;
             int cancel = 0;
             int hrc =
-                qcd_store_heartbeat(st, c->id, c->token, qcd_now_ms(), QCD_LEASE_MS, &qp, run,
+                qcd_store_heartbeat(st, c->id, c->token, qcd_now_ms(), w->cfg.lease_ms, &qp, run,
                                     with_ckpt ? b.data : NULL, with_ckpt ? b.len : 0, &cancel);
             qc_buf_free(&b);
             if (hrc == QCD_LOST) {
@@ -288,6 +289,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                 if (cancel)
                     atomic_store(&s->cancel, 1);
             } else {
+                last_prog = now; /* retry in QCD_PROGRESS_S, not at every step */
                 qcd_log(QCD_LOG_WARN, "job %s: progress not stored: %s", c->id,
                         qcd_store_strerror(hrc));
             }
@@ -312,13 +314,13 @@ static void *runner_main(void *arg)
         return NULL;
     }
     char owner[200];
-    snprintf(owner, sizeof owner, "%s:%ld/w%d", w->host, (long)getpid(), s->index);
+    snprintf(owner, sizeof owner, "%s/w%d", w->instance, s->index);
     while (!atomic_load(&w->stop)) {
         pthread_mutex_lock(&w->mu);
         unsigned long seen = w->wake_seq;
         pthread_mutex_unlock(&w->mu);
         qcd_claim c;
-        int rc = qcd_store_claim(st, owner, qcd_now_ms(), QCD_LEASE_MS, &c);
+        int rc = qcd_store_claim(st, owner, qcd_now_ms(), w->cfg.lease_ms, &c);
         if (rc == QCD_OK) {
             run_job(s, st, &c);
             qcd_claim_clear(&c);
@@ -368,7 +370,7 @@ static void *keeper_main(void *arg)
         pthread_mutex_unlock(&w->mu);
         for (int j = 0; j < k; j++) {
             int cancel = 0;
-            int rc = qcd_store_renew(st, ids[j], tokens[j], qcd_now_ms(), QCD_LEASE_MS, &cancel);
+            int rc = qcd_store_renew(st, ids[j], tokens[j], qcd_now_ms(), w->cfg.lease_ms, &cancel);
             pthread_mutex_lock(&w->mu);
             slot *s = &w->slots[which[j]];
             if (s->active && s->token == tokens[j]) {
@@ -389,7 +391,7 @@ static void *keeper_main(void *arg)
                 if (rq)
                     qcd_workers_wake(w);
             }
-            next_reap = now + QCD_REAP_MS;
+            next_reap = now + (w->cfg.lease_ms < QCD_REAP_MS ? w->cfg.lease_ms : QCD_REAP_MS);
         }
         struct timespec until;
         clock_gettime(CLOCK_REALTIME, &until);
@@ -419,6 +421,13 @@ qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t 
     w->cfg = *cfg;
     snprintf(w->host, sizeof w->host, "%s", cfg->host);
     snprintf(w->db_path, sizeof w->db_path, "%s", cfg->db_path);
+    if (cfg->instance && cfg->instance[0])
+        snprintf(w->instance, sizeof w->instance, "%s", cfg->instance);
+    else
+        snprintf(w->instance, sizeof w->instance, "%s:%ld", cfg->host, (long)getpid());
+    if (w->cfg.lease_ms <= 0)
+        w->cfg.lease_ms = QCD_LEASE_MS;
+    w->cfg.instance = w->instance;
     w->cfg.host = w->host;
     w->cfg.db_path = w->db_path;
     pthread_mutex_init(&w->mu, NULL);

@@ -33,7 +33,9 @@ typedef struct qcd_workers qcd_workers;
 
 typedef struct qcd_workers_config {
     const char *db_path;
-    const char *host; /* lease owners are "host:pid/wN" */
+    const char *host;     /* this host's name (orphans of dead processes here are requeued) */
+    const char *instance; /* lease owners are "INSTANCE/wN"; NULL = "host:pid" */
+    long lease_ms;        /* lease length; 0 = QCD_LEASE_MS */
     int workers;
     qc_pool *pool; /* borrowed; outlives the workers */
 } qcd_workers_config;

@@ -2,7 +2,7 @@
 // port with a temporary database, talk to it with fetch (or raw sockets for
 // requests fetch would normalise), and validate every response against
 // schema/openapi.yaml and the JSON Schemas it references (ajv, draft 2020-12).
-import { spawn } from 'node:child_process';
+import { execFileSync, spawn } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
@@ -134,10 +134,24 @@ process.on('exit', () => {
   for (const d of made) fs.rmSync(d, { recursive: true, force: true });
 });
 
+// QCAR_API_DB_URL=postgresql://... runs every daemon on PostgreSQL instead of
+// a temporary SQLite file: each daemon started without opts.db gets a fresh
+// database, created (createdb) next to the one the URL names.
+export const PG_URL = process.env.QCAR_API_DB_URL ?? '';
+let pgDatabases = 0;
+export function freshDb(dir) {
+  if (!PG_URL) return path.join(dir, 'qcar.db');
+  const name = `qcar_t${process.pid}_${++pgDatabases}`;
+  execFileSync(process.env.QCAR_CREATEDB ?? 'createdb', [`--maintenance-db=${PG_URL}`, name]);
+  const u = new URL(PG_URL);
+  u.pathname = '/' + name;
+  return u.toString();
+}
+
 // Start qcard; resolves once it printed its address. opts: db, args, env, web.
 export function startDaemon(opts = {}) {
   const dir = opts.dir ?? tmpdir('d');
-  const db = opts.db ?? path.join(dir, 'qcar.db');
+  const db = opts.db ?? freshDb(dir);
   const args = ['--listen', '127.0.0.1:0', '--db', db, '--schema-dir', SCHEMA_DIR,
     '--web', opts.web ?? path.join(ROOT, 'web'), '--log-level', opts.logLevel ?? 'info',
     ...(opts.args ?? [])];

@@ -7,6 +7,7 @@
  * cost block zeroed (the only part allowed to differ between runs).
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -89,8 +90,11 @@ static void test_threads_and_repeat(const qc_job *job, const char *label)
     free(c);
 }
 
+/* The cancel callback runs on the pool's compute threads, several at once:
+ * its counter is atomic (fire_at is only written between steps). */
 typedef struct cancel_ctx {
-    int calls, fire_at;
+    atomic_int calls;
+    int fire_at;
 } cancel_ctx;
 
 static int cancel_cb(void *vp)

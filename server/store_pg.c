@@ -1,0 +1,1194 @@
+/*
+ * store_pg.c - PostgreSQL (libpq) behind the qcd_store interface; see
+ * store_pg.h for how it differs from the SQLite store and store.h for the
+ * contract of every function.
+ *
+ * Design:
+ * - One PGconn per qcd_pg, used by one thread at a time. Parameters are
+ *   always bound (PQexecParams); no SQL text is built from input. Binary
+ *   parameters for bytea, text for the rest; bytea is read back in binary
+ *   result format, so result documents and checkpoints travel verbatim.
+ * - Every write is one BEGIN ... COMMIT at READ COMMITTED. Fenced writes
+ *   check that exactly one row changed and roll back otherwise (QCD_LOST).
+ *   The claim picks its row with FOR UPDATE SKIP LOCKED, so concurrent
+ *   claimers on any number of instances never wait for each other and never
+ *   get the same job.
+ * - Times: qcd_now_ms() (a SQL function of the migration: now() in ms) for
+ *   every stored time, so leases are measured on the database clock.
+ * - Lost connections: see conn_ready. Errors of class 08 (connection), 57P
+ *   (shutdown, starting up), 40001/40P01 (serialization, deadlock) and 53
+ *   (out of resources) answer QCD_BUSY, so callers retry (workers) or answer
+ *   503 with Retry-After (the API).
+ */
+#define _DEFAULT_SOURCE
+#include "store_pg.h"
+#include "qcd_util.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int qcd_pg_is_uri(const char *path)
+{
+    return path &&
+           (strncmp(path, "postgresql://", 13) == 0 || strncmp(path, "postgres://", 11) == 0);
+}
+
+#ifdef QCAR_NO_POSTGRES
+
+struct qcd_pg {
+    int unused;
+};
+
+qcd_pg *qcd_pg_open(const char *uri, int migrate, int busy_ms, char *err, size_t errlen)
+{
+    (void)uri, (void)migrate, (void)busy_ms;
+    snprintf(err, errlen,
+             "this qcard was built without PostgreSQL support (configure with libpq-dev "
+             "installed and -DQCAR_POSTGRES=ON)");
+    return NULL;
+}
+void qcd_pg_close(qcd_pg *p)
+{
+    (void)p;
+}
+/* Never reached: no qcd_pg is ever opened. */
+#define NOPG return QCD_EDB
+const char *qcd_pg_errmsg(const qcd_pg *p)
+{
+    (void)p;
+    return "no PostgreSQL support";
+}
+int qcd_pg_ping(qcd_pg *p, int *v)
+{
+    (void)p, (void)v;
+    NOPG;
+}
+int qcd_pg_submit(qcd_pg *p, const char *id, const char *name, const char *request,
+                  const char *spec, long max_queue)
+{
+    (void)p, (void)id, (void)name, (void)request, (void)spec, (void)max_queue;
+    NOPG;
+}
+int qcd_pg_get(qcd_pg *p, const char *id, int with_text, qcd_job_row *out)
+{
+    (void)p, (void)id, (void)with_text, (void)out;
+    NOPG;
+}
+int qcd_pg_list(qcd_pg *p, int status, int64_t after_created, const char *after_id, int limit,
+                qcd_job_row *rows, int *n, int *more)
+{
+    (void)p, (void)status, (void)after_created, (void)after_id, (void)limit, (void)rows;
+    *n = *more = 0;
+    NOPG;
+}
+int qcd_pg_cancel(qcd_pg *p, const char *id, int *was)
+{
+    (void)p, (void)id, (void)was;
+    NOPG;
+}
+int qcd_pg_delete(qcd_pg *p, const char *id)
+{
+    (void)p, (void)id;
+    NOPG;
+}
+int qcd_pg_claim(qcd_pg *p, const char *owner, const char *instance, int64_t lease_ms,
+                 qcd_claim *out)
+{
+    (void)p, (void)owner, (void)instance, (void)lease_ms;
+    memset(out, 0, sizeof *out);
+    NOPG;
+}
+int qcd_pg_checkpoint(qcd_pg *p, const char *id, void **data, size_t *len)
+{
+    (void)p, (void)id;
+    *data = NULL, *len = 0;
+    NOPG;
+}
+int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
+                     const qcd_progress *pr, double run_seconds, const void *ckpt, size_t ckpt_len,
+                     int *cancel)
+{
+    (void)p, (void)id, (void)token, (void)lease_ms, (void)pr, (void)run_seconds, (void)ckpt,
+        (void)ckpt_len, (void)cancel;
+    NOPG;
+}
+int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int *cancel)
+{
+    (void)p, (void)id, (void)token, (void)lease_ms, (void)cancel;
+    NOPG;
+}
+int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
+                  double run_seconds, const void *body, size_t len, const char *etag)
+{
+    (void)p, (void)id, (void)token, (void)pr, (void)run_seconds, (void)body, (void)len, (void)etag;
+    NOPG;
+}
+int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
+                double run_seconds)
+{
+    (void)p, (void)id, (void)token, (void)code, (void)message, (void)run_seconds;
+    NOPG;
+}
+int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_seconds)
+{
+    (void)p, (void)id, (void)token, (void)run_seconds;
+    NOPG;
+}
+int qcd_pg_release(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
+                   double run_seconds, const void *ckpt, size_t ckpt_len)
+{
+    (void)p, (void)id, (void)token, (void)pr, (void)run_seconds, (void)ckpt, (void)ckpt_len;
+    NOPG;
+}
+int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
+{
+    (void)p, (void)max_attempts;
+    *requeued = *failed = 0;
+    NOPG;
+}
+int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *requeued)
+{
+    (void)p, (void)host, (void)max_attempts;
+    *requeued = 0;
+    NOPG;
+}
+int qcd_pg_result(qcd_pg *p, const char *id, char **body, size_t *len, char etag[64])
+{
+    (void)p, (void)id;
+    *body = NULL, *len = 0, etag[0] = '\0';
+    NOPG;
+}
+int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
+{
+    (void)p, (void)counts;
+    NOPG;
+}
+
+#else /* PostgreSQL support */
+
+#include <libpq-fe.h>
+
+/* pg_advisory_xact_lock keys: the migrations, the --max-queue check. */
+#define MIGRATION_LOCK "1903387506"
+#define QUEUE_CAP_LOCK "1903387507"
+#define MAXP           12
+
+struct qcd_pg {
+    PGconn *c;
+    char *uri;
+    int busy_ms;
+    char err[512];
+};
+
+static void set_err(qcd_pg *p, const char *msg)
+{
+    snprintf(p->err, sizeof p->err, "%s", msg && *msg ? msg : "PostgreSQL error");
+    size_t n = strlen(p->err);
+    while (n && (p->err[n - 1] == '\n' || p->err[n - 1] == ' '))
+        p->err[--n] = '\0';
+}
+
+const char *qcd_pg_errmsg(const qcd_pg *p)
+{
+    return p ? p->err : "no database";
+}
+
+static void quiet(void *arg, const char *message)
+{
+    (void)arg, (void)message; /* NOTICEs ("already exists, skipping") are not errors */
+}
+
+static PGconn *connect_uri(const char *uri)
+{
+    /* connect_timeout first: a value in the URI overrides it. */
+    const char *const keys[] = {"connect_timeout", "application_name", "dbname", NULL};
+    const char *const vals[] = {"5", "qcard", uri, NULL};
+    PGconn *c = PQconnectdbParams(keys, vals, 1);
+    if (c)
+        PQsetNoticeProcessor(c, quiet, NULL);
+    return c;
+}
+
+static int session_setup(PGconn *c)
+{
+    PQsetClientEncoding(c, "UTF8");
+    /* READ COMMITTED explicitly (a server default may differ); no lock wait
+     * longer than 5 s (a claim never waits: SKIP LOCKED; cancel, delete and
+     * the reaper answer QCD_BUSY instead); a transaction left open by an
+     * instance that vanished mid-write (machine crash, partition) is ended
+     * by the server after 30 s, releasing its row locks. Our transactions
+     * never wait on anything but the database between statements. */
+    PGresult *r = PQexec(c, "SET SESSION CHARACTERISTICS AS TRANSACTION ISOLATION LEVEL READ "
+                            "COMMITTED; SET extra_float_digits = 3; SET lock_timeout = '5s'; "
+                            "SET idle_in_transaction_session_timeout = '30s'");
+    int ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+    PQclear(r);
+    return ok ? 0 : -1;
+}
+
+static void nap_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+/* Make the connection usable: a broken connection is reconnected with
+ * backoff (50 ms doubling to 1 s) for up to busy_ms, the role SQLite's busy
+ * timeout plays; then QCD_BUSY. So while the server is away an HTTP request
+ * (busy_ms 2 s) answers 503 after 2 s, and a worker's write (5 s, retried 20
+ * times by the worker) waits for it about 100 s. QCD_OK or QCD_BUSY. */
+static int conn_ready(qcd_pg *p)
+{
+    if (p->c && PQstatus(p->c) == CONNECTION_OK)
+        return QCD_OK;
+    double deadline = qcd_mono() + p->busy_ms / 1000.0;
+    int backoff = 50;
+    for (;;) {
+        if (p->c)
+            PQreset(p->c);
+        else
+            p->c = connect_uri(p->uri);
+        if (p->c && PQstatus(p->c) == CONNECTION_OK && session_setup(p->c) == 0)
+            return QCD_OK;
+        set_err(p, p->c ? PQerrorMessage(p->c) : "out of memory");
+        if (qcd_mono() + backoff / 1000.0 > deadline)
+            return QCD_BUSY;
+        nap_ms(backoff);
+        backoff = backoff * 2 > 1000 ? 1000 : backoff * 2;
+    }
+}
+
+/* Map a failed result to a store code (and remember its message). */
+static int map_res(qcd_pg *p, PGresult *r)
+{
+    const char *state = r ? PQresultErrorField(r, PG_DIAG_SQLSTATE) : NULL;
+    set_err(p, r && PQresultErrorMessage(r)[0] ? PQresultErrorMessage(r) : PQerrorMessage(p->c));
+    if (!r)
+        return PQstatus(p->c) == CONNECTION_OK ? QCD_ENOMEM : QCD_BUSY;
+    if (PQstatus(p->c) != CONNECTION_OK || !state)
+        return QCD_BUSY;
+    if (strncmp(state, "08", 2) == 0 || strncmp(state, "57P", 3) == 0 ||
+        strcmp(state, "40001") == 0 || strcmp(state, "40P01") == 0 || strcmp(state, "55P03") == 0)
+        return QCD_BUSY;
+    if (strncmp(state, "53", 2) == 0 || strncmp(state, "58", 2) == 0 ||
+        strcmp(state, "25006") == 0 || strncmp(state, "XX", 2) == 0)
+        return QCD_EIO;
+    return QCD_EDB;
+}
+
+/* Bound parameters. */
+typedef struct params {
+    const char *v[MAXP];
+    int len[MAXP];
+    int fmt[MAXP];
+    char buf[MAXP][40];
+    int n;
+} params;
+
+static void p_text(params *q, const char *s)
+{
+    q->v[q->n] = s;
+    q->len[q->n] = 0;
+    q->fmt[q->n++] = 0;
+}
+
+static void p_i64(params *q, int64_t x)
+{
+    snprintf(q->buf[q->n], sizeof q->buf[0], "%lld", (long long)x);
+    p_text(q, q->buf[q->n]);
+}
+
+static void p_dbl(params *q, double x)
+{
+    if (x != x)
+        snprintf(q->buf[q->n], sizeof q->buf[0], "NaN");
+    else if (x > 1.7976931348623157e308)
+        snprintf(q->buf[q->n], sizeof q->buf[0], "Infinity");
+    else if (x < -1.7976931348623157e308)
+        snprintf(q->buf[q->n], sizeof q->buf[0], "-Infinity");
+    else
+        snprintf(q->buf[q->n], sizeof q->buf[0], "%.17g", x);
+    p_text(q, q->buf[q->n]);
+}
+
+static void p_bin(params *q, const void *data, size_t len)
+{
+    q->v[q->n] = data ? (const char *)data : "";
+    q->len[q->n] = (int)len;
+    q->fmt[q->n++] = 1;
+}
+
+/* Progress as 4 parameters: phase (NULL when none), fraction, simulations,
+ * budget (NULL when unknown). */
+static void p_progress(params *q, const qcd_progress *pr)
+{
+    p_text(q, pr && pr->phase[0] ? pr->phase : NULL);
+    p_dbl(q, pr ? pr->fraction : 0.0);
+    p_i64(q, pr ? pr->simulations : 0);
+    if (pr && pr->budget >= 0)
+        p_i64(q, pr->budget);
+    else
+        p_text(q, NULL);
+}
+
+static PGresult *run(qcd_pg *p, const char *sql, const params *q, int binary)
+{
+    return PQexecParams(p->c, sql, q ? q->n : 0, NULL, q ? q->v : NULL, q ? q->len : NULL,
+                        q ? q->fmt : NULL, binary);
+}
+
+static int res_ok(PGresult *r)
+{
+    ExecStatusType t = r ? PQresultStatus(r) : PGRES_FATAL_ERROR;
+    return t == PGRES_COMMAND_OK || t == PGRES_TUPLES_OK;
+}
+
+/* A read outside any transaction: re-sent once after a reconnect, since a
+ * read that failed on a dead connection changed nothing. *out is the result
+ * (PQclear it) when QCD_OK. */
+static int read_query(qcd_pg *p, const char *sql, const params *q, int binary, PGresult **out)
+{
+    *out = NULL;
+    for (int attempt = 0;; attempt++) {
+        int rc = conn_ready(p);
+        if (rc != QCD_OK)
+            return rc;
+        PGresult *r = run(p, sql, q, binary);
+        if (res_ok(r)) {
+            *out = r;
+            return QCD_OK;
+        }
+        rc = map_res(p, r);
+        PQclear(r);
+        if (PQstatus(p->c) == CONNECTION_OK || attempt > 0)
+            return rc;
+    }
+}
+
+/* BEGIN, re-sent once after a reconnect (a BEGIN that never arrived). */
+static int begin_tx(qcd_pg *p)
+{
+    PGresult *r = NULL;
+    int rc = read_query(p, "BEGIN ISOLATION LEVEL READ COMMITTED", NULL, 0, &r);
+    PQclear(r);
+    return rc;
+}
+
+/* Commit when rc is QCD_OK, else roll back; returns rc or the commit's
+ * error. A COMMIT lost with the connection answers QCD_BUSY: it may or may
+ * not have happened, as with any database. */
+static int end_tx(qcd_pg *p, int rc)
+{
+    if (PQstatus(p->c) != CONNECTION_OK)
+        return rc == QCD_OK ? QCD_BUSY : rc;
+    PGresult *r = PQexec(p->c, rc == QCD_OK ? "COMMIT" : "ROLLBACK");
+    if (rc == QCD_OK && !res_ok(r))
+        rc = map_res(p, r);
+    else if (rc == QCD_OK && strcmp(PQcmdStatus(r), "ROLLBACK") == 0)
+        rc = QCD_EDB; /* the transaction had failed */
+    PQclear(r);
+    return rc;
+}
+
+/* A statement inside the current transaction. *out gets the result when
+ * QCD_OK (NULL out: freed here). */
+static int tx_exec(qcd_pg *p, const char *sql, const params *q, int binary, PGresult **out)
+{
+    PGresult *r = run(p, sql, q, binary);
+    if (!res_ok(r)) {
+        int rc = map_res(p, r);
+        PQclear(r);
+        if (out)
+            *out = NULL;
+        return rc;
+    }
+    if (out)
+        *out = r;
+    else
+        PQclear(r);
+    return QCD_OK;
+}
+
+static long affected(PGresult *r)
+{
+    const char *t = PQcmdTuples(r);
+    return t && *t ? strtol(t, NULL, 10) : 0;
+}
+
+static const char *v(PGresult *r, int row, int col)
+{
+    return PQgetisnull(r, row, col) ? NULL : PQgetvalue(r, row, col);
+}
+
+static int64_t i64(PGresult *r, int row, int col)
+{
+    const char *s = v(r, row, col);
+    return s ? (int64_t)strtoll(s, NULL, 10) : 0;
+}
+
+static double dbl(PGresult *r, int row, int col)
+{
+    const char *s = v(r, row, col);
+    return s ? strtod(s, NULL) : 0.0;
+}
+
+static char *dup_val(PGresult *r, int row, int col)
+{
+    const char *s = v(r, row, col);
+    if (!s)
+        return NULL;
+    size_t n = (size_t)PQgetlength(r, row, col);
+    char *d = malloc(n + 1);
+    if (d) {
+        memcpy(d, s, n);
+        d[n] = '\0';
+    }
+    return d;
+}
+
+static int event(qcd_pg *p, const char *id, const char *kind, const char *detail)
+{
+    params q = {0};
+    p_text(&q, id);
+    p_text(&q, kind);
+    p_text(&q, detail);
+    return tx_exec(
+        p, "INSERT INTO events (job_id, at, kind, detail) VALUES ($1, qcd_now_ms(), $2, $3)", &q, 0,
+        NULL);
+}
+
+/* ---- open, migrate, close ------------------------------------------------- */
+
+static int migrate(qcd_pg *p, char *err, size_t errlen)
+{
+    PGresult *r = NULL;
+    int rc = begin_tx(p);
+    if (rc != QCD_OK) {
+        snprintf(err, errlen, "migrations: %s", p->err);
+        return -1;
+    }
+    const char *steps[] = {
+        "SET LOCAL lock_timeout = 0", /* wait for another instance's migrations */
+        ("SELECT pg_advisory_xact_lock(" MIGRATION_LOCK ")"),
+        ("CREATE TABLE IF NOT EXISTS qcar_schema (version integer PRIMARY KEY, name text NOT "
+         "NULL, applied_at timestamptz NOT NULL DEFAULT now())"),
+    };
+    for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++)
+        if (tx_exec(p, steps[i], NULL, 0, NULL) != QCD_OK)
+            goto fail;
+    if (tx_exec(p, "SELECT coalesce(max(version), 0) FROM qcar_schema", NULL, 0, &r) != QCD_OK)
+        goto fail;
+    int have = (int)i64(r, 0, 0);
+    PQclear(r);
+    int newest = qcd_pg_nmigrations > 0 ? qcd_pg_migrations[qcd_pg_nmigrations - 1].version : 0;
+    if (have > newest) {
+        snprintf(err, errlen,
+                 "the database has schema version %d, newer than this qcard knows (%d)", have,
+                 newest);
+        end_tx(p, QCD_EDB);
+        return -1;
+    }
+    for (int i = 0; i < qcd_pg_nmigrations; i++) {
+        const qcd_migration *m = &qcd_pg_migrations[i];
+        if (m->version <= have)
+            continue;
+        r = PQexec(p->c, m->sql);
+        if (!res_ok(r)) {
+            map_res(p, r);
+            PQclear(r);
+            snprintf(err, errlen, "migration pg/%s: %s", m->name, p->err);
+            end_tx(p, QCD_EDB);
+            return -1;
+        }
+        PQclear(r);
+        params q = {0};
+        p_i64(&q, m->version);
+        p_text(&q, m->name);
+        if (tx_exec(p, "INSERT INTO qcar_schema (version, name) VALUES ($1, $2)", &q, 0, NULL) !=
+            QCD_OK)
+            goto fail;
+    }
+    if (end_tx(p, QCD_OK) != QCD_OK) {
+        snprintf(err, errlen, "migrations: commit: %s", p->err);
+        return -1;
+    }
+    return 0;
+fail:
+    snprintf(err, errlen, "migrations: %s", p->err);
+    end_tx(p, QCD_EDB);
+    return -1;
+}
+
+qcd_pg *qcd_pg_open(const char *uri, int migrate_now, int busy_ms, char *err, size_t errlen)
+{
+    qcd_pg *p = calloc(1, sizeof *p);
+    if (!p || !(p->uri = strdup(uri))) {
+        free(p);
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    p->busy_ms = busy_ms;
+    p->c = connect_uri(uri);
+    if (!p->c || PQstatus(p->c) != CONNECTION_OK || session_setup(p->c) != 0) {
+        set_err(p, p->c ? PQerrorMessage(p->c) : "out of memory");
+        snprintf(err, errlen, "PostgreSQL: %s", p->err);
+        qcd_pg_close(p);
+        return NULL;
+    }
+    if (migrate_now && migrate(p, err, errlen) != 0) {
+        qcd_pg_close(p);
+        return NULL;
+    }
+    return p;
+}
+
+void qcd_pg_close(qcd_pg *p)
+{
+    if (!p)
+        return;
+    if (p->c)
+        PQfinish(p->c);
+    free(p->uri);
+    free(p);
+}
+
+int qcd_pg_ping(qcd_pg *p, int *version)
+{
+    PGresult *r;
+    int rc = read_query(p, "SELECT coalesce(max(version), 0) FROM qcar_schema", NULL, 0, &r);
+    if (rc == QCD_OK) {
+        if (version)
+            *version = (int)i64(r, 0, 0);
+        PQclear(r);
+    }
+    return rc;
+}
+
+/* ---- jobs ------------------------------------------------------------------- */
+
+#define ROW_COLS                                                                                   \
+    "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
+    "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
+    "error_message, row_version, instance"
+
+void qcd_job_row_clear(qcd_job_row *r);
+
+static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
+{
+    memset(o, 0, sizeof *o);
+    snprintf(o->id, sizeof o->id, "%s", v(r, i, 0) ? v(r, i, 0) : "");
+    o->name = dup_val(r, i, 1);
+    o->status = qcd_status_parse(v(r, i, 2));
+    o->created_at = i64(r, i, 3);
+    o->started_at = i64(r, i, 4);
+    o->finished_at = i64(r, i, 5);
+    o->updated_at = i64(r, i, 6);
+    o->attempts = (int)i64(r, i, 7);
+    o->cancel_requested = (int)i64(r, i, 8);
+    snprintf(o->progress.phase, sizeof o->progress.phase, "%s", v(r, i, 9) ? v(r, i, 9) : "");
+    o->progress.fraction = dbl(r, i, 10);
+    o->progress.simulations = (long)i64(r, i, 11);
+    o->progress.budget = PQgetisnull(r, i, 12) ? -1 : (long)i64(r, i, 12);
+    o->run_seconds = dbl(r, i, 13);
+    o->has_error = !PQgetisnull(r, i, 14);
+    o->error_code = (int)i64(r, i, 14);
+    o->error_message = dup_val(r, i, 15);
+    o->row_version = i64(r, i, 16);
+    o->instance = dup_val(r, i, 17);
+    o->has_result = o->status == QCD_SUCCEEDED;
+    if (!o->name ||
+        (with_text && (!(o->request = dup_val(r, i, 18)) || !(o->spec = dup_val(r, i, 19))))) {
+        qcd_job_row_clear(o);
+        return QCD_ENOMEM;
+    }
+    return QCD_OK;
+}
+
+int qcd_pg_submit(qcd_pg *p, const char *id, const char *name, const char *request,
+                  const char *spec, long max_queue)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    if (max_queue > 0) {
+        /* The cap is checked under a transaction-scoped lock so that
+         * instances submitting at once cannot overshoot it together. */
+        PGresult *r;
+        rc = tx_exec(p, "SELECT pg_advisory_xact_lock(" QUEUE_CAP_LOCK ")", NULL, 0, NULL);
+        if (rc == QCD_OK)
+            rc = tx_exec(p, "SELECT count(*) FROM jobs WHERE status = 'queued'", NULL, 0, &r);
+        if (rc != QCD_OK)
+            return end_tx(p, rc);
+        long queued = (long)i64(r, 0, 0);
+        PQclear(r);
+        if (queued >= max_queue)
+            return end_tx(p, QCD_FULL);
+    }
+    params q = {0};
+    p_text(&q, id);
+    p_text(&q, name ? name : "");
+    p_text(&q, request);
+    p_text(&q, spec);
+    rc = tx_exec(p,
+                 "INSERT INTO jobs (id, name, status, request, spec, created_at, updated_at) "
+                 "VALUES ($1, $2, 'queued', $3, $4, qcd_now_ms(), qcd_now_ms())",
+                 &q, 0, NULL);
+    if (rc == QCD_OK)
+        rc = event(p, id, "submitted", NULL);
+    return end_tx(p, rc);
+}
+
+int qcd_pg_get(qcd_pg *p, const char *id, int with_text, qcd_job_row *out)
+{
+    params q = {0};
+    p_text(&q, id);
+    PGresult *r;
+    int rc = read_query(p,
+                        with_text ? "SELECT " ROW_COLS ", request, spec FROM jobs WHERE id = $1"
+                                  : "SELECT " ROW_COLS " FROM jobs WHERE id = $1",
+                        &q, 0, &r);
+    if (rc != QCD_OK)
+        return rc;
+    rc = PQntuples(r) == 1 ? read_row(r, 0, out, with_text) : QCD_NOTFOUND;
+    PQclear(r);
+    return rc;
+}
+
+int qcd_pg_list(qcd_pg *p, int status, int64_t after_created, const char *after_id, int limit,
+                qcd_job_row *rows, int *n, int *more)
+{
+    *n = 0;
+    *more = 0;
+    params q = {0};
+    p_text(&q, status >= 0 ? qcd_status_name(status) : NULL);
+    p_i64(&q, after_id ? after_created : INT64_MAX);
+    p_text(&q, after_id ? after_id : "");
+    p_i64(&q, limit + 1);
+    PGresult *r;
+    int rc =
+        read_query(p,
+                   status >= 0 ? "SELECT " ROW_COLS " FROM jobs WHERE status = $1 AND "
+                                 "(created_at, id) < ($2, $3) ORDER BY created_at DESC, id DESC "
+                                 "LIMIT $4"
+                               : "SELECT " ROW_COLS " FROM jobs WHERE $1::text IS NULL AND "
+                                 "(created_at, id) < ($2, $3) ORDER BY created_at DESC, id DESC "
+                                 "LIMIT $4",
+                   &q, 0, &r);
+    if (rc != QCD_OK)
+        return rc;
+    int nt = PQntuples(r);
+    for (int i = 0; i < nt && rc == QCD_OK; i++) {
+        if (*n == limit) {
+            *more = 1;
+            break;
+        }
+        rc = read_row(r, i, &rows[*n], 0);
+        if (rc == QCD_OK)
+            (*n)++;
+    }
+    PQclear(r);
+    if (rc != QCD_OK) {
+        for (int i = 0; i < *n; i++)
+            qcd_job_row_clear(&rows[i]);
+        *n = 0;
+    }
+    return rc;
+}
+
+/* Status of a job, its row locked for the rest of the transaction. */
+static int status_for_update(qcd_pg *p, const char *id, int *status)
+{
+    params q = {0};
+    p_text(&q, id);
+    PGresult *r;
+    int rc = tx_exec(p, "SELECT status FROM jobs WHERE id = $1 FOR UPDATE", &q, 0, &r);
+    if (rc != QCD_OK)
+        return rc;
+    rc = PQntuples(r) == 1 ? QCD_OK : QCD_NOTFOUND;
+    if (rc == QCD_OK)
+        *status = qcd_status_parse(v(r, 0, 0));
+    PQclear(r);
+    return rc;
+}
+
+int qcd_pg_cancel(qcd_pg *p, const char *id, int *was)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    int st = -1;
+    rc = status_for_update(p, id, &st);
+    if (was)
+        *was = st;
+    if (rc != QCD_OK)
+        return end_tx(p, rc);
+    if (qcd_status_terminal(st))
+        return end_tx(p, QCD_CONFLICT);
+    params q = {0};
+    p_text(&q, id);
+    PGresult *r;
+    rc = tx_exec(p,
+                 st == QCD_QUEUED
+                     ? "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, "
+                       "finished_at = qcd_now_ms(), updated_at = qcd_now_ms(), "
+                       "row_version = row_version + 1 WHERE id = $1 AND status = 'queued'"
+                     : "UPDATE jobs SET cancel_requested = 1, updated_at = qcd_now_ms(), "
+                       "row_version = row_version + 1 WHERE id = $1 AND status = 'running'",
+                 &q, 0, &r);
+    if (rc == QCD_OK) {
+        if (affected(r) != 1)
+            rc = QCD_CONFLICT;
+        PQclear(r);
+    }
+    if (rc == QCD_OK)
+        rc = event(p, id, st == QCD_QUEUED ? "cancelled" : "cancel_requested", NULL);
+    return end_tx(p, rc);
+}
+
+int qcd_pg_delete(qcd_pg *p, const char *id)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    int st = -1;
+    rc = status_for_update(p, id, &st);
+    if (rc == QCD_OK && st == QCD_RUNNING)
+        rc = QCD_CONFLICT;
+    if (rc == QCD_OK) {
+        params q = {0};
+        p_text(&q, id);
+        PGresult *r;
+        rc = tx_exec(p, "DELETE FROM jobs WHERE id = $1 AND status <> 'running'", &q, 0, &r);
+        if (rc == QCD_OK) {
+            if (affected(r) != 1)
+                rc = QCD_CONFLICT;
+            PQclear(r);
+        }
+    }
+    return end_tx(p, rc);
+}
+
+int qcd_pg_claim(qcd_pg *p, const char *owner, const char *instance, int64_t lease_ms,
+                 qcd_claim *out)
+{
+    memset(out, 0, sizeof *out);
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    int64_t token = qcd_new_token();
+    params q = {0};
+    p_text(&q, owner);
+    p_i64(&q, token);
+    p_i64(&q, lease_ms);
+    p_text(&q, instance);
+    PGresult *r;
+    rc = tx_exec(p,
+                 "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = $1, "
+                 "lease_token = $2, lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
+                 "started_at = coalesce(started_at, qcd_now_ms()), updated_at = qcd_now_ms(), "
+                 "row_version = row_version + 1, instance = $4 "
+                 "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
+                 "ORDER BY created_at, id LIMIT 1 FOR UPDATE SKIP LOCKED) "
+                 "RETURNING id, request, attempts, run_seconds, cancel_requested",
+                 &q, 0, &r);
+    if (rc != QCD_OK)
+        return end_tx(p, rc);
+    if (PQntuples(r) != 1) {
+        PQclear(r);
+        end_tx(p, QCD_OK);
+        return QCD_EMPTY;
+    }
+    snprintf(out->id, sizeof out->id, "%s", v(r, 0, 0) ? v(r, 0, 0) : "");
+    out->request = dup_val(r, 0, 1);
+    out->attempts = (int)i64(r, 0, 2);
+    out->run_seconds = dbl(r, 0, 3);
+    out->cancel_requested = (int)i64(r, 0, 4);
+    out->token = token;
+    PQclear(r);
+    rc = out->request ? QCD_OK : QCD_ENOMEM;
+    if (rc == QCD_OK) {
+        char detail[200];
+        snprintf(detail, sizeof detail, "owner %s, attempt %d", owner, out->attempts);
+        rc = event(p, out->id, "claimed", detail);
+    }
+    rc = end_tx(p, rc);
+    if (rc != QCD_OK)
+        qcd_claim_clear(out);
+    return rc;
+}
+
+/* One bytea column (and optionally a text one) of one row, binary format. */
+static int read_blob(qcd_pg *p, const char *sql, const char *id, void **data, size_t *len, int nul,
+                     char etag[64])
+{
+    *data = NULL;
+    *len = 0;
+    params q = {0};
+    p_text(&q, id);
+    PGresult *r;
+    int rc = read_query(p, sql, &q, 1, &r);
+    if (rc != QCD_OK)
+        return rc;
+    if (PQntuples(r) != 1) {
+        PQclear(r);
+        return QCD_NOTFOUND;
+    }
+    size_t n = (size_t)PQgetlength(r, 0, 0);
+    char *b = malloc(n + (nul ? 1 : 0) + (n == 0));
+    if (!b) {
+        PQclear(r);
+        return QCD_ENOMEM;
+    }
+    if (n)
+        memcpy(b, PQgetvalue(r, 0, 0), n);
+    if (nul)
+        b[n] = '\0';
+    if (etag)
+        snprintf(etag, 64, "%.*s", PQgetlength(r, 0, 1), PQgetvalue(r, 0, 1));
+    *data = b;
+    *len = n;
+    PQclear(r);
+    return QCD_OK;
+}
+
+int qcd_pg_checkpoint(qcd_pg *p, const char *id, void **data, size_t *len)
+{
+    return read_blob(p, "SELECT data FROM checkpoints WHERE job_id = $1", id, data, len, 0, NULL);
+}
+
+int qcd_pg_result(qcd_pg *p, const char *id, char **body, size_t *len, char etag[64])
+{
+    etag[0] = '\0';
+    void *b = NULL;
+    int rc = read_blob(p, "SELECT body, etag FROM results WHERE job_id = $1", id, &b, len, 1, etag);
+    *body = b;
+    return rc;
+}
+
+static int put_checkpoint(qcd_pg *p, const char *id, const qcd_progress *pr, const void *ckpt,
+                          size_t len)
+{
+    params q = {0};
+    p_text(&q, id);
+    p_bin(&q, ckpt, len);
+    p_text(&q, pr && pr->phase[0] ? pr->phase : NULL);
+    p_i64(&q, pr ? pr->simulations : 0);
+    return tx_exec(p,
+                   "INSERT INTO checkpoints (job_id, data, phase, simulations, saved_at) "
+                   "VALUES ($1, $2, $3, $4, qcd_now_ms()) ON CONFLICT (job_id) DO UPDATE SET "
+                   "data = excluded.data, phase = excluded.phase, "
+                   "simulations = excluded.simulations, saved_at = excluded.saved_at",
+                   &q, 0, NULL);
+}
+
+/* A fenced UPDATE ($1 id, $2 token) that must change exactly one row; with
+ * cancel, reads cancel_requested from its RETURNING. */
+static int fenced(qcd_pg *p, const char *sql, const params *q, int *cancel)
+{
+    PGresult *r;
+    int rc = tx_exec(p, sql, q, 0, &r);
+    if (rc != QCD_OK)
+        return rc;
+    rc = affected(r) == 1 ? QCD_OK : QCD_LOST;
+    if (rc == QCD_OK && cancel && PQntuples(r) == 1)
+        *cancel = (int)i64(r, 0, 0);
+    PQclear(r);
+    return rc;
+}
+
+int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
+                     const qcd_progress *pr, double run_seconds, const void *ckpt, size_t ckpt_len,
+                     int *cancel)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_i64(&q, lease_ms);
+    p_progress(&q, pr);
+    p_dbl(&q, run_seconds);
+    int c = 0;
+    rc = fenced(p,
+                "UPDATE jobs SET lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
+                "updated_at = qcd_now_ms(), phase = $4, fraction = $5, simulations = $6, "
+                "budget = $7, run_seconds = $8, row_version = row_version + 1 "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
+                "RETURNING cancel_requested",
+                &q, &c);
+    if (rc == QCD_OK && ckpt)
+        rc = put_checkpoint(p, id, pr, ckpt, ckpt_len);
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK && cancel)
+        *cancel = c;
+    return rc;
+}
+
+int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int *cancel)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_i64(&q, lease_ms);
+    int c = 0;
+    rc = fenced(p,
+                "UPDATE jobs SET lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms() "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
+                "RETURNING cancel_requested",
+                &q, &c);
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK && cancel)
+        *cancel = c;
+    return rc;
+}
+
+static int drop_checkpoint(qcd_pg *p, const char *id)
+{
+    params q = {0};
+    p_text(&q, id);
+    return tx_exec(p, "DELETE FROM checkpoints WHERE job_id = $1", &q, 0, NULL);
+}
+
+int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
+                  double run_seconds, const void *body, size_t len, const char *etag)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_progress(&q, pr);
+    p_dbl(&q, run_seconds);
+    rc = fenced(p,
+                "UPDATE jobs SET status = 'succeeded', finished_at = qcd_now_ms(), "
+                "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
+                "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
+                "lease_until = NULL, row_version = row_version + 1 "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
+                &q, NULL);
+    if (rc == QCD_OK) {
+        params b = {0};
+        p_text(&b, id);
+        p_bin(&b, body, len);
+        p_text(&b, etag);
+        rc = tx_exec(p,
+                     "INSERT INTO results (job_id, body, etag, created_at) "
+                     "VALUES ($1, $2, $3, qcd_now_ms())",
+                     &b, 0, NULL);
+    }
+    if (rc == QCD_OK)
+        rc = drop_checkpoint(p, id);
+    if (rc == QCD_OK)
+        rc = event(p, id, "succeeded", NULL);
+    return end_tx(p, rc);
+}
+
+int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
+                double run_seconds)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_i64(&q, code);
+    p_text(&q, message ? message : "");
+    p_dbl(&q, run_seconds);
+    rc = fenced(p,
+                "UPDATE jobs SET status = 'failed', finished_at = qcd_now_ms(), "
+                "updated_at = qcd_now_ms(), error_code = $3, error_message = $4, "
+                "run_seconds = $5, lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
+                "row_version = row_version + 1 "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
+                &q, NULL);
+    if (rc == QCD_OK)
+        rc = drop_checkpoint(p, id);
+    if (rc == QCD_OK)
+        rc = event(p, id, "failed", message);
+    return end_tx(p, rc);
+}
+
+int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_seconds)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_dbl(&q, run_seconds);
+    rc = fenced(p,
+                "UPDATE jobs SET status = 'cancelled', finished_at = qcd_now_ms(), "
+                "updated_at = qcd_now_ms(), run_seconds = $3, lease_owner = NULL, "
+                "lease_token = NULL, lease_until = NULL, row_version = row_version + 1 "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
+                &q, NULL);
+    if (rc == QCD_OK)
+        rc = drop_checkpoint(p, id);
+    if (rc == QCD_OK)
+        rc = event(p, id, "cancelled", NULL);
+    return end_tx(p, rc);
+}
+
+int qcd_pg_release(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
+                   double run_seconds, const void *ckpt, size_t ckpt_len)
+{
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_text(&q, id);
+    p_i64(&q, token);
+    p_progress(&q, pr);
+    p_dbl(&q, run_seconds);
+    rc = fenced(p,
+                "UPDATE jobs SET status = 'queued', attempts = greatest(attempts - 1, 0), "
+                "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
+                "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
+                "lease_until = NULL, row_version = row_version + 1 "
+                "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
+                &q, NULL);
+    if (rc == QCD_OK && ckpt)
+        rc = put_checkpoint(p, id, pr, ckpt, ckpt_len);
+    if (rc == QCD_OK)
+        rc = event(p, id, "released", "shutdown; resumes from its checkpoint");
+    return end_tx(p, rc);
+}
+
+int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
+{
+    *requeued = *failed = 0;
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_i64(&q, max_attempts);
+    PGresult *r;
+    /* Expired on the database clock; the events go in the same statement. */
+    rc = tx_exec(p,
+                 "WITH r AS (UPDATE jobs SET "
+                 "status = CASE WHEN attempts >= $1 THEN 'failed' ELSE 'queued' END, "
+                 "error_code = CASE WHEN attempts >= $1 THEN -1000 END, "
+                 "error_message = CASE WHEN attempts >= $1 THEN "
+                 "'the job lost its lease ' || attempts || ' times' END, "
+                 "finished_at = CASE WHEN attempts >= $1 THEN qcd_now_ms() END, "
+                 "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
+                 "updated_at = qcd_now_ms(), row_version = row_version + 1 "
+                 "WHERE status = 'running' AND lease_until < qcd_now_ms() "
+                 "RETURNING id, status) "
+                 "INSERT INTO events (job_id, at, kind, detail) "
+                 "SELECT id, qcd_now_ms(), CASE WHEN status = 'failed' THEN 'failed' "
+                 "ELSE 'requeued' END, 'lease expired' FROM r RETURNING kind",
+                 &q, 0, &r);
+    int rq = 0, fl = 0;
+    if (rc == QCD_OK) {
+        for (int i = 0; i < PQntuples(r); i++)
+            if (strcmp(PQgetvalue(r, i, 0), "failed") == 0)
+                fl++;
+            else
+                rq++;
+        PQclear(r);
+    }
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK) {
+        *requeued = rq;
+        *failed = fl;
+    }
+    return rc;
+}
+
+/* "host:pid/..." -> pid if the host matches, else 0. */
+static long owner_pid(const char *owner, const char *host)
+{
+    size_t hl = strlen(host);
+    if (!owner || strncmp(owner, host, hl) != 0 || owner[hl] != ':')
+        return 0;
+    char *end;
+    long pid = strtol(owner + hl + 1, &end, 10);
+    return end != owner + hl + 1 && pid > 0 ? pid : 0;
+}
+
+int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *requeued)
+{
+    *requeued = 0;
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    PGresult *r;
+    rc = tx_exec(p,
+                 "SELECT id, lease_owner, lease_token FROM jobs WHERE status = 'running' "
+                 "FOR UPDATE SKIP LOCKED",
+                 NULL, 0, &r);
+    if (rc != QCD_OK)
+        return end_tx(p, rc);
+    int n = 0;
+    for (int i = 0; rc == QCD_OK && i < PQntuples(r); i++) {
+        long pid = owner_pid(v(r, i, 1), host);
+        if (pid == 0)
+            continue;
+        if (pid != (long)getpid() && !(kill((pid_t)pid, 0) == -1 && errno == ESRCH))
+            continue; /* a live process of this host holds it: leave it to the reaper */
+        params q = {0};
+        p_text(&q, v(r, i, 0));
+        p_text(&q, v(r, i, 2));
+        p_i64(&q, max_attempts);
+        PGresult *u;
+        rc = tx_exec(p,
+                     "UPDATE jobs SET "
+                     "status = CASE WHEN attempts >= $3 THEN 'failed' ELSE 'queued' END, "
+                     "error_code = CASE WHEN attempts >= $3 THEN -1000 END, "
+                     "error_message = CASE WHEN attempts >= $3 THEN "
+                     "'the job was orphaned ' || attempts || ' times' END, "
+                     "finished_at = CASE WHEN attempts >= $3 THEN qcd_now_ms() END, "
+                     "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
+                     "updated_at = qcd_now_ms(), row_version = row_version + 1 "
+                     "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
+                     "RETURNING status",
+                     &q, 0, &u);
+        if (rc != QCD_OK)
+            break;
+        int st = PQntuples(u) == 1 ? qcd_status_parse(v(u, 0, 0)) : -1;
+        PQclear(u);
+        if (st < 0)
+            continue;
+        if (st == QCD_QUEUED)
+            n++;
+        rc = event(p, v(r, i, 0), st == QCD_QUEUED ? "requeued" : "failed",
+                   "orphaned by a previous qcard process");
+    }
+    PQclear(r);
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK)
+        *requeued = n;
+    return rc;
+}
+
+int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
+{
+    for (int i = 0; i < QCD_NSTATUS; i++)
+        counts[i] = 0;
+    PGresult *r;
+    int rc = read_query(p, "SELECT status, count(*) FROM jobs GROUP BY status", NULL, 0, &r);
+    if (rc != QCD_OK)
+        return rc;
+    for (int i = 0; i < PQntuples(r); i++) {
+        int st = qcd_status_parse(v(r, i, 0));
+        if (st >= 0)
+            counts[st] = (long)i64(r, i, 1);
+    }
+    PQclear(r);
+    return QCD_OK;
+}
+
+#endif
