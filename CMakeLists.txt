@@ -52,7 +52,7 @@ find_package(Threads REQUIRED)
 
 # server/: the translation layer shared by qcar and qcard.
 set(QCAR_SERVER_LIB_SOURCES)
-foreach(f jobspec.c result.c pool.c)
+foreach(f jobspec.c result.c pool.c utf8.c)
   if(EXISTS ${CMAKE_SOURCE_DIR}/server/${f})
     list(APPEND QCAR_SERVER_LIB_SOURCES ${CMAKE_SOURCE_DIR}/server/${f})
   endif()

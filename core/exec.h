@@ -10,7 +10,8 @@
  *
  * cancelled, when set, is polled by core/ between chunks of long work; a
  * non-zero answer makes the current step return QC_ECANCELLED with the
- * object's state as it was before the step.
+ * object's state as it was before the step. It is called from the compute
+ * threads, several at once: it must be thread-safe (read an atomic flag).
  */
 #ifndef QC_EXEC_H
 #define QC_EXEC_H

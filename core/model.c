@@ -303,14 +303,18 @@ static inline qv vmin(qv a, qv b)
     qv G##acc = vsplat(0), G##d, G##dmax = vsplat(0), G##dmin = vsplat(0)
 
 /* Advance group G one step with input sums Sk, Dk; leaves the new seat
- * acceleration in G##a3. */
-#define GROUP_STEP(G)                                                                              \
+ * acceleration in G##a3. DT is WITH_D, or NO_D when the tyre has no damping
+ * (cp1 = 0, the default): r cp1 is then exactly 0 and dropping its term
+ * changes no bit of the result. */
+#define WITH_D(r) +(r)*Dk
+#define NO_D(r)
+#define GROUP_STEP(G, DT)                                                                          \
     qv G##n0 = G##P00 * G##u0 + G##P01 * G##u1 + G##P02 * G##u2 + G##Q00 * G##v0 +                 \
-               G##Q01 * G##v1 + G##Q02 * G##v2 + G##rk0 * Sk + G##rc0 * Dk;                        \
+               G##Q01 * G##v1 + G##Q02 * G##v2 + G##rk0 * Sk DT(G##rc0);                           \
     qv G##n1 = G##P10 * G##u0 + G##P11 * G##u1 + G##P12 * G##u2 + G##Q10 * G##v0 +                 \
-               G##Q11 * G##v1 + G##Q12 * G##v2 + G##rk1 * Sk + G##rc1 * Dk;                        \
+               G##Q11 * G##v1 + G##Q12 * G##v2 + G##rk1 * Sk DT(G##rc1);                           \
     qv G##n2 = G##P20 * G##u0 + G##P21 * G##u1 + G##P22 * G##u2 + G##Q20 * G##v0 +                 \
-               G##Q21 * G##v1 + G##Q22 * G##v2 + G##rk2 * Sk + G##rc2 * Dk;                        \
+               G##Q21 * G##v1 + G##Q22 * G##v2 + G##rk2 * Sk DT(G##rc2);                           \
     G##v0 = c4 * G##n0 - G##v0;                                                                    \
     G##v1 = c4 * G##n1 - G##v1;                                                                    \
     G##v2 = c4 * G##n2 - G##v2;                                                                    \
@@ -352,11 +356,19 @@ void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double
     const double *S = m->S, *D = m->D;
     GROUP_DECL(g0, 0);
     GROUP_DECL(g1, 1);
-    if (!a3_out) {
+    if (!a3_out && m->cp1 != 0) {
         for (long k = 0; k < N; k++) {
             const double Sk = S[k], Dk = D[k];
-            GROUP_STEP(g0);
-            GROUP_STEP(g1);
+            GROUP_STEP(g0, WITH_D);
+            GROUP_STEP(g1, WITH_D);
+            GROUP_FILTER(g0);
+            GROUP_FILTER(g1);
+        }
+    } else if (!a3_out) {
+        for (long k = 0; k < N; k++) {
+            const double Sk = S[k];
+            GROUP_STEP(g0, NO_D);
+            GROUP_STEP(g1, NO_D);
             GROUP_FILTER(g0);
             GROUP_FILTER(g1);
         }
@@ -365,8 +377,8 @@ void qcx_model_kernel(const qc_model *m, const lanes *L, double *acc_out, double
             a3_out[(size_t)l * (size_t)(N + 1)] = 0.0;
         for (long k = 0; k < N; k++) {
             const double Sk = S[k], Dk = D[k];
-            GROUP_STEP(g0);
-            GROUP_STEP(g1);
+            GROUP_STEP(g0, WITH_D);
+            GROUP_STEP(g1, WITH_D);
             for (int l = 0; l < VL; l++) {
                 a3_out[(size_t)l * (size_t)(N + 1) + (size_t)k + 1] = g0a3[l];
                 a3_out[(size_t)(l + VL) * (size_t)(N + 1) + (size_t)k + 1] = g1a3[l];

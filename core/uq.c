@@ -1,11 +1,10 @@
 /*
  * uq.c - normal distribution, Taylor moments, sampling and statistics.
  *
- * The inverse normal CDF starts from the Abramowitz & Stegun 26.2.23
- * rational guess (|error| < 4.5e-4) and takes Halley steps on
+ * The inverse normal CDF starts from P. J. Acklam's published rational
+ * approximation (relative error below 1.2e-9) and takes one Halley step on
  * Phi(x) - p with Phi from erfc, which is accurate to a few ulps in both
- * tails; two steps reach full double precision from that guess (the
- * guess's error of 4.5e-4 shrinks cubically: 1e-10, then below 1e-16).
+ * tails; the cubic convergence of the step takes it to full precision.
  */
 #include "uq.h"
 
@@ -22,6 +21,18 @@ double qc_normal_cdf(double x)
 
 double qc_normal_ppf(double p)
 {
+    /* Acklam's rational approximation (relative error < 1.2e-9) ... */
+    static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                               -2.759285104469687e+02, 1.383577518672690e+02,
+                               -3.066479806614716e+01, 2.506628277459239e+00};
+    static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                               -1.556989798598866e+02, 6.680131188771972e+01,
+                               -1.328068155288572e+01};
+    static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                               -2.400758277161838e+00, -2.549732539343734e+00,
+                               4.374664141464968e+00,  2.938163982698783e+00};
+    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                               3.754408661907416e+00};
     if (isnan(p) || p < 0 || p > 1)
         return NAN;
     if (p == 0)
@@ -30,15 +41,21 @@ double qc_normal_ppf(double p)
         return INFINITY;
     /* Work in the lower tail, where p itself carries full relative precision. */
     int upper = p > 0.5;
-    double q = upper ? 1.0 - p : p;
-    double t = sqrt(-2.0 * log(q));
-    double x = -(t - (2.515517 + 0.802853 * t + 0.010328 * t * t) /
-                         (1.0 + 1.432788 * t + 0.189269 * t * t + 0.001308 * t * t * t));
-    for (int i = 0; i < 2; i++) {
-        double e = 0.5 * erfc(-x / QCX_SQRT2) - q;
-        double u = e * sqrt(2.0 * QCX_PI) * exp(0.5 * x * x);
-        x = x - u / (1.0 + 0.5 * x * u);
+    double q = upper ? 1.0 - p : p, x;
+    if (q < 0.02425) {
+        double t = sqrt(-2.0 * log(q));
+        x = (((((c[0] * t + c[1]) * t + c[2]) * t + c[3]) * t + c[4]) * t + c[5]) /
+            ((((d[0] * t + d[1]) * t + d[2]) * t + d[3]) * t + 1.0);
+    } else {
+        double u = q - 0.5, r = u * u;
+        x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * u /
+            (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
     }
+    /* ... then one Halley step on Phi(x) - q, with Phi from erfc (accurate in
+     * the tail): the error shrinks cubically, from 1e-9 to below 1e-16. */
+    double e = 0.5 * erfc(-x / QCX_SQRT2) - q;
+    double h = e * sqrt(2.0 * QCX_PI) * exp(0.5 * x * x);
+    x = x - h / (1.0 + 0.5 * x * h);
     return upper ? -x : x;
 }
 

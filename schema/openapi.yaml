@@ -18,7 +18,11 @@ info:
       413: body over 1 MiB (answered before reading it when Content-Length says so);
       415: a body that is not `application/json`; 405 carries `Allow`;
       409: the job's status does not allow the operation; 429: `--max-queue` reached;
-      503: database busy or daemon shutting down (with `Retry-After`).
+      503: database busy, its storage unavailable (read-only, full or damaged:
+      type storage-unavailable) or the daemon shutting down (with `Retry-After`);
+      401/403: with --token, writes need `Authorization: Bearer TOKEN`; with --token-read,
+      reads need the read or the write token, and the read token on a write is 403;
+      414: a request target over 8 KiB.
     - With `--token`, every POST and DELETE needs `Authorization: Bearer <token>` (401 otherwise).
     - Times are RFC 3339 UTC with milliseconds.
   license:
@@ -67,6 +71,8 @@ paths:
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '429': {$ref: '#/components/responses/QueueFull'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
     get:
       operationId: listJobs
       summary: List jobs, newest first, a page at a time.
@@ -89,6 +95,8 @@ paths:
               schema: {$ref: '#/components/schemas/JobList'}
         '400': {$ref: '#/components/responses/BadRequest'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
   /api/v1/jobs/{id}:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -111,6 +119,8 @@ paths:
         '304': {description: Not modified since the ETag given in If-None-Match.}
         '404': {$ref: '#/components/responses/NotFound'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
     delete:
       operationId: deleteJob
       summary: Delete a job that is not running, with its result.
@@ -121,6 +131,8 @@ paths:
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/Conflict'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
   /api/v1/jobs/{id}/cancel:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -138,6 +150,8 @@ paths:
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/Conflict'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
   /api/v1/jobs/{id}/result:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -157,6 +171,9 @@ paths:
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}/pareto:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -175,6 +192,9 @@ paths:
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}/statistics:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -193,6 +213,9 @@ paths:
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}/histograms:
     parameters:
       - $ref: '#/components/parameters/JobId'
@@ -211,6 +234,9 @@ paths:
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/evaluate:
     post:
       operationId: evaluate
@@ -237,6 +263,8 @@ paths:
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '503': {$ref: '#/components/responses/Unavailable'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
   /api/v1/health:
     get:
       operationId: health
@@ -353,6 +381,16 @@ components:
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
+    Forbidden:
+      description: The read-only token (--token-read) was sent for a write.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    UriTooLong:
+      description: The request target is longer than 8 KiB.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
     NotFound:
       description: No such job or resource.
       content:
@@ -393,7 +431,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Unavailable:
-      description: The database is busy or the daemon is shutting down.
+      description: The database is busy or its storage unavailable (storage-unavailable), or the daemon is shutting down.
       headers:
         Retry-After: {schema: {type: integer}}
       content:

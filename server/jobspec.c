@@ -41,6 +41,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "jobspec.h"
+#include "utf8.h"
 #include "uq.h"
 
 #include <math.h>
@@ -63,35 +64,6 @@ _Static_assert(sizeof(qc_sampling) == sizeof(int), "enums are stored as int");
 /* ------------------------------------------------------------------------ */
 /* UTF-8 and JSON pointers                                                   */
 
-/* Length of the valid UTF-8 sequence at s (n bytes left), or 0. */
-static size_t utf8_seq(const unsigned char *s, size_t n)
-{
-    unsigned c = s[0];
-    size_t len;
-    unsigned min;
-    if (c < 0x80)
-        return 1;
-    if (c >= 0xC2 && c <= 0xDF)
-        len = 2, min = 0x80;
-    else if (c >= 0xE0 && c <= 0xEF)
-        len = 3, min = 0x800;
-    else if (c >= 0xF0 && c <= 0xF4)
-        len = 4, min = 0x10000;
-    else
-        return 0;
-    if (len > n)
-        return 0;
-    unsigned cp = c & (0x3Fu >> (len - 1));
-    for (size_t i = 1; i < len; i++) {
-        if ((s[i] & 0xC0) != 0x80)
-            return 0;
-        cp = (cp << 6) | (s[i] & 0x3F);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-        return 0;
-    return len;
-}
-
 /* Copy src into dst (size dstsz >= 1) as valid UTF-8: cut on a character
  * boundary when too long, and replace invalid bytes by '?'. */
 static void utf8_copy(char *dst, size_t dstsz, const char *src)
@@ -99,7 +71,7 @@ static void utf8_copy(char *dst, size_t dstsz, const char *src)
     const unsigned char *s = (const unsigned char *)src;
     size_t n = strlen(src), o = 0;
     for (size_t i = 0; i < n;) {
-        size_t k = utf8_seq(s + i, n - i);
+        size_t k = qc_utf8_seq(s + i, n - i);
         if (k == 0) {
             if (o + 1 >= dstsz)
                 break;
@@ -819,7 +791,7 @@ static void parse_name(vctx *c, const json_t *v, void *base)
      * a json_t built in memory need not be. */
     const unsigned char *u = (const unsigned char *)json_string_value(v);
     for (size_t i = 0, k; i < n; i += k) {
-        k = u[i] ? utf8_seq(u + i, n - i) : 0;
+        k = u[i] ? qc_utf8_seq(u + i, n - i) : 0;
         if (k == 0) {
             err(c, "must be valid UTF-8 without NUL characters");
             return;

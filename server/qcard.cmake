@@ -43,22 +43,20 @@ add_library(qcstore STATIC ${CMAKE_SOURCE_DIR}/server/store.c ${CMAKE_SOURCE_DIR
                            ${CMAKE_SOURCE_DIR}/server/store_pg.c
                            ${QCARD_MIGRATIONS_C} ${QCARD_PG_MIGRATIONS_C})
 target_include_directories(qcstore PUBLIC ${CMAKE_SOURCE_DIR}/server)
-target_link_libraries(qcstore PUBLIC PkgConfig::SQLITE3 Threads::Threads)
+target_link_libraries(qcstore PUBLIC qcserver PkgConfig::SQLITE3 Threads::Threads)
 if(QCAR_POSTGRES)
   target_link_libraries(qcstore PUBLIC PkgConfig::LIBPQ)
 else()
   target_compile_definitions(qcstore PRIVATE QCAR_NO_POSTGRES)
 endif()
 
-# The PostgreSQL store test (tests/pg/test_store_pg.c): skipped (exit 77)
-# unless QCAR_TEST_PG_URL names a database; tests/pg/run.sh runs it on its
-# throwaway cluster.
+# The PostgreSQL store test (tests/pg/test_store_pg.c) needs a server:
+# tests/pg/run.sh runs it on its throwaway cluster (QCAR_TEST_PG_URL), so it
+# is built here but not registered with ctest (where it could only skip).
 if(QCAR_POSTGRES)
   add_executable(test_store_pg ${CMAKE_SOURCE_DIR}/tests/pg/test_store_pg.c)
   target_include_directories(test_store_pg PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_link_libraries(test_store_pg PRIVATE qcstore PkgConfig::LIBPQ)
-  add_test(NAME pg.test_store_pg COMMAND test_store_pg)
-  set_tests_properties(pg.test_store_pg PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # The store test is globbed by the top-level file (tests/server/test_*.c)

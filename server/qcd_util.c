@@ -4,6 +4,7 @@
  */
 #define _DEFAULT_SOURCE /* timegm-free gmtime_r is POSIX; getrandom needs glibc */
 #include "qcd_util.h"
+#include "utf8.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -175,40 +176,12 @@ int qcd_secure_equal(const char *a, const char *b)
     return d == 0;
 }
 
-/* Length of the valid UTF-8 sequence at s (n bytes left), or 0. */
-static size_t utf8_len(const unsigned char *s, size_t n)
-{
-    unsigned c = s[0], cp, min;
-    size_t len;
-    if (c < 0x80)
-        return 1;
-    if (c >= 0xC2 && c <= 0xDF)
-        len = 2, min = 0x80;
-    else if (c >= 0xE0 && c <= 0xEF)
-        len = 3, min = 0x800;
-    else if (c >= 0xF0 && c <= 0xF4)
-        len = 4, min = 0x10000;
-    else
-        return 0;
-    if (len > n)
-        return 0;
-    cp = c & (0x3Fu >> (len - 1));
-    for (size_t i = 1; i < len; i++) {
-        if ((s[i] & 0xC0) != 0x80)
-            return 0;
-        cp = (cp << 6) | (s[i] & 0x3Fu);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-        return 0;
-    return len;
-}
-
 void qcd_utf8_sanitize(char *s)
 {
     unsigned char *p = (unsigned char *)s;
     size_t n = strlen(s);
     for (size_t i = 0; i < n;) {
-        size_t k = utf8_len(p + i, n - i);
+        size_t k = qc_utf8_seq(p + i, n - i);
         if (k == 0) {
             p[i++] = '?';
             continue;
