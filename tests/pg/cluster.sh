@@ -23,7 +23,7 @@ case "$cmd" in
     as_pg "$bin/initdb" -D "$dir/data" -U qcar -A trust --no-locale -E UTF8 --no-sync >"$dir/initdb.log" 2>&1 \
       || { cat "$dir/initdb.log" >&2; exit 1; }
     # A free port (the socket lives in DIR, but the port names it).
-    port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+    port=$(node -e 'const s = require("net").createServer(); s.listen(0, "127.0.0.1", () => { console.log(s.address().port); s.close(); })')
     echo "$port" >"$dir/port"
     cat >>"$dir/data/postgresql.conf" <<CONF
 listen_addresses = ''
