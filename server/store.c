@@ -991,6 +991,19 @@ static int fenced(qcd_store *s, sqlite3_stmt *q)
     return rc;
 }
 
+/* The end of a job's run, inside its transaction: its checkpoint is no longer
+ * needed, and the event log says how it ended. */
+static int close_job(qcd_store *s, const char *id, int64_t now, const char *kind,
+                     const char *detail)
+{
+    sqlite3_stmt *q = stmt(s, ST_CKPT_DEL);
+    if (!q)
+        return QCD_EDB;
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    int rc = exec_stmt(q);
+    return rc == QCD_OK ? event(s, id, now, kind, detail) : rc;
+}
+
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
                      const char *etag)
@@ -1019,15 +1032,8 @@ int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
         sqlite3_bind_int64(q, 4, now);
         rc = exec_stmt(q);
     }
-    if (rc == QCD_OK) {
-        q = stmt(s, ST_CKPT_DEL);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        rc = exec_stmt(q);
-    }
     if (rc == QCD_OK)
-        rc = event(s, id, now, "succeeded", NULL);
+        rc = close_job(s, id, now, "succeeded", NULL);
     return end_tx_at(s, rc, "result");
 }
 
@@ -1049,15 +1055,8 @@ int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int
     sqlite3_bind_text(q, 5, message ? message : "", -1, SQLITE_STATIC);
     sqlite3_bind_double(q, 6, run_seconds);
     rc = fenced(s, q);
-    if (rc == QCD_OK) {
-        q = stmt(s, ST_CKPT_DEL);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        rc = exec_stmt(q);
-    }
     if (rc == QCD_OK)
-        rc = event(s, id, now, "failed", message);
+        rc = close_job(s, id, now, "failed", message);
     return end_tx(s, rc);
 }
 
@@ -1077,15 +1076,8 @@ int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_
     sqlite3_bind_int64(q, 3, now);
     sqlite3_bind_double(q, 4, run_seconds);
     rc = fenced(s, q);
-    if (rc == QCD_OK) {
-        q = stmt(s, ST_CKPT_DEL);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        rc = exec_stmt(q);
-    }
     if (rc == QCD_OK)
-        rc = event(s, id, now, "cancelled", NULL);
+        rc = close_job(s, id, now, "cancelled", NULL);
     return end_tx(s, rc);
 }
 
