@@ -15,7 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "limits.h"
+#include "qc_limits.h"
 
 enum { QC_CSS = 0, QC_KSS = 1, QC_CS1 = 2, QC_KS1 = 3, QC_NDESIGN = 4 };
 enum {

@@ -101,7 +101,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "limits.h"
+#include "qc_limits.h"
 #include "pareto.h"
 #include "rng.h"
 

@@ -431,11 +431,9 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
             return rc;
         }
     }
-    qc_rng r;
-    qc_rng_seed(&r, job->seed);
-    p->seed_mo = qc_rng_next(&r);
-    p->seed_pso = qc_rng_next(&r);
-    p->seed_mc = qc_rng_next(&r);
+    p->seed_mo = qc_rng_stream_seed(job->seed, QC_STREAM_ROBUST);
+    p->seed_pso = qc_rng_stream_seed(job->seed, QC_STREAM_DETERMINISTIC);
+    p->seed_mc = qc_rng_stream_seed(job->seed, QC_STREAM_MONTE_CARLO);
     if (alloc_buffers(p) != QC_OK) {
         qc_pipeline_free(p);
         return qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation buffers");
@@ -1015,84 +1013,4 @@ int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, s
     plan_budget(p);
     *out = p;
     return QC_OK;
-}
-
-/* ---- one design ------------------------------------------------------------- */
-
-int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
-                       int taylor, long mc_samples, qc_design_result *out, qc_error *err)
-{
-    memset(out, 0, sizeof *out);
-    memcpy(out->design, design, sizeof out->design);
-    if (mc_samples < 0 || mc_samples > QC_MAX_MC_SAMPLES)
-        return qc_fail(err, QC_ELIMIT, "/monte_carlo/samples", "samples must be 0..%d",
-                       QC_MAX_MC_SAMPLES);
-    qc_model m;
-    int rc = qc_model_init(&m, job, err);
-    if (rc != QC_OK)
-        return rc;
-    size_t n = QC_TAYLOR_POINTS > (size_t)mc_samples ? QC_TAYLOR_POINTS : (size_t)mc_samples;
-    double *x = malloc(n * QC_NX * sizeof *x), *aw = malloc(n * sizeof *aw);
-    double *ws = malloc(n * sizeof *ws), *z = NULL;
-    if (!x || !aw || !ws) {
-        rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation");
-        goto done;
-    }
-    double mu[QC_NX], sd[QC_NX];
-    qc_uq_mean_std(job, design, mu, sd);
-    qc_taylor_points(mu, job->taylor_step, x);
-    rc = qc_model_simulate(&m, exec, taylor ? QC_TAYLOR_POINTS : 1, x, aw, ws);
-    if (rc != QC_OK) {
-        rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
-        goto done;
-    }
-    if (!isfinite(aw[0]) || !isfinite(ws[0])) {
-        rc = qc_fail(err, QC_ENUMERIC, "/design", "the design's simulation is not finite");
-        goto done;
-    }
-    out->aw = aw[0];
-    out->ws_max = ws[0];
-    if (taylor) {
-        qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, &out->taylor);
-        out->violation =
-            qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
-    }
-    if (mc_samples > 0) {
-        /* The same stream as the pipeline's Monte Carlo phase, so that
-         * `eval --mc N` at a design matches the run's table. */
-        qc_rng r;
-        qc_rng_seed(&r, job->seed);
-        (void)qc_rng_next(&r);
-        (void)qc_rng_next(&r);
-        qc_rng_seed(&r, qc_rng_next(&r));
-        z = malloc((size_t)mc_samples * QC_NX * sizeof *z);
-        if (!z || qc_uq_sample(&r, job->monte_carlo.sampling, (size_t)mc_samples, QC_NX, z)) {
-            rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the samples");
-            goto done;
-        }
-        for (long i = 0; i < mc_samples; i++)
-            for (int j = 0; j < QC_NX; j++)
-                x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
-        rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
-        if (rc != QC_OK) {
-            rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
-            goto done;
-        }
-        for (long i = 0; i < mc_samples; i++)
-            if (!isfinite(aw[i]) || !isfinite(ws[i])) {
-                rc = qc_fail(err, QC_ENUMERIC, "/monte_carlo",
-                             "a Monte Carlo sample is not finite (a sampled mass, stiffness or "
-                             "damping is not positive: lower the deviations)");
-                goto done;
-            }
-        qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
-    }
-    rc = QC_OK;
-done:
-    free(x);
-    free(aw);
-    free(ws);
-    free(z);
-    qc_model_free(&m);
-    return rc;
 }

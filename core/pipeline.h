@@ -29,6 +29,7 @@
 #include "exec.h"
 #include "job.h"
 #include "qc_error.h"
+#include "uq.h"
 
 typedef enum qc_phase {
     QC_PHASE_ROBUST = 0,
@@ -46,19 +47,6 @@ typedef struct qc_progress {
     long simulations; /* done so far */
     long budget;      /* planned in total */
 } qc_progress;
-
-typedef struct qc_moments {
-    double aw_mean, aw_std, ws_mean, ws_std;
-    double p_fail; /* normal approximation of P(ws_max > ws_crit) */
-} qc_moments;
-
-typedef struct qc_mc_stats {
-    double aw_mean, aw_std, ws_mean, ws_std; /* sample mean and std (n - 1) */
-    double p_fail;                           /* failures / samples */
-    double p_fail_lo, p_fail_hi;             /* 95 % Wilson interval */
-    long samples, failures;
-    double aw_min, aw_max, ws_min, ws_max;
-} qc_mc_stats;
 
 enum {
     QC_DESIGN_REFERENCE = 0,
@@ -134,11 +122,5 @@ const qc_result *qc_pipeline_result(const qc_pipeline *p);
 int qc_pipeline_save(const qc_pipeline *p, qc_buf *b);
 int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, size_t len,
                      qc_pipeline **out, qc_error *err);
-
-/* One design on the job's road: the deterministic aw/ws_max at the mean
- * parameters, and when asked the Taylor moments and an mc_samples-sample Monte
- * Carlo (sampling and seed from the job; no histograms). *out owns nothing. */
-int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
-                       int taylor, long mc_samples, qc_design_result *out, qc_error *err);
 
 #endif

@@ -53,7 +53,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "limits.h"
+#include "qc_limits.h"
 #include "rng.h"
 
 static const char pso_magic[8] = "qcpso-1"; /* checkpoint magic and version */

@@ -64,3 +64,13 @@ uint64_t qc_rng_below(qc_rng *r, uint64_t n)
     } while (x >= limit);
     return x % n;
 }
+
+uint64_t qc_rng_stream_seed(uint64_t seed, qc_stream which)
+{
+    qc_rng r;
+    qc_rng_seed(&r, seed);
+    uint64_t s = qc_rng_next(&r);
+    for (int i = 0; i < (int)which; i++)
+        s = qc_rng_next(&r);
+    return s;
+}

@@ -31,4 +31,18 @@ double qc_rng_uniform_pos(qc_rng *r);
 /* Uniform integer in [0, n), n >= 1, without modulo bias. */
 uint64_t qc_rng_below(qc_rng *r, uint64_t n);
 
+/* The independent streams a job's seed is split into: one generator seeded
+ * with the job seed draws one 64-bit stream seed per phase, in this order,
+ * so that a phase's draws never depend on how many another phase made.
+ * New streams are only ever appended (existing results must not move). */
+typedef enum qc_stream {
+    QC_STREAM_ROBUST = 0,        /* the multi-objective optimizer */
+    QC_STREAM_DETERMINISTIC = 1, /* the single-objective PSO */
+    QC_STREAM_MONTE_CARLO = 2,   /* the validation sample matrix */
+    QC_NSTREAMS = 3
+} qc_stream;
+
+/* Seed of stream `which` derived from `seed`. */
+uint64_t qc_rng_stream_seed(uint64_t seed, qc_stream which);
+
 #endif

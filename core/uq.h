@@ -8,12 +8,25 @@
 #include <stddef.h>
 
 #include "job.h"
-#include "pipeline.h"
+#include "qc_error.h"
 #include "rng.h"
 
 /* Points of a central-difference Taylor evaluation: the mean, then
  * mean +- h_i e_i for each of the QC_NX variables (+ first). */
 #define QC_TAYLOR_POINTS (1 + 2 * QC_NX)
+
+typedef struct qc_moments {
+    double aw_mean, aw_std, ws_mean, ws_std;
+    double p_fail; /* normal approximation of P(ws_max > ws_crit) */
+} qc_moments;
+
+typedef struct qc_mc_stats {
+    double aw_mean, aw_std, ws_mean, ws_std; /* sample mean and std (n - 1) */
+    double p_fail;                           /* failures / samples */
+    double p_fail_lo, p_fail_hi;             /* 95 % Wilson interval */
+    long samples, failures;
+    double aw_min, aw_max, ws_min, ws_max;
+} qc_mc_stats;
 
 /* Standard normal CDF, accurate in both tails (via erfc). */
 double qc_normal_cdf(double x);

@@ -22,6 +22,7 @@
 #include "jobspec.h"
 #include "log.h"
 #include "metrics.h"
+#include "evaluate.h"
 #include "pipeline.h"
 #include "qcd_util.h"
 #include "result.h"

@@ -20,6 +20,7 @@
 
 #include "job.h"
 #include "model.h"
+#include "evaluate.h"
 #include "pipeline.h"
 #include "pool.h"
 

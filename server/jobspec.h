@@ -3,7 +3,7 @@
  *
  * Parsing is strict: defaults first (qc_job_defaults, the paper's case), then
  * every field the user gave, each checked for type and range; unknown fields,
- * duplicate keys, NaN/Inf, inverted bounds and values past core/limits.h are
+ * duplicate keys, NaN/Inf, inverted bounds and values past core/qc_limits.h are
  * refused. Every problem found is reported (not just the first) with the JSON
  * pointer of the field and the rule it breaks.
  */

@@ -21,6 +21,7 @@
 #include "bench.h"
 #include "jobspec.h"
 #include "model.h"
+#include "evaluate.h"
 #include "pipeline.h"
 #include "pool.h"
 #include "result.h"

@@ -33,10 +33,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#ifndef PATH_MAX
-#define PATH_MAX 4096
-#endif
-
 typedef struct config {
     const char *listen, *db, *web, *schema_dir, *token, *token_read, *log_level, *instance;
     long workers, threads, max_queue, http_threads, idle_timeout, lease_seconds;

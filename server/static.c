@@ -19,10 +19,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#ifndef PATH_MAX
-#define PATH_MAX 4096
-#endif
-
 struct qcd_static {
     char *root; /* as given */
     char *real; /* realpath at open, NULL if the folder is missing */

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "job.h"
+#include "evaluate.h"
 #include "pipeline.h"
 #include "qctest.h"
 #include "rng.h"

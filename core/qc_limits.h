@@ -1,5 +1,5 @@
 /*
- * limits.h - every documented input limit, in one place.
+ * qc_limits.h - every documented input limit, in one place.
  *
  * The job-spec validator refuses values past these (it never clamps), and the
  * core functions check them again so that a caller that bypasses validation

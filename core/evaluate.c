@@ -1,0 +1,93 @@
+/*
+ * evaluate.c - one design on a job's road, outside the optimisation.
+ *
+ * The deterministic response at the mean parameters, optionally the Taylor
+ * moments and a Monte Carlo sample drawn from the same stream as the
+ * pipeline's Monte Carlo phase (qc_rng_stream_seed), so that an evaluation
+ * of design A reproduces the run's table for the same sample count.
+ */
+#include "evaluate.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model.h"
+#include "qc_limits.h"
+#include "rng.h"
+#include "uq.h"
+
+int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
+                       int taylor, long mc_samples, qc_design_result *out, qc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    memcpy(out->design, design, sizeof out->design);
+    if (mc_samples < 0 || mc_samples > QC_MAX_MC_SAMPLES)
+        return qc_fail(err, QC_ELIMIT, "/monte_carlo/samples", "samples must be 0..%d",
+                       QC_MAX_MC_SAMPLES);
+    qc_model m;
+    int rc = qc_model_init(&m, job, err);
+    if (rc != QC_OK)
+        return rc;
+    size_t n = QC_TAYLOR_POINTS > (size_t)mc_samples ? QC_TAYLOR_POINTS : (size_t)mc_samples;
+    double *x = malloc(n * QC_NX * sizeof *x), *aw = malloc(n * sizeof *aw);
+    double *ws = malloc(n * sizeof *ws), *z = NULL;
+    if (!x || !aw || !ws) {
+        rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation");
+        goto done;
+    }
+    double mu[QC_NX], sd[QC_NX];
+    qc_uq_mean_std(job, design, mu, sd);
+    qc_taylor_points(mu, job->taylor_step, x);
+    rc = qc_model_simulate(&m, exec, taylor ? QC_TAYLOR_POINTS : 1, x, aw, ws);
+    if (rc != QC_OK) {
+        rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+        goto done;
+    }
+    if (!isfinite(aw[0]) || !isfinite(ws[0])) {
+        rc = qc_fail(err, QC_ENUMERIC, "/design", "the design's simulation is not finite");
+        goto done;
+    }
+    out->aw = aw[0];
+    out->ws_max = ws[0];
+    if (taylor) {
+        qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, &out->taylor);
+        out->violation =
+            qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
+    }
+    if (mc_samples > 0) {
+        /* The same stream as the pipeline's Monte Carlo phase, so that
+         * `eval --mc N` at a design matches the run's table. */
+        qc_rng r;
+        qc_rng_seed(&r, qc_rng_stream_seed(job->seed, QC_STREAM_MONTE_CARLO));
+        z = malloc((size_t)mc_samples * QC_NX * sizeof *z);
+        if (!z || qc_uq_sample(&r, job->monte_carlo.sampling, (size_t)mc_samples, QC_NX, z)) {
+            rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the samples");
+            goto done;
+        }
+        for (long i = 0; i < mc_samples; i++)
+            for (int j = 0; j < QC_NX; j++)
+                x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
+        rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
+        if (rc != QC_OK) {
+            rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+            goto done;
+        }
+        for (long i = 0; i < mc_samples; i++)
+            if (!isfinite(aw[i]) || !isfinite(ws[i])) {
+                rc = qc_fail(err, QC_ENUMERIC, "/monte_carlo",
+                             "a Monte Carlo sample is not finite (a sampled mass, stiffness or "
+                             "damping is not positive: lower the deviations)");
+                goto done;
+            }
+        qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
+    }
+    rc = QC_OK;
+done:
+    free(x);
+    free(aw);
+    free(ws);
+    free(z);
+    qc_model_free(&m);
+    return rc;
+}

@@ -1,0 +1,19 @@
+/*
+ * evaluate.h - one design evaluated against a job's settings (qcar eval,
+ * POST /api/v1/evaluate).
+ */
+#ifndef QC_EVALUATE_H
+#define QC_EVALUATE_H
+
+#include "exec.h"
+#include "job.h"
+#include "pipeline.h"
+#include "qc_error.h"
+
+/* One design on the job's road: the deterministic aw/ws_max at the mean
+ * parameters, and when asked the Taylor moments and an mc_samples-sample Monte
+ * Carlo (sampling and seed from the job; no histograms). *out owns nothing. */
+int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
+                       int taylor, long mc_samples, qc_design_result *out, qc_error *err);
+
+#endif
