@@ -21,7 +21,7 @@
 #define QC_MAX_NAME       200      /* bytes of a job name */
 /* Whole-job work, in time steps simulated: (robust.budget + deterministic.budget
  * + 3 x (monte_carlo.samples + 15)) x round(duration/dt); for zdt problems the
- * steps factor is 1. server/jobspec.c refuses a job past it. */
+ * steps factor is 1. server/doc/jobspec.c refuses a job past it. */
 #define QC_MAX_WORK_PER_SIMS 1.0e11
 
 #endif

@@ -593,7 +593,7 @@ components:
         taylor: {type: boolean, default: true}
         mc: {type: integer, minimum: 0, maximum: 2000, default: 0}
     Evaluation:
-      description: qc_eval_to_json (server/result.h), the same document `qcar eval` prints.
+      description: qc_eval_to_json (server/doc/result.h), the same document `qcar eval` prints.
       $ref: 'schema/result#/$defs/eval'
     Health:
       type: object

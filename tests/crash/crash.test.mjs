@@ -2,7 +2,7 @@
 // the queue loses nothing and duplicates nothing (SERVICE-NOTES §5.5).
 //
 // Each round starts qcard on the same database and ends with a SIGKILL:
-// - aimed: QCARD_TEST_CRASH=POINT:N:WHEN (server/store.c, inert unless set)
+// - aimed: QCARD_TEST_CRASH=POINT:N:WHEN (server/store/store.c, inert unless set)
 //   makes qcard kill itself at the N-th commit of a checkpoint, a result, a
 //   claim or a submission, before the COMMIT, during it (a thread fires
 //   SIGKILL 0-2 ms into it: inside the WAL write or its fsync) or after it;

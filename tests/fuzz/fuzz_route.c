@@ -111,8 +111,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     else
         check(!m.method_ok && !m.write, "an unrouted path takes no method here");
     check(!m.write || m.method_ok, "only an allowed method writes");
-    check(qcd_api_route(url) == m.route || m.route == QCD_ROUTE_OTHER ||
-              qcd_api_route(url) == QCD_ROUTE_OTHER,
+    check((qcd_route)qcd_api_route(url) == m.route || m.route == QCD_ROUTE_OTHER ||
+              (qcd_route)qcd_api_route(url) == QCD_ROUTE_OTHER,
           "qcd_api_route agrees with qcd_api_match");
     check_safe_path(url);
 

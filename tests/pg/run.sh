@@ -29,7 +29,7 @@ if [ ! -d "$root/tests/api/node_modules" ]; then
 fi
 export QCARD_BIN="$qcard" QCAR_ROOT="$root" QCAR_API_DB_URL="$url" QCAR_PG_CLUSTER="$dir" \
   QCAR_PSQL="$bin/psql" QCAR_CREATEDB="$bin/createdb"
-echo "-- the store (tests/pg/test_store_pg.c)"
+echo "-- the store (tests/store/test_store_pg.c)"
 store_test="$(dirname "$qcard")/test_store_pg"
 if [ -x "$store_test" ]; then
   "$bin/createdb" --maintenance-db="$url" qcar_store_test

@@ -11,7 +11,7 @@ root="$(cd "$here/../.." && pwd)"
 build="${1:-$root/build-tsan}"
 case "$build" in /*) ;; *) build="$PWD/$build" ;; esac
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=4"
-(cd "$build" && ctest --output-on-failure -R '^server\.(test_store|test_pipeline)$')
+(cd "$build" && ctest --output-on-failure -R '^(store\.test_store|core\.test_pipeline)$')
 if [ ! -d "$root/tests/api/node_modules" ]; then
   (cd "$root/tests/api" && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -28,6 +28,7 @@
 #include "metrics.h"
 #include "pipeline.h"
 #include "qcd_util.h"
+#include "jsonw.h"
 #include "result.h"
 #include "store.h"
 
@@ -193,7 +194,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             qc_cost cost = {res ? res->simulations : pr.simulations, run,
                             qc_pool_threads(w->cfg.pool)};
             json_t *doc = res ? qc_result_to_json(&job, res, &cost) : NULL;
-            char *body = doc ? qc_json_dump(doc) : NULL;
+            char *body = doc ? qcd_json_dump(doc) : NULL;
             json_decref(doc);
             if (!body) {
                 RETRY_BUSY(wrc, qcd_store_fail(st, c->id, c->token, qcd_now_ms(), QC_ENOMEM,

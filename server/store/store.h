@@ -82,6 +82,9 @@ int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen);
 /* The last SQLite error message of this connection. */
 const char *qcd_store_errmsg(const qcd_store *s);
 
+/* The SQLite library's version text (for the build-info metric). */
+const char *qcd_store_sqlite_version(void);
+
 /* Schema version (PRAGMA user_version) and a trivial query: the health check. */
 int qcd_store_ping(qcd_store *s, int *version);
 

@@ -1,5 +1,5 @@
 /*
- * test_jobspec.c - the job document parser/renderer (server/jobspec.c).
+ * test_jobspec.c - the job document parser/renderer (server/doc/jobspec.c).
  *
  * What is checked:
  *   - {} gives exactly qc_job_defaults (field by field);
@@ -18,6 +18,7 @@
  *     a rule between fields makes the parser stricter than JSON Schema can be).
  */
 #include "jobspec.h"
+#include "jsonw.h"
 #include "result.h"
 
 #include <dirent.h>
@@ -228,7 +229,7 @@ static void expect_ok(const char *label, const char *doc, qc_job *out)
 static char *dump(const qc_job *j)
 {
     json_t *v = qc_jobspec_to_json(j);
-    char *s = qc_json_dump(v);
+    char *s = qcd_json_dump(v);
     json_decref(v);
     return s;
 }

@@ -129,7 +129,6 @@ static int inside(const char *real, const char *root)
 
 enum MHD_Result qcd_static_serve(const qcd_static *s, qcd_request *rq)
 {
-    rq->route = QCD_ROUTE_STATIC;
     if (strcmp(rq->method, "GET") != 0 && strcmp(rq->method, "HEAD") != 0) {
         static const char *const allow[] = {"Allow", "GET, HEAD", NULL};
         return qcd_http_problem(rq, 405, "method-not-allowed", NULL,

@@ -336,7 +336,8 @@ int main(int argc, char **argv)
                           .body_cap = QCD_BODY_CAP,
                           .handler = qcd_api_handle,
                           .ctx = api,
-                          .classify = qcd_api_route};
+                          .classify = qcd_api_route,
+                          .observe = qcd_api_observe};
     qcd_http *http = qcd_http_start(&hc, err, sizeof err);
     if (!http) {
         qcd_log(QCD_LOG_ERROR, "http: %s", err);

@@ -1,5 +1,5 @@
 /*
- * test_result.c - the result document and the eval output (server/result.c).
+ * test_result.c - the result document and the eval output (server/doc/result.c).
  *
  * Builds small qc_result values by hand (a suspension run and a zdt run),
  * renders them and checks key order and names, the values (including the
@@ -8,6 +8,7 @@
  * (and its #/$defs/eval for qc_eval_to_json).
  */
 #include "jobspec.h"
+#include "jsonw.h"
 #include "result.h"
 
 #include <math.h>
@@ -140,7 +141,7 @@ static void make_zdt(fixture *f, int dim)
 static char *render(const qc_job *job, const qc_result *r, const qc_cost *c)
 {
     json_t *v = qc_result_to_json(job, r, c);
-    char *s = qc_json_dump(v);
+    char *s = qcd_json_dump(v);
     json_decref(v);
     return s;
 }
@@ -320,7 +321,7 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
               json_integer_value(json_object_get(c, "threads")) == 0,
           "no cost given: simulations from the result");
     check(ms_validate(ms, rs, rs, v), "result with nulls fits the schema %s", ms->where);
-    a = qc_json_dump(v);
+    a = qcd_json_dump(v);
     check(a && strstr(a, "nan") == NULL && strstr(a, "inf") == NULL, "no nan/inf tokens");
     free(a);
     json_decref(v);
@@ -435,10 +436,10 @@ static void test_eval(ms_ctx *ms, json_t *rs)
 
     char *a, *b;
     v = qc_eval_to_json(&job, d, 1, 1000);
-    a = qc_json_dump(v);
+    a = qcd_json_dump(v);
     json_decref(v);
     v = qc_eval_to_json(&job, d, 1, 1000);
-    b = qc_json_dump(v);
+    b = qcd_json_dump(v);
     json_decref(v);
     check(a && b && strcmp(a, b) == 0, "eval: identical bytes twice");
     free(a);
@@ -447,9 +448,9 @@ static void test_eval(ms_ctx *ms, json_t *rs)
 
 static void test_dump(void)
 {
-    check(qc_json_dump(NULL) == NULL, "dump(NULL) = NULL");
+    check(qcd_json_dump(NULL) == NULL, "dump(NULL) = NULL");
     json_t *v = json_pack("{s:f,s:i,s:n,s:[f]}", "a", 0.1, "b", 3, "c", "d", 1e300);
-    char *s = qc_json_dump(v);
+    char *s = qcd_json_dump(v);
     check(s && strcmp(s, "{\"a\":0.1,\"b\":3,\"c\":null,\"d\":[1e+300]}\n") == 0,
           "dump: compact, insertion order, shortest reals, newline (%s)", s ? s : "NULL");
     /* Every real reads back to the same double, and integral reals stay reals. */
@@ -465,7 +466,7 @@ static void test_dump(void)
     int rt = 1;
     for (size_t i = 0; i < sizeof awkward / sizeof awkward[0]; i++) {
         json_t *r = json_pack("[f]", awkward[i]);
-        char *t = qc_json_dump(r);
+        char *t = qcd_json_dump(r);
         json_t *back = t ? json_loads(t, 0, NULL) : NULL;
         json_t *x = back ? json_array_get(back, 0) : NULL;
         rt &= x && json_is_real(x) &&
@@ -478,7 +479,7 @@ static void test_dump(void)
     free(s);
     json_decref(v);
     v = json_real(2.5);
-    s = qc_json_dump(v);
+    s = qcd_json_dump(v);
     check(s && strcmp(s, "2.5\n") == 0, "dump of a bare value");
     free(s);
     json_decref(v);

@@ -3,7 +3,7 @@
  * count, checkpoints restored at every phase finish with identical result
  * bytes, a cancelled step changes nothing, the benchmark path runs, and the
  * paper's case {} shows the pattern of the paper's Table 2.
- * Result documents are compared as rendered by server/result.c with the
+ * Result documents are compared as rendered by server/doc/result.c with the
  * cost block zeroed (the only part allowed to differ between runs).
  */
 #include <math.h>
@@ -16,6 +16,7 @@
 #include "pipeline.h"
 #include "pool.h"
 #include "qctest.h"
+#include "jsonw.h"
 #include "result.h"
 
 static const char *SMALL = "{\"road\":{\"duration\":1},"
@@ -40,7 +41,7 @@ static char *render(const qc_job *job, const qc_pipeline *p)
         return NULL;
     qc_cost cost = {0};
     json_t *doc = qc_result_to_json(job, r, &cost);
-    char *s = qc_json_dump(doc);
+    char *s = qcd_json_dump(doc);
     json_decref(doc);
     return s;
 }

@@ -24,6 +24,7 @@
 #include "evaluate.h"
 #include "pipeline.h"
 #include "pool.h"
+#include "jsonw.h"
 #include "result.h"
 #include "uq.h"
 
@@ -86,7 +87,7 @@ static char *read_all(const char *path, size_t *len)
 
 static void print_json(const json_t *v)
 {
-    char *s = qc_json_dump(v);
+    char *s = qcd_json_dump(v);
     if (s) {
         fputs(s, stdout);
         free(s);

@@ -13,6 +13,7 @@
 #define QCD_API_H
 
 #include "http.h"
+#include "route.h"
 #include <stdint.h>
 #include "pool.h"
 #include "worker.h"
@@ -49,8 +50,12 @@ void qcd_api_set_draining(qcd_api *api);
 
 enum MHD_Result qcd_api_handle(void *api, qcd_request *rq);
 
-/* The route template a path belongs to (for metrics). */
-qcd_route qcd_api_route(const char *url);
+/* The route template a path belongs to, as the transport's opaque route tag
+ * (qcd_http_config.classify). */
+int qcd_api_route(const char *url);
+
+/* Count an answered request in the metrics (qcd_http_config.observe). */
+void qcd_api_observe(const qcd_request *rq, unsigned status, double seconds);
 
 /* Routing without the HTTP layer (the handler's first step, and a fuzz
  * target): which route a method and percent-decoded path (no query) name.

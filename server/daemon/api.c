@@ -1026,11 +1026,16 @@ void qcd_api_match(const char *method, const char *url, qcd_match *mt)
                          mt->route != QCD_ROUTE_RESULT_SCHEMA && mt->route != QCD_ROUTE_OPENAPI;
 }
 
-qcd_route qcd_api_route(const char *url)
+int qcd_api_route(const char *url)
 {
     qcd_match mt;
     qcd_api_match("GET", url, &mt);
-    return mt.route;
+    return (int)mt.route;
+}
+
+void qcd_api_observe(const qcd_request *rq, unsigned status, double seconds)
+{
+    qcd_metrics_http((qcd_route)rq->route, rq->method, (int)status, seconds);
 }
 
 int qcd_api_list_query(const char *status, const char *limit, const char *cursor,
@@ -1089,7 +1094,7 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
     /* Which route, and does it take this method? (qcd_api_match) */
     qcd_match mt;
     qcd_api_match(m, url, &mt);
-    rq->route = mt.route;
+    rq->route = (int)mt.route;
     const char *id = mt.id;
     if (mt.route == QCD_ROUTE_STATIC)
         return qcd_static_serve(api->web, rq);

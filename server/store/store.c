@@ -559,6 +559,11 @@ void qcd_store_close(qcd_store *s)
     free(s);
 }
 
+const char *qcd_store_sqlite_version(void)
+{
+    return sqlite3_libversion();
+}
+
 int qcd_store_ping(qcd_store *s, int *version)
 {
     if (s->pg)

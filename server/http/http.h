@@ -19,7 +19,6 @@
 #include <microhttpd.h>
 #include <stddef.h>
 
-#include "metrics.h"
 
 /* Request targets (path and query, before decoding) longer than this get
  * 414 problem+json. Longer than the per-connection memory (64 KiB) they never
@@ -34,7 +33,8 @@ typedef struct qcd_request {
     size_t body_len;
     int has_body; /* a Content-Length or chunked body was sent */
     double started;
-    qcd_route route; /* set by the handler for the metrics */
+    int route; /* the caller's name for the route (classify / handler), for observe */
+    void (*observe)(const struct qcd_request *rq, unsigned status, double seconds);
 } qcd_request;
 
 typedef enum MHD_Result (*qcd_http_handler)(void *ctx, qcd_request *rq);
@@ -49,9 +49,12 @@ typedef struct qcd_http_config {
     size_t body_cap;
     qcd_http_handler handler;
     void *ctx;
-    /* The route of a path, for answers given before the handler runs
-     * (413, bad framing). May be NULL. */
-    qcd_route (*classify)(const char *url);
+    /* The caller's route tag of a path, for answers given before the handler
+     * runs (413, bad framing); 0 when NULL. The transport knows no routes. */
+    int (*classify)(const char *url);
+    /* Called once per answered request (status, seconds since it arrived),
+     * e.g. for metrics. May be NULL. */
+    void (*observe)(const struct qcd_request *rq, unsigned status, double seconds);
 } qcd_http_config;
 
 typedef struct qcd_http qcd_http;
@@ -73,7 +76,8 @@ void qcd_http_stop(qcd_http *h);
 enum MHD_Result qcd_http_send(qcd_request *rq, unsigned status, const char *content_type,
                               char *body, size_t len, const char *const *headers);
 
-/* Serialise doc (reference stolen) as application/json (or ctype). */
+/* Serialise doc (reference stolen) with the one JSON writer (jsonw.h) as
+ * application/json. */
 enum MHD_Result qcd_http_send_json(qcd_request *rq, unsigned status, json_t *doc,
                                    const char *const *headers);
 

@@ -28,11 +28,4 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
  * reference, NULL when out of memory. */
 json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
 
-/* Serialise with the project's fixed flags: JSON_COMPACT |
- * JSON_REAL_PRECISION(17) (every double round-trips), keys in insertion order
- * (not sorted), any value allowed at the top, and a final "\n". The same value
- * always gives the same bytes. Caller frees with free(); NULL for a NULL value
- * or when out of memory. */
-char *qc_json_dump(const json_t *v);
-
 #endif

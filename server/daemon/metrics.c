@@ -14,7 +14,6 @@
 #include <string.h>
 
 #include <microhttpd.h>
-#include <sqlite3.h>
 
 static const char *const route_labels[QCD_NROUTES] = {
     "/api/v1/jobs",
@@ -235,7 +234,7 @@ char *qcd_metrics_render(const long counts[QCD_NSTATUS], size_t *len)
               "# HELP qcar_build_info Build and library versions.\n"
               "# TYPE qcar_build_info gauge\n"
               "qcar_build_info{version=\"%s\",libmicrohttpd=\"%s\",sqlite=\"%s\"} 1\n",
-              QCAR_VERSION, MHD_get_version(), sqlite3_libversion());
+              QCAR_VERSION, MHD_get_version(), qcd_store_sqlite_version());
     sb_printf(&b,
               "# HELP qcar_instance_info This qcard instance (--instance): its lease owners "
               "are INSTANCE/wN.\n"

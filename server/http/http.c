@@ -16,6 +16,7 @@
  * Per-request state is freed in the completion callback only.
  */
 #include "http.h"
+#include "jsonw.h"
 #include "log.h"
 #include "qcd_util.h"
 
@@ -129,7 +130,8 @@ static enum MHD_Result queue(qcd_request *rq, unsigned status, struct MHD_Respon
     enum MHD_Result ret = MHD_queue_response(rq->conn, status, r);
     MHD_destroy_response(r);
     double dt = qcd_mono() - rq->started;
-    qcd_metrics_http(rq->route, rq->method, (int)status, dt);
+    if (rq->observe)
+        rq->observe(rq, status, dt);
     if (qcd_log_enabled(QCD_LOG_DEBUG))
         qcd_log(QCD_LOG_DEBUG, "%s %s -> %u (%.1f ms)", rq->method, rq->url, status, dt * 1e3);
     return ret;
@@ -153,30 +155,13 @@ enum MHD_Result qcd_http_send(qcd_request *rq, unsigned status, const char *cont
     return queue(rq, status, r);
 }
 
-/* Append '\n' so that a terminal shows the prompt on its own line. */
-static char *with_newline(char *s)
-{
-    if (!s)
-        return NULL;
-    size_t n = strlen(s);
-    char *t = realloc(s, n + 2);
-    if (!t) {
-        free(s);
-        return NULL;
-    }
-    t[n] = '\n';
-    t[n + 1] = '\0';
-    return t;
-}
-
 static const char *const no_store[] = {"Cache-Control", "no-store", NULL};
 
 enum MHD_Result qcd_http_send_json(qcd_request *rq, unsigned status, json_t *doc,
                                    const char *const *headers)
 {
-    char *s = doc ? json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    char *s = doc ? qcd_json_dump(doc) : NULL;
     json_decref(doc);
-    s = with_newline(s);
     if (!s)
         return qcd_http_problem(rq, 500, "internal", NULL, "could not encode the answer", NULL,
                                 NULL);
@@ -223,7 +208,7 @@ enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *t
     json_object_set_new(p, "instance", json_string(text));
     if (errors)
         json_object_set_new(p, "errors", errors);
-    char *s = with_newline(json_dumps(p, JSON_COMPACT));
+    char *s = qcd_json_dump(p);
     json_decref(p);
     if (!s)
         return MHD_NO;
@@ -287,7 +272,8 @@ static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const c
     qcd_http *h = cls;
     req_state *st = *con_cls;
     qcd_request rq = {.conn = conn, .method = method, .url = url, .body = ""};
-    rq.route = h->cfg.classify ? h->cfg.classify(url) : QCD_ROUTE_OTHER;
+    rq.route = h->cfg.classify ? h->cfg.classify(url) : 0;
+    rq.observe = h->cfg.observe;
 
     uintptr_t tag = (uintptr_t)st;
     if (!st || (tag & URI_TAG)) { /* first call: the flags of uri_cb, if any */

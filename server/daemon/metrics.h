@@ -8,29 +8,8 @@
 #ifndef QCD_METRICS_H
 #define QCD_METRICS_H
 
+#include "route.h"
 #include "store.h"
-
-/* Route templates, the `route` label of HTTP metrics (never a raw URL). */
-typedef enum qcd_route {
-    QCD_ROUTE_JOBS = 0,
-    QCD_ROUTE_JOB,
-    QCD_ROUTE_CANCEL,
-    QCD_ROUTE_RESULT,
-    QCD_ROUTE_PARETO,
-    QCD_ROUTE_STATISTICS,
-    QCD_ROUTE_HISTOGRAMS,
-    QCD_ROUTE_EVALUATE,
-    QCD_ROUTE_HEALTH,
-    QCD_ROUTE_METRICS,
-    QCD_ROUTE_SCHEMA,
-    QCD_ROUTE_RESULT_SCHEMA,
-    QCD_ROUTE_OPENAPI,
-    QCD_ROUTE_STATIC,
-    QCD_ROUTE_OTHER,
-    QCD_NROUTES
-} qcd_route;
-
-const char *qcd_route_label(qcd_route r);
 
 void qcd_metrics_init(int workers, int threads);
 

@@ -1,0 +1,167 @@
+/*
+ * jsonw.c - the project's one JSON writer (every document qcar and qcard
+ * emit: results, job resources, problem documents, stored specs).
+ */
+#include "jsonw.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Our own compact writer rather than json_dumps: jansson prints every real
+ * with a fixed precision (17 digits turn 0.3 into 0.29999999999999999),
+ * while a reader wants the shortest text that reads back to the same double.
+ * Reals are written with the fewest significant digits (15, 16 or 17) that
+ * round-trip exactly, and keep a ".0" when integral so that they stay reals.
+ * Keys keep jansson's insertion order, so equal values give equal bytes. */
+
+typedef struct sbuf {
+    char *s;
+    size_t n, cap;
+    int bad;
+} sbuf;
+
+static void sb_put(sbuf *b, const char *p, size_t n)
+{
+    if (b->bad)
+        return;
+    if (b->n + n + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (cap < b->n + n + 1)
+            cap *= 2;
+        char *t = realloc(b->s, cap);
+        if (!t) {
+            b->bad = 1;
+            return;
+        }
+        b->s = t;
+        b->cap = cap;
+    }
+    memcpy(b->s + b->n, p, n);
+    b->n += n;
+    b->s[b->n] = 0;
+}
+
+static void sb_str(sbuf *b, const char *p, size_t n)
+{
+    static const char hex[] = "0123456789abcdef";
+    sb_put(b, "\"", 1);
+    size_t run = 0;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)p[i];
+        if (c >= 0x20 && c != '"' && c != '\\')
+            continue;
+        sb_put(b, p + run, i - run);
+        run = i + 1;
+        char esc[7] = {'\\', 0};
+        switch (c) {
+        case '"':
+            sb_put(b, "\\\"", 2);
+            break;
+        case '\\':
+            sb_put(b, "\\\\", 2);
+            break;
+        case '\n':
+            sb_put(b, "\\n", 2);
+            break;
+        case '\r':
+            sb_put(b, "\\r", 2);
+            break;
+        case '\t':
+            sb_put(b, "\\t", 2);
+            break;
+        default:
+            esc[1] = 'u';
+            esc[2] = '0';
+            esc[3] = '0';
+            esc[4] = hex[c >> 4];
+            esc[5] = hex[c & 15];
+            sb_put(b, esc, 6);
+        }
+    }
+    sb_put(b, p + run, n - run);
+    sb_put(b, "\"", 1);
+}
+
+static void sb_real(sbuf *b, double x)
+{
+    char t[40];
+    if (!isfinite(x)) {
+        sb_put(b, "null", 4);
+        return;
+    }
+    int len = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        len = snprintf(t, sizeof t, "%.*g", prec, x);
+        if (strtod(t, NULL) == x)
+            break;
+    }
+    sb_put(b, t, (size_t)len);
+    if (!strpbrk(t, ".eEn"))
+        sb_put(b, ".0", 2);
+}
+
+static void sb_value(sbuf *b, const json_t *v)
+{
+    char t[32];
+    switch (json_typeof(v)) {
+    case JSON_OBJECT: {
+        sb_put(b, "{", 1);
+        int first = 1;
+        for (void *it = json_object_iter((json_t *)v); it;
+             it = json_object_iter_next((json_t *)v, it)) {
+            if (!first)
+                sb_put(b, ",", 1);
+            first = 0;
+            const char *k = json_object_iter_key(it);
+            sb_str(b, k, strlen(k));
+            sb_put(b, ":", 1);
+            sb_value(b, json_object_iter_value(it));
+        }
+        sb_put(b, "}", 1);
+        break;
+    }
+    case JSON_ARRAY:
+        sb_put(b, "[", 1);
+        for (size_t i = 0; i < json_array_size(v); i++) {
+            if (i)
+                sb_put(b, ",", 1);
+            sb_value(b, json_array_get(v, i));
+        }
+        sb_put(b, "]", 1);
+        break;
+    case JSON_STRING:
+        sb_str(b, json_string_value(v), json_string_length(v));
+        break;
+    case JSON_INTEGER:
+        sb_put(b, t, (size_t)snprintf(t, sizeof t, "%" JSON_INTEGER_FORMAT, json_integer_value(v)));
+        break;
+    case JSON_REAL:
+        sb_real(b, json_real_value(v));
+        break;
+    case JSON_TRUE:
+        sb_put(b, "true", 4);
+        break;
+    case JSON_FALSE:
+        sb_put(b, "false", 5);
+        break;
+    case JSON_NULL:
+        sb_put(b, "null", 4);
+        break;
+    }
+}
+
+char *qcd_json_dump(const json_t *v)
+{
+    if (!v)
+        return NULL;
+    sbuf b = {0};
+    sb_value(&b, v);
+    sb_put(&b, "\n", 1);
+    if (b.bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}

@@ -1,0 +1,17 @@
+/*
+ * jsonw.h - the one JSON writer: jansson values to text, shortest round-trip
+ * reals. Everything the project emits as JSON goes through qcd_json_dump.
+ */
+#ifndef QCD_JSONW_H
+#define QCD_JSONW_H
+
+#include <jansson.h>
+
+/* Serialise compactly, every real with the shortest text that reads back to
+ * the same double (and ".0" when integral), non-finite reals as null, keys in
+ * insertion order (not sorted), any value allowed at the top, and a final
+ * "\n". The same value always gives the same bytes. Caller frees with free();
+ * NULL for a NULL value or when out of memory. */
+char *qcd_json_dump(const json_t *v);
+
+#endif

@@ -1,0 +1,63 @@
+# tests/: laid out like the code. C tests are ctest programs named
+# <folder>.<test>; the node suites (api, hostile, crash, load, tsan, pg, web)
+# run against the real daemon from scripts/test.sh.
+
+# qc_add_tests(FOLDER LIBS...): one test program per FOLDER/test_*.c.
+function(qc_add_tests folder)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.c)
+  foreach(t ${srcs})
+    get_filename_component(name ${t} NAME_WE)
+    if(name IN_LIST QCAR_TESTS_EXCLUDE)
+      continue()
+    endif()
+    add_executable(${name} ${t})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name} PRIVATE ${ARGN})
+    target_compile_definitions(${name} PRIVATE QCAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_test(NAME ${folder}.${name} COMMAND ${name})
+  endforeach()
+endfunction()
+
+qc_add_tests(core qccore)
+qc_add_tests(doc qcdoc)
+if(NOT QCAR_POSTGRES)
+  set(QCAR_TESTS_EXCLUDE test_store_pg)
+endif()
+qc_add_tests(store qcstore)
+if(TARGET test_store_pg)
+  # Needs a server: tests/pg/run.sh runs it on its throwaway cluster
+  # (QCAR_TEST_PG_URL); plain ctest reports it skipped (exit 77).
+  set_tests_properties(store.test_store_pg PROPERTIES SKIP_RETURN_CODE 77)
+  set_target_properties(test_store_pg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_link_libraries(test_store_pg PRIVATE PkgConfig::LIBPQ)
+endif()
+# The pipeline end to end reads its jobs and compares result bytes through the
+# document layer, and runs on the thread pool.
+target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)
+
+# CLI: the real qcar binary driven by a shell script.
+add_test(NAME cli.qcar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:qcar>)
+
+# Fuzz targets (tests/fuzz): libFuzzer binaries in a QCAR_SANITIZER=fuzzer
+# build; in every other build the same targets link a small driver that
+# replays the regression inputs (tests/fuzz/regress/<target>) under ctest.
+foreach(t jobspec route)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${t}.c)
+  if(QCAR_SANITIZER STREQUAL "fuzzer")
+    add_executable(fuzz_${t} ${src})
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${t} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/driver.c)
+  endif()
+  if(t STREQUAL "route")
+    target_link_libraries(fuzz_${t} PRIVATE qcdaemon)
+  else()
+    target_link_libraries(fuzz_${t} PRIVATE qcdoc)
+  endif()
+  set(replay "")
+  if(QCAR_SANITIZER STREQUAL "fuzzer")
+    set(replay -runs=0) # run each input once, do not fuzz
+  endif()
+  add_test(NAME fuzz.regress_${t} COMMAND fuzz_${t} ${replay}
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regress/${t})
+endforeach()
