@@ -115,3 +115,14 @@ void qc_reader_f64s(qc_reader *r, double *v, size_t n)
     }
     qc_reader_get(r, v, n * sizeof *v);
 }
+
+uint64_t qc_hash64(const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    uint64_t h = UINT64_C(0xcbf29ce484222325);
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= UINT64_C(0x100000001b3);
+    }
+    return h;
+}

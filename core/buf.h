@@ -42,4 +42,8 @@ int64_t qc_reader_i64(qc_reader *r);
 double qc_reader_f64(qc_reader *r);
 void qc_reader_f64s(qc_reader *r, double *v, size_t n);
 
+/* 64-bit FNV-1a of n bytes: a cheap, stable fingerprint (checkpoint job
+ * hashes, result ETags), not a cryptographic hash. */
+uint64_t qc_hash64(const void *data, size_t n);
+
 #endif

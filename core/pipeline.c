@@ -98,16 +98,6 @@ const char *qc_phase_name(qc_phase ph)
 
 /* ---- small helpers ------------------------------------------------------ */
 
-static uint64_t fnv1a(const unsigned char *p, size_t n)
-{
-    uint64_t h = UINT64_C(0xcbf29ce484222325);
-    for (size_t i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= UINT64_C(0x100000001b3);
-    }
-    return h;
-}
-
 /* Hash of every input field, so that a checkpoint is never resumed under
  * another job. */
 static uint64_t job_hash(const qc_job *j)
@@ -160,7 +150,7 @@ static uint64_t job_hash(const qc_job *j)
         qc_buf_put_f64(&b, j->road.profile.dx);
         qc_buf_put_f64s(&b, j->road.profile.z, j->road.profile.n);
     }
-    uint64_t h = b.failed ? 0 : fnv1a(b.data, b.len);
+    uint64_t h = b.failed ? 0 : qc_hash64(b.data, b.len);
     qc_buf_free(&b);
     return h;
 }

@@ -21,96 +21,115 @@
 #include "bench.h"
 #include "jobspec.h"
 #include "model.h"
+#include "evalreq.h"
 #include "evaluate.h"
 #include "pipeline.h"
 #include "pool.h"
+#include "qcd_util.h"
 #include "jsonw.h"
 #include "result.h"
 #include "uq.h"
 
 #define MAX_JOB_BYTES (64u << 20)
 
+static int pretty; /* --pretty: indented JSON on stdout */
+
+/* One entry per command: its synopsis and its --help text. */
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *synopsis;
+    const char *help;
+} command;
+
+static const command commands[];
+static const size_t ncommands;
+
 static void usage(FILE *f)
 {
-    fputs("usage: qcar validate JOB.json\n"
-          "       qcar eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N]"
-          " [--threads N]\n"
-          "       qcar run JOB.json [--threads N] [--quiet]\n"
-          "       qcar bench [--json] [--threads N] [--quick]\n"
-          "JOB.json may be - for standard input.\n",
+    fputs("usage:\n", f);
+    for (size_t i = 0; i < ncommands; i++)
+        fprintf(f, "  qcar %s\n", commands[i].synopsis);
+    fputs("JOB.json may be - for standard input. Every command that prints JSON takes "
+          "--pretty.\n'qcar COMMAND --help' tells more; 'qcar --version' the version.\n",
           f);
 }
 
-static double now_s(void)
+/* The command's --help: synopsis and text on stdout. */
+static int command_help(const char *name)
 {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    for (size_t i = 0; i < ncommands; i++)
+        if (strcmp(commands[i].name, name) == 0) {
+            printf("usage: qcar %s\n\n%s", commands[i].synopsis, commands[i].help);
+            return 0;
+        }
+    return 1;
 }
 
-static char *read_all(const char *path, size_t *len)
+/* Non-zero when argv holds --help (or -h): then the caller prints its help. */
+static int wants_help(int argc, char **argv)
 {
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    if (!f) {
-        fprintf(stderr, "qcar: %s: %s\n", path, strerror(errno));
-        return NULL;
+    for (int i = 0; i < argc; i++)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0)
+            return 1;
+    return 0;
+}
+
+/* Remove --pretty from argv (any command), setting the flag. */
+static int take_pretty(int argc, char **argv)
+{
+    int n = 0;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--pretty") == 0)
+            pretty = 1;
+        else
+            argv[n++] = argv[i];
     }
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (n == cap) {
-            if (cap >= MAX_JOB_BYTES) {
-                fprintf(stderr, "qcar: %s: larger than %u bytes\n", path, MAX_JOB_BYTES);
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t r = fread(buf + n, 1, cap - n, f);
-        n += r;
-        if (r == 0)
-            break;
-    }
-    if (f != stdin)
-        fclose(f);
-    *len = n;
-    return buf;
+    return n;
+}
+
+static char *read_job_text(const char *path, size_t *len)
+{
+    char *t = qcd_read_file(path, MAX_JOB_BYTES, len);
+    if (!t)
+        fprintf(stderr, "qcar: %s: %s\n", path,
+                errno == EFBIG ? "larger than 64 MiB" : strerror(errno));
+    return t;
 }
 
 static void print_json(const json_t *v)
 {
-    char *s = qcd_json_dump(v);
+    char *s = qcd_json_dumpf(v, pretty ? QCD_JSON_PRETTY : 0);
     if (s) {
         fputs(s, stdout);
         free(s);
     }
 }
 
+/* Print validation errors: one line each on stderr, the errors document on
+ * stdout. */
+static void print_errors(const qc_spec_errors *errs)
+{
+    for (size_t i = 0; i < errs->n; i++)
+        fprintf(stderr, "qcar: %s: %s\n", errs->e[i].path[0] ? errs->e[i].path : "(document)",
+                errs->e[i].message);
+    json_t *doc = json_pack("{s:o}", "errors", qc_spec_errors_json(errs));
+    print_json(doc);
+    json_decref(doc);
+}
+
 /* Read and validate a job; on failure print the errors and return 2. */
 static int load_job(const char *path, qc_job *job)
 {
     size_t len;
-    char *text = read_all(path, &len);
+    char *text = read_job_text(path, &len);
     if (!text)
         return 1;
     qc_spec_errors errs;
     int rc = qc_jobspec_parse(text, len, job, &errs);
     free(text);
     if (rc != 0) {
-        for (size_t i = 0; i < errs.n; i++)
-            fprintf(stderr, "qcar: %s: %s\n", errs.e[i].path[0] ? errs.e[i].path : "(document)",
-                    errs.e[i].message);
-        json_t *doc = json_pack("{s:o}", "errors", qc_spec_errors_json(&errs));
-        print_json(doc);
-        json_decref(doc);
+        print_errors(&errs);
         return 2;
     }
     return 0;
@@ -145,35 +164,28 @@ static int cmd_validate(int argc, char **argv)
     return 0;
 }
 
-static int parse_design(const char *s, double d[QC_NDESIGN])
+/* --design NAME=VALUE,… as the request's "design" object; the values are
+ * checked by the request parser, like the API's. */
+static int parse_design(const char *s, json_t *design)
 {
-    static const char *names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
     char *copy = strdup(s), *save = NULL;
-    int seen = 0;
+    if (!copy)
+        return -1;
     for (char *tok = strtok_r(copy, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         char *eq = strchr(tok, '=');
-        int which = -1;
-        if (eq) {
-            *eq = 0;
-            for (int i = 0; i < QC_NDESIGN; i++)
-                if (strcmp(tok, names[i]) == 0)
-                    which = i;
-        }
         char *end = NULL;
         double v = eq ? strtod(eq + 1, &end) : NAN;
-        if (which < 0 || !end || *end || !isfinite(v) || !(v > 0)) {
-            fprintf(stderr,
-                    "qcar: --design: '%s' is not NAME=VALUE with NAME one of css, kss, "
-                    "cs1, ks1 and VALUE > 0\n",
+        if (!eq || eq == tok || !end || end == eq + 1 || *end) {
+            fprintf(stderr, "qcar: --design: '%s' is not NAME=VALUE (NAME one of css, kss, cs1, "
+                            "ks1)\n",
                     tok);
             free(copy);
             return -1;
         }
-        d[which] = v;
-        seen |= 1 << which;
+        *eq = 0;
+        json_object_set_new(design, tok, json_real(v));
     }
     free(copy);
-    (void)seen; /* names not given keep the job's nominal value */
     return 0;
 }
 
@@ -181,7 +193,7 @@ static int cmd_eval(int argc, char **argv)
 {
     const char *path = NULL, *design = NULL;
     int taylor = 0, threads = 1;
-    long mc = 0;
+    long long mc = 0;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "--taylor") == 0) {
             taylor = 1;
@@ -189,9 +201,9 @@ static int cmd_eval(int argc, char **argv)
             design = argv[++i];
         } else if (strcmp(argv[i], "--mc") == 0 && i + 1 < argc) {
             char *end;
-            mc = strtol(argv[++i], &end, 10);
-            if (*end || mc < 2 || mc > QC_MAX_MC_SAMPLES) {
-                fprintf(stderr, "qcar: --mc must be 2..%d\n", QC_MAX_MC_SAMPLES);
+            mc = strtoll(argv[++i], &end, 10);
+            if (*end || end == argv[i]) {
+                fprintf(stderr, "qcar: --mc takes a whole number\n");
                 return 1;
             }
         } else if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
@@ -208,36 +220,57 @@ static int cmd_eval(int argc, char **argv)
         usage(stderr);
         return 1;
     }
+    /* The job is checked on its own text first (duplicate keys are only
+     * seen there), then goes into the same request document the API takes. */
+    size_t len;
+    char *text = read_job_text(path, &len);
+    if (!text)
+        return 1;
     qc_job job;
-    int rc = load_job(path, &job);
-    if (rc)
-        return rc;
-    if (job.problem != QC_PROBLEM_SUSPENSION) {
-        fprintf(stderr, "qcar: eval needs the suspension problem\n");
-        qc_job_clear(&job);
+    qc_spec_errors errs;
+    if (qc_jobspec_parse(text, len, &job, &errs) != 0) {
+        free(text);
+        print_errors(&errs);
         return 2;
     }
-    double d[QC_NDESIGN];
-    memcpy(d, job.nominal, sizeof d);
-    if (design && parse_design(design, d)) {
-        qc_job_clear(&job);
+    qc_job_clear(&job);
+    json_t *jobdoc = json_loadb(text, len, 0, NULL);
+    free(text);
+    if (!jobdoc)
         return 1;
+    json_t *dv = json_object();
+    if (design && parse_design(design, dv)) {
+        json_decref(jobdoc);
+        json_decref(dv);
+        return 1;
+    }
+    json_t *req = json_pack("{s:o,s:o,s:b,s:I}", "job", jobdoc, "design", dv, "taylor", taylor,
+                            "mc", (json_int_t)mc);
+    qc_evalreq er;
+    const qc_eval_limits lim = QC_EVAL_LIMITS_CLI;
+    if (!req)
+        return 1;
+    int rc = qc_evalreq_from_json(req, &lim, &er, &errs);
+    json_decref(req);
+    if (rc != 0) {
+        print_errors(&errs);
+        return 2;
     }
     qc_pool *pool = threads > 1 ? qc_pool_create(threads) : NULL;
     qc_exec ex = qc_pool_exec(pool, NULL, NULL);
     qc_design_result res;
     qc_error err;
-    rc = qc_evaluate_design(&job, &ex, d, taylor, mc, &res, &err);
+    rc = qc_evaluate_design(&er.job, &ex, er.design, er.taylor, er.mc, &res, &err);
     qc_pool_free(pool);
     if (rc != QC_OK) {
         fprintf(stderr, "qcar: %s%s%s\n", err.path, err.path[0] ? ": " : "", err.message);
-        qc_job_clear(&job);
+        qc_evalreq_clear(&er);
         return 2;
     }
-    json_t *doc = qc_eval_to_json(&job, &res, taylor, mc);
+    json_t *doc = qc_eval_to_json(&er.job, &res, er.taylor, er.mc);
     print_json(doc);
     json_decref(doc);
-    qc_job_clear(&job);
+    qc_evalreq_clear(&er);
     return 0;
 }
 
@@ -248,8 +281,15 @@ static void progress_line(const qc_progress *g, int tty, double t0)
         fprintf(stderr, "\r%-13s [", qc_phase_name(g->phase));
         for (int i = 0; i < w; i++)
             fputc(i < fill ? '#' : '.', stderr);
+        double el = qcd_mono() - t0;
         fprintf(stderr, "] %5.1f%% %ld/%ld sims %.1fs", 100 * g->fraction, g->simulations,
-                g->budget, now_s() - t0);
+                g->budget, el);
+        /* Remaining time at the rate so far; shown once the rate means
+         * something (the plan can still shrink when the PSO stops early). */
+        if (g->fraction > 0.02 && g->fraction < 1)
+            fprintf(stderr, " ETA %.0fs ", el * (1 - g->fraction) / g->fraction);
+        else
+            fputs("         ", stderr);
         fflush(stderr);
     } else {
         fprintf(stderr, "progress phase=%s fraction=%.3f simulations=%ld budget=%ld\n",
@@ -291,12 +331,12 @@ static int cmd_run(int argc, char **argv)
     qc_exec ex = qc_pool_exec(pool, NULL, NULL);
     qc_pipeline *p;
     qc_error err;
-    double t0 = now_s(), last = 0;
+    double t0 = qcd_mono(), last = 0;
     rc = qc_pipeline_create(&job, &ex, &p, &err);
     int tty = isatty(2);
     while (rc == QC_OK) {
         rc = qc_pipeline_step(p, &err);
-        double t = now_s();
+        double t = qcd_mono();
         if (!quiet && (t - last >= (tty ? 0.1 : 2.0) || rc != QC_CONTINUE)) {
             qc_progress g = qc_pipeline_progress(p);
             progress_line(&g, tty, t0);
@@ -319,7 +359,7 @@ static int cmd_run(int argc, char **argv)
     }
     const qc_result *res = qc_pipeline_result(p);
     qc_cost cost = {
-        .simulations = res->simulations, .wall_seconds = now_s() - t0, .threads = threads};
+        .simulations = res->simulations, .wall_seconds = qcd_mono() - t0, .threads = threads};
     json_t *doc = qc_result_to_json(&job, res, &cost);
     print_json(doc);
     json_decref(doc);
@@ -329,6 +369,31 @@ static int cmd_run(int argc, char **argv)
     return 0;
 }
 
+static const command commands[] = {
+    {"validate", cmd_validate, "validate JOB.json",
+     "Check a job document against the job schema and print it normalised: every field\n"
+     "with its value (defaults filled in) and the conventions in force. On errors print\n"
+     "{\"errors\": [{path, message}]} on stdout, one line per error on stderr, exit 2.\n"},
+    {"eval", cmd_eval,
+     "eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N] [--threads N]",
+     "Evaluate one design against the job's settings (road, model, deviations) and print\n"
+     "its eval document: the deterministic a_w and ws_max at the mean parameters, with\n"
+     "--taylor the first-order Taylor moments, with --mc N an N-sample Monte Carlo\n"
+     "(N = 0 or 2..1000000; the job's sampling and seed). Design names not given keep the\n"
+     "job's nominal value. The request is the one POST /api/v1/evaluate takes, so the same\n"
+     "request prints the same bytes from both (the API caps mc at 2000).\n"},
+    {"run", cmd_run, "run JOB.json [--threads N] [--quiet]",
+     "Run the whole robust-design pipeline (front, A, B, Monte Carlo) and print the result\n"
+     "document (schema/result.schema.json). Progress goes to stderr: a bar with an ETA on a\n"
+     "terminal, plain 'progress ...' lines otherwise; --quiet silences it. --threads N\n"
+     "compute threads (default: the cores); the result does not depend on it.\n"},
+    {"bench", qc_bench_main, "bench [--json] [--threads N] [--quick]",
+     "Measure the kernel and the pipeline: microseconds per simulation, simulations per\n"
+     "second on 1 and N threads, a 10,000-sample Monte Carlo and the paper's case end to\n"
+     "end (not with --quick). --json prints one JSON object.\n"},
+};
+static const size_t ncommands = sizeof commands / sizeof commands[0];
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -336,15 +401,9 @@ int main(int argc, char **argv)
         return 1;
     }
     const char *cmd = argv[1];
-    if (strcmp(cmd, "validate") == 0)
-        return cmd_validate(argc - 2, argv + 2);
-    if (strcmp(cmd, "eval") == 0)
-        return cmd_eval(argc - 2, argv + 2);
-    if (strcmp(cmd, "run") == 0)
-        return cmd_run(argc - 2, argv + 2);
-    if (strcmp(cmd, "bench") == 0)
-        return qc_bench_main(argc - 2, argv + 2);
-    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+        if (argc > 2 && command_help(argv[2]) == 0)
+            return 0;
         usage(stdout);
         return 0;
     }
@@ -352,6 +411,15 @@ int main(int argc, char **argv)
         printf("qcar %s\n", QCAR_VERSION);
         return 0;
     }
+    for (size_t i = 0; i < ncommands; i++) {
+        if (strcmp(commands[i].name, cmd) != 0)
+            continue;
+        if (wants_help(argc - 2, argv + 2))
+            return command_help(cmd);
+        int n = take_pretty(argc - 2, argv + 2);
+        return commands[i].run(n, argv + 2);
+    }
+    fprintf(stderr, "qcar: unknown command '%s'\n", cmd);
     usage(stderr);
     return 1;
 }

@@ -19,9 +19,12 @@
  * or shutting down.
  */
 #include "api.h"
+#include "contracts.h"
 #include "jobspec.h"
+#include "jsonw.h"
 #include "log.h"
 #include "metrics.h"
+#include "evalreq.h"
 #include "evaluate.h"
 #include "pipeline.h"
 #include "qcd_util.h"
@@ -73,8 +76,22 @@ static qcd_store *thread_store(qcd_api *api)
     return s;
 }
 
+/* A contract: from the --schema-dir override when one is given, else the
+ * copy built into the binary (contracts.h). */
 static char *read_contract(const char *dir, const char *name, size_t *len)
 {
+    if (!dir || !*dir) {
+        for (const qcd_contract *c = qcd_contracts; c->name; c++)
+            if (strcmp(c->name, name) == 0) {
+                char *t = malloc(c->len + 1);
+                if (t) {
+                    memcpy(t, c->text, c->len + 1);
+                    *len = c->len;
+                }
+                return t;
+            }
+        return NULL;
+    }
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, name);
     char *t = qcd_read_file(path, 4u << 20, len);
@@ -426,10 +443,12 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         return ret;
     }
     free(errs);
-    char *request = json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    /* Stored with the one writer: shortest reals, so a stored job is no
+     * larger than a compact copy of what was sent. */
+    char *request = qcd_json_dump(doc);
     json_decref(doc);
     json_t *specj = qc_jobspec_to_json(&job);
-    char *spec = specj ? json_dumps(specj, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    char *spec = specj ? qcd_json_dump(specj) : NULL;
     json_decref(specj);
     char name[QC_MAX_NAME + 1];
     snprintf(name, sizeof name, "%s", job.name);
@@ -747,122 +766,24 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
     json_t *doc = parse_body(rq, &ret);
     if (!doc)
         return ret;
-    json_t *errors = json_array();
-    qc_job job;
-    qc_job_defaults(&job);
-    int have_job = 0, taylor = 1;
-    long mc = 0;
-    double design[QC_NDESIGN];
-    if (!json_is_object(doc)) {
-        add_error(errors, "", "must be an object {job, design, taylor, mc}");
-        goto check;
+    qc_spec_errors *errs = calloc(1, sizeof *errs);
+    if (!errs) {
+        json_decref(doc);
+        return MHD_NO;
     }
-    const char *key;
-    json_t *v;
-    json_object_foreach(doc, key, v)
-    {
-        if (strcmp(key, "job") && strcmp(key, "design") && strcmp(key, "taylor") &&
-            strcmp(key, "mc")) {
-            char path[160];
-            snprintf(path, sizeof path, "/%.100s", key);
-            add_error(errors, path, "unknown field");
-        }
-    }
-    json_t *jv = json_object_get(doc, "job");
-    if (jv) {
-        qc_spec_errors *errs = calloc(1, sizeof *errs);
-        if (!errs) {
-            json_decref(doc);
-            json_decref(errors);
-            return MHD_NO;
-        }
-        if (qc_jobspec_from_json(jv, &job, errs) != 0) {
-            json_t *je = spec_errors(errs, "/job");
-            json_array_extend(errors, je);
-            json_decref(je);
-            qc_job_defaults(&job);
-        } else {
-            have_job = 1;
-        }
-        free(errs);
-    }
-    if (job.problem != QC_PROBLEM_SUSPENSION)
-        add_error(errors, "/job/problem", "evaluate needs the suspension problem");
-    for (int i = 0; i < QC_NDESIGN; i++)
-        design[i] = job.nominal[i];
-    json_t *dv = json_object_get(doc, "design");
-    if (dv && !json_is_object(dv)) {
-        add_error(errors, "/design", "must be an object {css, kss, cs1, ks1}");
-    } else if (dv) {
-        static const char *const names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
-        json_object_foreach(dv, key, v)
-        {
-            int k = -1;
-            for (int i = 0; i < QC_NDESIGN; i++)
-                if (strcmp(key, names[i]) == 0)
-                    k = i;
-            char path[160];
-            snprintf(path, sizeof path, "/design/%.100s", key);
-            if (k < 0)
-                add_error(errors, path, "unknown field (css, kss, cs1, ks1)");
-            else if (!json_is_number(v))
-                add_error(errors, path, "must be a number");
-            else if (!(json_number_value(v) > 0) || !isfinite(json_number_value(v)))
-                add_error(errors, path, "must be > 0");
-            else
-                design[k] = json_number_value(v);
-        }
-    }
-    json_t *tv = json_object_get(doc, "taylor");
-    if (tv && !json_is_boolean(tv))
-        add_error(errors, "/taylor", "must be a boolean");
-    else if (tv)
-        taylor = json_is_true(tv);
-    json_t *mv = json_object_get(doc, "mc");
-    if (mv && !json_is_integer(mv)) {
-        add_error(errors, "/mc", "must be an integer");
-    } else if (mv) {
-        json_int_t m = json_integer_value(mv);
-        if (m < 0 || m > QCD_EVAL_MAX_MC) {
-            char msg[96];
-            snprintf(msg, sizeof msg, "must be from 0 to %d (submit a job for more)",
-                     QCD_EVAL_MAX_MC);
-            add_error(errors, "/mc", msg);
-        } else {
-            mc = (long)m;
-        }
-    }
-    if (json_array_size(errors) == 0) {
-        double steps = (double)qc_job_steps(&job);
-        double work = steps * (1.0 + (taylor ? 15.0 : 0.0) + (double)mc);
-        if (work > QCD_EVAL_MAX_WORK) {
-            char msg[200];
-            snprintf(msg, sizeof msg,
-                     "too much work for evaluate: %.3g simulated time steps (limit %.3g); "
-                     "shorten road.duration or mc, or submit a job",
-                     work, QCD_EVAL_MAX_WORK);
-            add_error(errors, "", msg);
-        }
-        if (!job.road.nlines && !job.road.profile.n &&
-            (double)job.road.psd.lines * steps > QCD_EVAL_MAX_ROAD) {
-            char msg[200];
-            snprintf(msg, sizeof msg,
-                     "the road is too long to synthesise here: %.3g line-steps (limit %.3g)",
-                     (double)job.road.psd.lines * steps, QCD_EVAL_MAX_ROAD);
-            add_error(errors, "/job/road", msg);
-        }
-    }
-check:
+    qc_evalreq req;
+    const qc_eval_limits lim = QC_EVAL_LIMITS_HTTP;
+    int bad = qc_evalreq_from_json(doc, &lim, &req, errs);
     json_decref(doc);
-    if (json_array_size(errors) > 0) {
-        qc_job_clear(&job);
+    if (bad) {
+        json_t *e = spec_errors(errs, "");
+        free(errs);
         return qcd_http_problem(rq, 400, "invalid-evaluate", "The evaluate request is not valid",
-                                NULL, errors, NULL);
+                                NULL, e, NULL);
     }
-    json_decref(errors);
-    (void)have_job;
+    free(errs);
     if (pthread_mutex_trylock(&api->eval_mu) != 0) {
-        qc_job_clear(&job);
+        qc_evalreq_clear(&req);
         static const char *const h[] = {"Retry-After", "1", ARRAY_END};
         return qcd_http_problem(rq, 503, "evaluate-busy", NULL,
                                 "another evaluation is running; try again in a second", NULL, h);
@@ -871,10 +792,10 @@ check:
     qc_design_result d;
     memset(&d, 0, sizeof d);
     qc_error err = {0};
-    int rc = qc_evaluate_design(&job, &ex, design, taylor, mc, &d, &err);
+    int rc = qc_evaluate_design(&req.job, &ex, req.design, req.taylor, req.mc, &d, &err);
     pthread_mutex_unlock(&api->eval_mu);
     if (rc != QC_OK) {
-        qc_job_clear(&job);
+        qc_evalreq_clear(&req);
         if (rc == QC_ENOMEM)
             return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
         json_t *e = json_array();
@@ -882,8 +803,8 @@ check:
         return qcd_http_problem(rq, 400, "evaluate-failed", "The design could not be evaluated",
                                 err.message[0] ? err.message : qc_strerror(rc), e, NULL);
     }
-    json_t *out = qc_eval_to_json(&job, &d, taylor, mc);
-    qc_job_clear(&job);
+    json_t *out = qc_eval_to_json(&req.job, &d, req.taylor, req.mc);
+    qc_evalreq_clear(&req);
     return qcd_http_send_json(rq, 200, out, NULL);
 }
 

@@ -5,7 +5,7 @@
  *
  * qcd_api_handle is the qcd_http handler. It runs on MHD's threads and does
  * no computation except POST /api/v1/evaluate, whose budget is capped
- * (QCD_EVAL_*) so that it answers in well under a second, one at a time.
+ * (QC_EVAL_LIMITS_HTTP, evalreq.h) so that it answers in well under a second, one at a time.
  * Each MHD thread uses its own SQLite connection (opened on first use, busy
  * timeout 2 s; a busy database answers 503 with Retry-After).
  */
@@ -21,9 +21,6 @@
 #define QCD_BODY_CAP      (1024 * 1024) /* request body, bytes */
 #define QCD_LIST_DEFAULT  50
 #define QCD_LIST_MAX      500
-#define QCD_EVAL_MAX_MC   2000  /* Monte Carlo samples of one evaluate */
-#define QCD_EVAL_MAX_WORK 1.2e7 /* (1 + 15 Taylor + mc) simulations x time steps */
-#define QCD_EVAL_MAX_ROAD 2.0e7 /* spectral lines x time steps of the road */
 
 typedef struct qcd_api_config {
     const char *db_path;

@@ -13,6 +13,7 @@
  */
 #define _DEFAULT_SOURCE /* gethostname */
 #include "api.h"
+#include "evalreq.h"
 #include "http.h"
 #include "log.h"
 #include "metrics.h"
@@ -62,7 +63,7 @@ static const option options[] = {
     {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
      "folder served at / (default ./web, relative to the current directory)"},
     {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,
-     "folder of openapi.yaml and job.schema.json (default ./schema, else next to --web)"},
+     "serve openapi.yaml and the job/result schemas from this folder (default: the copies built in)"},
     {"--workers", "QCARD_WORKERS", OPT_LONG, OFF(workers), 1, 64,
      "jobs that run at once (default 1)"},
     {"--threads", "QCARD_THREADS", OPT_LONG, OFF(threads), 1, 256,
@@ -92,8 +93,8 @@ static void usage(FILE *f)
     fprintf(f, "  %-14s %-18s %s\n", "--version", "", "print the version");
     fprintf(f,
             "\nFlags win over environment variables. Limits: request body 1 MiB; "
-            "POST /api/v1/evaluate at most %d Monte Carlo samples.\n",
-            QCD_EVAL_MAX_MC);
+            "POST /api/v1/evaluate at most %ld Monte Carlo samples.\n",
+            QC_EVAL_LIMITS_HTTP.max_mc);
 }
 
 static int set_option(config *c, const option *o, const char *value, const char *from)
@@ -122,7 +123,7 @@ static int parse_config(config *c, int argc, char **argv)
     *c = (config){.listen = "127.0.0.1:8080",
                   .db = "./qcar.db",
                   .web = "./web",
-                  .schema_dir = "./schema",
+                  .schema_dir = "",
                   .token = NULL,
                   .token_read = NULL,
                   .log_level = "info",
@@ -180,34 +181,6 @@ static int parse_config(config *c, int argc, char **argv)
     return 0;
 }
 
-static int is_dir(const char *p)
-{
-    struct stat st;
-    return stat(p, &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-/* --schema-dir, or ./schema, or the schema folder beside --web. */
-static void find_schema_dir(const config *c, char *out, size_t n)
-{
-    if (c->schema_dir_set || is_dir(c->schema_dir)) {
-        snprintf(out, n, "%s", c->schema_dir);
-        return;
-    }
-    char web[PATH_MAX];
-    snprintf(web, sizeof web, "%s", c->web);
-    size_t l = strlen(web);
-    while (l > 1 && web[l - 1] == '/')
-        web[--l] = '\0';
-    char *slash = strrchr(web, '/');
-    if (slash && slash != web) {
-        *slash = '\0';
-        snprintf(out, n, "%s/schema", web);
-    } else if (slash) {
-        snprintf(out, n, "/schema");
-    } else {
-        snprintf(out, n, "./schema");
-    }
-}
 
 static int signal_pipe[2] = {-1, -1};
 
@@ -287,9 +260,10 @@ int main(int argc, char **argv)
     if (c.instance && *c.instance)
         snprintf(instance, sizeof instance, "%s", c.instance);
     else
-        snprintf(instance, sizeof instance, "%s:%ld", host, (long)getpid());
-    char schema_dir[PATH_MAX];
-    find_schema_dir(&c, schema_dir, sizeof schema_dir);
+        qcd_default_instance(instance, sizeof instance);
+    /* The contracts are built in; --schema-dir (or QCARD_SCHEMA_DIR) serves
+     * another copy instead, e.g. while editing them. */
+    const char *schema_dir = c.schema_dir_set ? c.schema_dir : NULL;
 
     qcd_metrics_init((int)c.workers, (int)c.threads);
     qc_pool *pool = qc_pool_create((int)c.threads);
@@ -353,7 +327,7 @@ int main(int argc, char **argv)
     fflush(stdout);
     qcd_log(QCD_LOG_INFO,
             "qcard %s: %ld worker(s), %ld compute thread(s), web %s, schema %s, token %s%s",
-            QCAR_VERSION, c.workers, c.threads, c.web, schema_dir,
+            QCAR_VERSION, c.workers, c.threads, c.web, schema_dir ? schema_dir : "built in",
             c.token && *c.token ? "required for writes" : "off",
             c.token_read && *c.token_read ? " and reads" : "");
     if (qcd_http_loopback(http))

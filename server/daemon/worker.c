@@ -23,6 +23,7 @@
  */
 #define _DEFAULT_SOURCE
 #include "worker.h"
+#include "buf.h"
 #include "jobspec.h"
 #include "log.h"
 #include "metrics.h"
@@ -204,7 +205,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             }
             size_t len = strlen(body);
             char etag[64];
-            snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qcd_hash64(body, len));
+            snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qc_hash64(body, len));
             int frc;
             RETRY_BUSY(frc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), &qp, run, body, len,
                                              etag));
@@ -425,7 +426,7 @@ qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t 
     if (cfg->instance && cfg->instance[0])
         snprintf(w->instance, sizeof w->instance, "%s", cfg->instance);
     else
-        snprintf(w->instance, sizeof w->instance, "%s:%ld", cfg->host, (long)getpid());
+        qcd_default_instance(w->instance, sizeof w->instance);
     if (w->cfg.lease_ms <= 0)
         w->cfg.lease_ms = QCD_LEASE_MS;
     w->cfg.instance = w->instance;

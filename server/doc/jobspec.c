@@ -41,6 +41,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "jobspec.h"
+#include "jsonw.h"
 #include "utf8.h"
 #include "uq.h"
 
@@ -217,6 +218,14 @@ static void errs_vadd(qc_spec_errors *errs, const char *path, const char *fmt, v
 static void errs_add(qc_spec_errors *errs, const char *path, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 static void errs_add(qc_spec_errors *errs, const char *path, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    errs_vadd(errs, path, fmt, ap);
+    va_end(ap);
+}
+
+void qc_spec_errors_add(qc_spec_errors *errs, const char *path, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -1269,15 +1278,9 @@ json_t *qc_spec_errors_json(const qc_spec_errors *errs)
 /* ------------------------------------------------------------------------ */
 /* Entry points: render                                                      */
 
-/* A real, or null when not finite (jansson refuses NaN and Inf reals). */
-static json_t *jreal(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 static json_t *pair_json(double a, double b)
 {
-    json_t *x = jreal(a), *y = jreal(b);
+    json_t *x = qcd_json_real(a), *y = qcd_json_real(b);
     if (!x || !y) {
         json_decref(x);
         json_decref(y);
@@ -1300,7 +1303,7 @@ static json_t *emit_obj(const odesc *d, const void *base, const qc_job *job)
         switch (f->kind) {
         case K_REAL:
             memcpy(&x, p, sizeof x);
-            v = jreal(x);
+            v = qcd_json_real(x);
             break;
         case K_INT:
             memcpy(&k, p, sizeof k);
@@ -1469,7 +1472,7 @@ json_t *qc_jobspec_conventions(const qc_job *j)
 
     double z = qc_normal_ppf(j->reliability);
     rc |= conv(o, "constraint",
-               json_pack("{s:o,s:o}", "reliability", jreal(j->reliability), "z_R", jreal(z)),
+               json_pack("{s:o,s:o}", "reliability", qcd_json_real(j->reliability), "z_R", qcd_json_real(z)),
                "Normal approximation: a design is feasible when mu_ws + z_R sigma_ws <= ws_crit "
                "(%.6g m), z_R = Phi^-1(reliability) = %.6g; violation = max(0, mu_ws + z_R "
                "sigma_ws - ws_crit).%s",
@@ -1491,7 +1494,7 @@ json_t *qc_jobspec_conventions(const qc_job *j)
 
     double phi = j->deterministic.c1 + j->deterministic.c2;
     double chi = phi > 4 ? 2.0 / fabs(2.0 - phi - sqrt(phi * phi - 4.0 * phi)) : 1.0;
-    rc |= conv(o, "pso", json_pack("{s:o,s:o}", "phi", jreal(phi), "chi", jreal(chi)),
+    rc |= conv(o, "pso", json_pack("{s:o,s:o}", "phi", qcd_json_real(phi), "chi", qcd_json_real(chi)),
                "Clerc-Kennedy constriction: v <- chi (w v + c1 r1 (pbest - x) + c2 r2 (gbest - "
                "x)), chi = 2 / |2 - phi - sqrt(phi^2 - 4 phi)| for phi = c1 + c2 > 4 (1 "
                "otherwise); here chi = %.6g. Without it the paper's coefficients diverge.%s",

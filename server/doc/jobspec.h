@@ -53,6 +53,10 @@ json_t *qc_jobspec_to_json(const qc_job *job);
 /* The conventions object alone (new reference). */
 json_t *qc_jobspec_conventions(const qc_job *job);
 
+/* Record one error (path a JSON pointer, "" for the document) in errs. */
+void qc_spec_errors_add(qc_spec_errors *errs, const char *path, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 /* errs as a JSON array of {"path","message"} (new reference). */
 json_t *qc_spec_errors_json(const qc_spec_errors *errs);
 

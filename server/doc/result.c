@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "jobspec.h"
+#include "jsonw.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 
@@ -58,16 +59,11 @@ static json_t *jb_take(jb *b)
     return b->o;
 }
 
-static json_t *jreal(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 static json_t *jreals(const double *x, size_t n)
 {
     json_t *a = json_array();
     for (size_t i = 0; a && i < n; i++) {
-        if (json_array_append_new(a, jreal(x[i]))) {
+        if (json_array_append_new(a, qcd_json_real(x[i]))) {
             json_decref(a);
             a = NULL;
         }
@@ -91,18 +87,18 @@ static json_t *design_json(const double d[QC_NDESIGN])
 {
     jb b = jb_new();
     for (int i = 0; i < QC_NDESIGN; i++)
-        jb_set(&b, design_keys[i], jreal(d[i]));
+        jb_set(&b, design_keys[i], qcd_json_real(d[i]));
     return jb_take(&b);
 }
 
 static json_t *taylor_json(const qc_moments *m)
 {
     jb b = jb_new();
-    jb_set(&b, "aw_mean", jreal(m->aw_mean));
-    jb_set(&b, "aw_std", jreal(m->aw_std));
-    jb_set(&b, "ws_mean", jreal(m->ws_mean));
-    jb_set(&b, "ws_std", jreal(m->ws_std));
-    jb_set(&b, "p_fail", jreal(m->p_fail));
+    jb_set(&b, "aw_mean", qcd_json_real(m->aw_mean));
+    jb_set(&b, "aw_std", qcd_json_real(m->aw_std));
+    jb_set(&b, "ws_mean", qcd_json_real(m->ws_mean));
+    jb_set(&b, "ws_std", qcd_json_real(m->ws_std));
+    jb_set(&b, "p_fail", qcd_json_real(m->p_fail));
     return jb_take(&b);
 }
 
@@ -110,11 +106,11 @@ static json_t *mc_json(const qc_mc_stats *m)
 {
     double ci[2] = {m->p_fail_lo, m->p_fail_hi};
     jb b = jb_new();
-    jb_set(&b, "aw_mean", jreal(m->aw_mean));
-    jb_set(&b, "aw_std", jreal(m->aw_std));
-    jb_set(&b, "ws_mean", jreal(m->ws_mean));
-    jb_set(&b, "ws_std", jreal(m->ws_std));
-    jb_set(&b, "p_fail", jreal(m->p_fail));
+    jb_set(&b, "aw_mean", qcd_json_real(m->aw_mean));
+    jb_set(&b, "aw_std", qcd_json_real(m->aw_std));
+    jb_set(&b, "ws_mean", qcd_json_real(m->ws_mean));
+    jb_set(&b, "ws_std", qcd_json_real(m->ws_std));
+    jb_set(&b, "p_fail", qcd_json_real(m->p_fail));
     jb_set(&b, "p_fail_ci", jreals(ci, 2));
     jb_set(&b, "samples", json_integer(m->samples));
     jb_set(&b, "failures", json_integer(m->failures));
@@ -140,15 +136,15 @@ static json_t *design_result_json(const qc_result *r, int which)
     jb b = jb_new();
     jb_set(&b, "design", design_json(d->design));
     if (which == QC_DESIGN_ROBUST) {
-        jb_set(&b, "utility", jreal(d->utility));
+        jb_set(&b, "utility", qcd_json_real(d->utility));
         jb_set(&b, "front_index",
                r->robust_index >= 0 ? json_integer(r->robust_index) : json_null());
     } else if (which == QC_DESIGN_DETERMINISTIC) {
         jb_set(&b, "iterations", json_integer(r->pso_iterations));
         jb_set(&b, "converged", json_boolean(r->pso_converged));
     }
-    jb_set(&b, "aw", jreal(d->aw));
-    jb_set(&b, "ws_max", jreal(d->ws_max));
+    jb_set(&b, "aw", qcd_json_real(d->aw));
+    jb_set(&b, "ws_max", qcd_json_real(d->ws_max));
     jb_set(&b, "taylor", taylor_json(&d->taylor));
     jb_set(&b, "monte_carlo", mc_json(&d->mc));
     jb hist = jb_new();
@@ -166,7 +162,7 @@ static json_t *reliability_json(double crit, double mean, double std)
         return json_null();
     if (std == 0)
         return json_real(mean <= crit ? 1.0 : 0.0);
-    return jreal(0.5 * erfc(-((crit - mean) / std) / sqrt(2.0)));
+    return qcd_json_real(0.5 * erfc(-((crit - mean) / std) / sqrt(2.0)));
 }
 
 static json_t *pareto_json(const qc_job *job, const qc_result *r)
@@ -181,15 +177,15 @@ static json_t *pareto_json(const qc_job *job, const qc_result *r)
         } else {
             jb_set(&b, "x", jreals(r->pareto_x + (size_t)r->dim * i, (size_t)r->dim));
         }
-        jb_set(&b, "f1", jreal(f[0]));
-        jb_set(&b, "f2", jreal(f[1]));
+        jb_set(&b, "f1", qcd_json_real(f[0]));
+        jb_set(&b, "f2", qcd_json_real(f[1]));
         if (susp) {
             double wm = r->pareto_ws ? r->pareto_ws[2 * i] : NAN;
             double ws = r->pareto_ws ? r->pareto_ws[2 * i + 1] : NAN;
             double viol = r->pareto_viol ? r->pareto_viol[i] : NAN;
-            jb_set(&b, "aw_std", f[1] >= 0 ? jreal(sqrt(f[1])) : json_null());
-            jb_set(&b, "ws_mean", jreal(wm));
-            jb_set(&b, "ws_std", jreal(ws));
+            jb_set(&b, "aw_std", f[1] >= 0 ? qcd_json_real(sqrt(f[1])) : json_null());
+            jb_set(&b, "ws_mean", qcd_json_real(wm));
+            jb_set(&b, "ws_std", qcd_json_real(ws));
             jb_set(&b, "reliability", reliability_json(job->ws_crit, wm, ws));
             jb_set(&b, "feasible", isnan(viol) ? json_null() : json_boolean(viol == 0));
         }
@@ -209,7 +205,7 @@ static json_t *history_json(const qc_result *r)
         jb b = jb_new();
         jb_set(&b, "iteration", json_integer(h->iteration));
         jb_set(&b, "simulations", json_integer(h->simulations));
-        jb_set(&b, "hypervolume", jreal(h->hypervolume));
+        jb_set(&b, "hypervolume", qcd_json_real(h->hypervolume));
         jb_set(&b, "front_size", json_integer(h->front_size));
         if (json_array_append_new(a, jb_take(&b))) {
             json_decref(a);
@@ -235,16 +231,16 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
         jb_set(&b, "designs", json_null()); /* the key is always there for the suspension */
     }
     jb ind = jb_new();
-    jb_set(&ind, "hypervolume", jreal(res->hypervolume));
+    jb_set(&ind, "hypervolume", qcd_json_real(res->hypervolume));
     jb_set(&ind, "hypervolume_reference", jreals(res->hypervolume_ref, 2));
     jb_set(&ind, "front_size", json_integer((json_int_t)res->npareto));
     if (!susp)
-        jb_set(&ind, "igd", jreal(res->igd));
+        jb_set(&ind, "igd", qcd_json_real(res->igd));
     jb_set(&b, "indicators", jb_take(&ind));
     jb_set(&b, "history", history_json(res));
     jb c = jb_new();
     jb_set(&c, "simulations", json_integer(cost ? cost->simulations : res->simulations));
-    jb_set(&c, "wall_seconds", jreal(cost ? cost->wall_seconds : 0.0));
+    jb_set(&c, "wall_seconds", qcd_json_real(cost ? cost->wall_seconds : 0.0));
     jb_set(&c, "threads", json_integer(cost ? cost->threads : 0));
     jb_set(&b, "cost", jb_take(&c));
     return jb_take(&b);
@@ -254,8 +250,8 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
 {
     jb b = jb_new();
     jb_set(&b, "design", design_json(d->design));
-    jb_set(&b, "aw", jreal(d->aw));
-    jb_set(&b, "ws_max", jreal(d->ws_max));
+    jb_set(&b, "aw", qcd_json_real(d->aw));
+    jb_set(&b, "ws_max", qcd_json_real(d->ws_max));
     if (taylor)
         jb_set(&b, "taylor", taylor_json(&d->taylor));
     if (mc > 0)

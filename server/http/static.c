@@ -168,38 +168,3 @@ enum MHD_Result qcd_static_serve(const qcd_static *s, qcd_request *rq)
     static const char *const hdr[] = {"Cache-Control", "no-cache", NULL};
     return qcd_http_send_fd(rq, 200, qcd_mime_type(path), fd, (size_t)stt.st_size, hdr);
 }
-
-char *qcd_read_file(const char *path, size_t max, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    char *buf = NULL;
-    size_t n = 0, cap = 0;
-    for (;;) {
-        if (n + 4096 + 1 > cap) {
-            cap = cap ? cap * 2 : 8192;
-            char *nb = realloc(buf, cap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return NULL;
-            }
-            buf = nb;
-        }
-        size_t got = fread(buf + n, 1, 4096, f);
-        n += got;
-        if (got < 4096)
-            break;
-        if (n > max) {
-            free(buf);
-            fclose(f);
-            return NULL;
-        }
-    }
-    fclose(f);
-    buf[n] = '\0';
-    if (len)
-        *len = n;
-    return buf;
-}

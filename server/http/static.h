@@ -30,7 +30,4 @@ int qcd_static_path_safe(const char *url);
 /* Content type of a file name by its extension. */
 const char *qcd_mime_type(const char *path);
 
-/* Read a whole (small) file; malloc'd, NUL-terminated, NULL on failure. */
-char *qcd_read_file(const char *path, size_t max, size_t *len);
-
 #endif

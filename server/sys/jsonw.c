@@ -102,7 +102,17 @@ static void sb_real(sbuf *b, double x)
         sb_put(b, ".0", 2);
 }
 
-static void sb_value(sbuf *b, const json_t *v)
+/* Newline and two spaces per level, when pretty. */
+static void sb_indent(sbuf *b, int pretty, int depth)
+{
+    if (!pretty)
+        return;
+    sb_put(b, "\n", 1);
+    for (int i = 0; i < depth; i++)
+        sb_put(b, "  ", 2);
+}
+
+static void sb_value(sbuf *b, const json_t *v, int pretty, int depth)
 {
     char t[32];
     switch (json_typeof(v)) {
@@ -114,11 +124,14 @@ static void sb_value(sbuf *b, const json_t *v)
             if (!first)
                 sb_put(b, ",", 1);
             first = 0;
+            sb_indent(b, pretty, depth + 1);
             const char *k = json_object_iter_key(it);
             sb_str(b, k, strlen(k));
-            sb_put(b, ":", 1);
-            sb_value(b, json_object_iter_value(it));
+            sb_put(b, pretty ? ": " : ":", pretty ? 2 : 1);
+            sb_value(b, json_object_iter_value(it), pretty, depth + 1);
         }
+        if (!first)
+            sb_indent(b, pretty, depth);
         sb_put(b, "}", 1);
         break;
     }
@@ -127,8 +140,11 @@ static void sb_value(sbuf *b, const json_t *v)
         for (size_t i = 0; i < json_array_size(v); i++) {
             if (i)
                 sb_put(b, ",", 1);
-            sb_value(b, json_array_get(v, i));
+            sb_indent(b, pretty, depth + 1);
+            sb_value(b, json_array_get(v, i), pretty, depth + 1);
         }
+        if (json_array_size(v))
+            sb_indent(b, pretty, depth);
         sb_put(b, "]", 1);
         break;
     case JSON_STRING:
@@ -154,14 +170,24 @@ static void sb_value(sbuf *b, const json_t *v)
 
 char *qcd_json_dump(const json_t *v)
 {
+    return qcd_json_dumpf(v, 0);
+}
+
+char *qcd_json_dumpf(const json_t *v, int flags)
+{
     if (!v)
         return NULL;
     sbuf b = {0};
-    sb_value(&b, v);
+    sb_value(&b, v, (flags & QCD_JSON_PRETTY) != 0, 0);
     sb_put(&b, "\n", 1);
     if (b.bad) {
         free(b.s);
         return NULL;
     }
     return b.s;
+}
+
+json_t *qcd_json_real(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
 }

@@ -14,4 +14,13 @@
  * NULL for a NULL value or when out of memory. */
 char *qcd_json_dump(const json_t *v);
 
+/* The same, with flags: QCD_JSON_PRETTY indents by two spaces per level
+ * (qcar --pretty); the values' texts are the same as compact. */
+#define QCD_JSON_PRETTY 1
+char *qcd_json_dumpf(const json_t *v, int flags);
+
+/* A real, or null when not finite (jansson refuses NaN and Inf reals). New
+ * reference. */
+json_t *qcd_json_real(double x);
+
 #endif

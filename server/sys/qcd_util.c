@@ -8,9 +8,11 @@
 
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/random.h>
 #include <time.h>
+#include <unistd.h>
 
 int64_t qcd_now_ms(void)
 {
@@ -156,17 +158,6 @@ long qcd_b64url_decode(const char *s, void *out, size_t cap)
     return (long)len;
 }
 
-uint64_t qcd_hash64(const void *data, size_t n)
-{
-    const unsigned char *p = data;
-    uint64_t h = 0xcbf29ce484222325ULL;
-    for (size_t i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-
 int qcd_secure_equal(const char *a, const char *b)
 {
     size_t la = strlen(a), lb = strlen(b);
@@ -188,4 +179,58 @@ void qcd_utf8_sanitize(char *s)
         }
         i += k;
     }
+}
+
+char *qcd_read_file(const char *path, size_t max, size_t *len)
+{
+    int std = strcmp(path, "-") == 0;
+    FILE *f = std ? stdin : fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    size_t n = 0, cap = 0;
+    for (;;) {
+        if (n + 4096 + 1 > cap) {
+            cap = cap ? cap * 2 : 8192;
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                free(buf);
+                if (!std)
+                    fclose(f);
+                return NULL;
+            }
+            buf = nb;
+        }
+        size_t got = fread(buf + n, 1, 4096, f);
+        n += got;
+        if (n > max) {
+            free(buf);
+            if (!std)
+                fclose(f);
+            errno = EFBIG;
+            return NULL;
+        }
+        if (got < 4096)
+            break;
+    }
+    int bad = ferror(f);
+    if (!std)
+        fclose(f);
+    if (bad) {
+        free(buf);
+        errno = EIO;
+        return NULL;
+    }
+    buf[n] = '\0';
+    if (len)
+        *len = n;
+    return buf;
+}
+
+void qcd_default_instance(char *out, size_t n)
+{
+    char host[100] = "localhost";
+    gethostname(host, sizeof host - 1);
+    host[sizeof host - 1] = '\0';
+    snprintf(out, n, "%s:%ld", host, (long)getpid());
 }

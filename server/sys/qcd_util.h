@@ -38,8 +38,13 @@ int64_t qcd_new_token(void);
 size_t qcd_b64url_encode(const void *data, size_t n, char *out);
 long qcd_b64url_decode(const char *s, void *out, size_t cap);
 
-/* 64-bit FNV-1a of the bytes (ETags of stored, immutable documents). */
-uint64_t qcd_hash64(const void *data, size_t n);
+/* Read a whole file ("-" = standard input) of at most max bytes; malloc'd,
+ * NUL-terminated, its length in *len (may be NULL). NULL when it cannot be
+ * opened or read (errno set), or is larger than max (errno EFBIG). */
+char *qcd_read_file(const char *path, size_t max, size_t *len);
+
+/* The default instance name of this process, "host:pid". */
+void qcd_default_instance(char *out, size_t n);
 
 /* Make s valid UTF-8 in place: every byte that does not start a valid
  * sequence (overlong, surrogate, past U+10FFFF, cut short) becomes '?'.

@@ -3,11 +3,12 @@
 // Run with tests/api/run.sh [build/qcard].
 import { describe, it, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import YAML from 'yaml';
 import {
-  startDaemon, client, raw, checkResponse, waitFor, terminal, withoutCost, sleep, tmpdir, openapi, seen, ROOT,
+  startDaemon, client, raw, checkResponse, waitFor, terminal, withoutCost, sleep, tmpdir, openapi, seen, ROOT, QCARD,
 } from './lib.mjs';
 
 // Small jobs keep the suite fast. LONG must run for a few seconds: the cancel
@@ -78,6 +79,20 @@ describe('qcard', () => {
       const rs = await c.get('/api/v1/schema/result');
       assert.equal(rs.status, 200);
       assert.equal(rs.body.$id, JSON.parse(fs.readFileSync(path.join(ROOT, 'schema/result.schema.json'), 'utf8')).$id);
+    });
+    it('serves the contracts built into the binary when started from / without --schema-dir', async () => {
+      const dd = await startDaemon({ cwd: '/', builtinContracts: true });
+      try {
+        const cc = client(dd);
+        for (const [route, file] of [['/api/v1/openapi.yaml', 'openapi.yaml'], ['/api/v1/schema/job', 'job.schema.json'],
+          ['/api/v1/schema/result', 'result.schema.json']]) {
+          const r = await cc.get(route);
+          assert.equal(r.status, 200, route);
+          assert.equal(r.text, fs.readFileSync(path.join(ROOT, 'schema', file), 'utf8'), route);
+        }
+      } finally {
+        await dd.stop();
+      }
     });
     it('health checks the database', async () => {
       const r = await c.get('/api/v1/health');
@@ -366,8 +381,27 @@ describe('qcard', () => {
       const r = await c.post('/api/v1/evaluate', { json: {} });
       assert.equal(r.status, 200, r.text);
     });
+    it('answers the same bytes as `qcar eval` for the same request (one request parser)', async () => {
+      const job = { road: { duration: 1, seed: 3 }, ws_crit: 0.29 };
+      const design = { css: 2100, ks1: 27000 };
+      const r = await c.post('/api/v1/evaluate', { json: { job, design, taylor: true, mc: 300 } });
+      assert.equal(r.status, 200, r.text);
+      const qcar = path.join(path.dirname(QCARD), 'qcar');
+      const out = execFileSync(qcar, ['eval', '-', '--design', 'css=2100,ks1=27000', '--taylor', '--mc', '300'],
+        { input: JSON.stringify(job) }).toString();
+      assert.equal(r.text, out);
+    });
+    it('caps the road actually built, explicit lines included (400 before any work)', async () => {
+      // 20,000 explicit lines over 200 s would be 4e9 line-steps on an HTTP thread.
+      const lines = Array.from({ length: 20000 }, (_, i) => ({ n: 0.011 + i * 1e-4, amplitude: 1e-4, phase: 0 }));
+      const t0 = Date.now();
+      const r = await c.post('/api/v1/evaluate', { json: { job: { road: { duration: 200, lines } }, taylor: false } });
+      assert.equal(r.status, 400, r.text.slice(0, 300));
+      assert.ok(r.body.errors.some((e) => e.path === '/job/road' && /line-steps/.test(e.message)), JSON.stringify(r.body.errors));
+      assert.ok(Date.now() - t0 < 2000, 'refused without building the road');
+    });
     it('refuses budgets past the caps and unknown fields (400)', async () => {
-      for (const [body, p] of [[{ mc: 2001 }, '/mc'], [{ mc: 2000, job: { road: { duration: 20 } } }, ''],
+      for (const [body, p] of [[{ mc: 2001 }, '/mc'], [{ mc: 1 }, '/mc'], [{ mc: 2000, job: { road: { duration: 20 } } }, ''],
         [{ desgin: {} }, '/desgin'], [{ design: { css: -1 } }, '/design/css'], [{ design: { cs2: 1 } }, '/design/cs2'],
         [{ taylor: 'yes' }, '/taylor'], [{ job: ZDT }, '/job/problem'], [{ job: { bogus: 1 } }, '/job/bogus']]) {
         const r = await c.post('/api/v1/evaluate', { json: body });

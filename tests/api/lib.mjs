@@ -78,6 +78,27 @@ function deref(obj) {
 // (method, template, status) seen by the tests, for the coverage check.
 export const seen = new Set();
 
+// Significant digits of a JSON number's text (sign, point, exponent and
+// leading/trailing zeros aside).
+function sigDigits(t) {
+  const m = t.replace(/^-/, '').split(/[eE]/)[0].replace('.', '').replace(/^0+/, '').replace(/0+$/, '');
+  return m.length;
+}
+
+// Every real in a JSON text is written with its shortest round-trip digits
+// (the one JSON writer, server/sys/jsonw.c): no 0.29999999999999999 for 0.3.
+// JavaScript's Number -> String is the shortest round-trip text, so compare
+// digit counts. Strings are skipped.
+export function assertShortestReals(text, where) {
+  const re = /"(?:[^"\\]|\\.)*"|-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?/g;
+  for (const m of text.matchAll(re)) {
+    const t = m[0];
+    if (t[0] === '"' || !/[.eE]/.test(t)) continue;
+    const shortest = String(Number(t));
+    assert.ok(sigDigits(t) <= sigDigits(shortest), `${where}: real ${t} is longer than ${shortest}`);
+  }
+}
+
 // Check one response against the OpenAPI document; returns the parsed body.
 export function checkResponse(method, p, status, contentType, text) {
   const t = templateOf(p);
@@ -110,6 +131,7 @@ export function checkResponse(method, p, status, contentType, text) {
   assert.ok(media, `${where}: content type ${ct} not documented (${Object.keys(resp.content)})`);
   if (ct.endsWith('json')) {
     const body = JSON.parse(text);
+    assertShortestReals(text, where);
     if (media.schema) {
       const v = validator(media.schema, `${m} ${t} ${status} ${ct}`);
       assert.ok(v(body), `${where}: ${ajv.errorsText(v.errors)}\n${text.slice(0, 2000)}`);
@@ -148,14 +170,18 @@ export function freshDb(dir) {
   return u.toString();
 }
 
-// Start qcard; resolves once it printed its address. opts: db, args, env, web.
+// Start qcard; resolves once it printed its address. opts: db, args, env, web,
+// cwd, builtinContracts (no --schema-dir: the copies built into the binary).
 export function startDaemon(opts = {}) {
   const dir = opts.dir ?? tmpdir('d');
   const db = opts.db ?? freshDb(dir);
-  const args = ['--listen', '127.0.0.1:0', '--db', db, '--schema-dir', SCHEMA_DIR,
+  const args = ['--listen', '127.0.0.1:0', '--db', db,
+    ...(opts.builtinContracts ? [] : ['--schema-dir', SCHEMA_DIR]),
     '--web', opts.web ?? path.join(ROOT, 'web'), '--log-level', opts.logLevel ?? 'info',
     ...(opts.args ?? [])];
-  const proc = spawn(QCARD, args, { env: { ...process.env, ...(opts.env ?? {}) }, stdio: ['ignore', 'pipe', 'pipe'] });
+  const proc = spawn(QCARD, args, {
+    cwd: opts.cwd, env: { ...process.env, ...(opts.env ?? {}) }, stdio: ['ignore', 'pipe', 'pipe'],
+  });
   let stderr = '';
   proc.stderr.on('data', (d) => { stderr += d; });
   const exited = new Promise((res) => proc.on('exit', (code, sig) => res({ code, sig })));

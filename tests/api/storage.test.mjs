@@ -195,3 +195,25 @@ describe('storage faults while running', () => {
     }
   });
 });
+
+describe('what is stored', () => {
+  it('a job is stored no larger than it came (shortest reals, not 17 digits)', async () => {
+    // 50,001 profile points of short decimals: 17-digit re-serialisation
+    // made such a job several times larger on disk than its request.
+    const z = Array.from({ length: 50001 }, (_, i) => Math.round(1e4 * 0.01 * Math.sin(i / 37)) / 1e4);
+    const job = { problem: 'suspension', road: { profile: { dx: 0.002, z } }, robust: { budget: 10000 } };
+    const body = JSON.stringify(job);
+    const d = await startDaemon();
+    const c = client(d);
+    const r = await c.post('/api/v1/jobs', { json: job, validate: false });
+    assert.equal(r.status, 202, r.text.slice(0, 300));
+    await c.post(`/api/v1/jobs/${r.body.id}/cancel`, { validate: false });
+    await d.stop();
+    if (!d.db.endsWith('.db')) return; // PostgreSQL run: the same writer, read through psql elsewhere
+    const sizes = execFileSync('sqlite3', [d.db, `SELECT length(request), length(spec) FROM jobs WHERE id = '${r.body.id}'`])
+      .toString().trim().split('|').map(Number);
+    assert.ok(sizes[0] <= body.length * 1.01, `request stored as ${sizes[0]} bytes for ${body.length} sent`);
+    // The spec is the normalised job (every default) with the same profile.
+    assert.ok(sizes[1] <= body.length * 1.1, `spec stored as ${sizes[1]} bytes for ${body.length} sent`);
+  });
+});

@@ -1,0 +1,127 @@
+/*
+ * evalreq.c - the evaluate request parser (evalreq.h).
+ */
+#include "evalreq.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "qc_limits.h"
+
+static const char *const design_names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
+
+void qc_evalreq_clear(qc_evalreq *r)
+{
+    qc_job_clear(&r->job);
+}
+
+/* The spectral lines the road is built from: given ones, or synthesised
+ * ones; a measured profile has none (it is interpolated, one step each). */
+static double road_lines(const qc_job *job)
+{
+    if (job->road.profile.n)
+        return 0;
+    if (job->road.nlines)
+        return (double)job->road.nlines;
+    return (double)job->road.psd.lines;
+}
+
+int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalreq *out,
+                         qc_spec_errors *errs)
+{
+    memset(out, 0, sizeof *out);
+    memset(errs, 0, sizeof *errs);
+    qc_job_defaults(&out->job);
+    out->taylor = 1;
+    if (!json_is_object(doc)) {
+        qc_spec_errors_add(errs, "", "must be an object {job, design, taylor, mc}");
+        return -1;
+    }
+    const char *key;
+    json_t *v;
+    json_object_foreach((json_t *)doc, key, v)
+    {
+        if (strcmp(key, "job") && strcmp(key, "design") && strcmp(key, "taylor") &&
+            strcmp(key, "mc")) {
+            char path[128];
+            snprintf(path, sizeof path, "/%.100s", key);
+            qc_spec_errors_add(errs, path, "unknown field (job, design, taylor, mc)");
+        }
+    }
+    const json_t *jv = json_object_get(doc, "job");
+    if (jv) {
+        qc_spec_errors je;
+        if (qc_jobspec_from_json(jv, &out->job, &je) != 0) {
+            for (size_t i = 0; i < je.n; i++) {
+                char path[160];
+                snprintf(path, sizeof path, "/job%s", je.e[i].path);
+                qc_spec_errors_add(errs, path, "%s", je.e[i].message);
+            }
+            errs->dropped += je.dropped;
+            qc_job_defaults(&out->job);
+        }
+    }
+    if (out->job.problem != QC_PROBLEM_SUSPENSION)
+        qc_spec_errors_add(errs, "/job/problem", "evaluate needs the suspension problem");
+    memcpy(out->design, out->job.nominal, sizeof out->design);
+    const json_t *dv = json_object_get(doc, "design");
+    if (dv && !json_is_object(dv)) {
+        qc_spec_errors_add(errs, "/design", "must be an object {css, kss, cs1, ks1}");
+    } else if (dv) {
+        json_object_foreach((json_t *)dv, key, v)
+        {
+            int k = -1;
+            for (int i = 0; i < QC_NDESIGN; i++)
+                if (strcmp(key, design_names[i]) == 0)
+                    k = i;
+            char path[128];
+            snprintf(path, sizeof path, "/design/%.100s", key);
+            if (k < 0)
+                qc_spec_errors_add(errs, path, "unknown field (css, kss, cs1, ks1)");
+            else if (!json_is_number(v))
+                qc_spec_errors_add(errs, path, "must be a number");
+            else if (!(json_number_value(v) > 0) || !isfinite(json_number_value(v)))
+                qc_spec_errors_add(errs, path, "must be > 0");
+            else
+                out->design[k] = json_number_value(v);
+        }
+    }
+    const json_t *tv = json_object_get(doc, "taylor");
+    if (tv && !json_is_boolean(tv))
+        qc_spec_errors_add(errs, "/taylor", "must be a boolean");
+    else if (tv)
+        out->taylor = json_is_true(tv);
+    const json_t *mv = json_object_get(doc, "mc");
+    if (mv && !json_is_integer(mv)) {
+        qc_spec_errors_add(errs, "/mc", "must be an integer");
+    } else if (mv) {
+        json_int_t m = json_integer_value(mv);
+        if (m != 0 && (m < 2 || m > lim->max_mc))
+            qc_spec_errors_add(errs, "/mc", "must be 0 or from 2 to %ld%s", lim->max_mc,
+                               lim->max_mc < QC_MAX_MC_SAMPLES ? " (submit a job for more)" : "");
+        else
+            out->mc = (long)m;
+    }
+    if (errs->n == 0) {
+        double steps = (double)qc_job_steps(&out->job);
+        double work = steps * (1.0 + (out->taylor ? 15.0 : 0.0) + (double)out->mc);
+        if (work > lim->max_work)
+            qc_spec_errors_add(errs, "",
+                               "too much work for evaluate: %.3g simulated time steps (limit "
+                               "%.3g); shorten road.duration or mc, or submit a job",
+                               work, lim->max_work);
+        double road = road_lines(&out->job) * steps;
+        if (road > lim->max_road)
+            qc_spec_errors_add(errs, "/job/road",
+                               "the road is too long to build here: %.3g line-steps (limit "
+                               "%.3g); use fewer lines or a shorter road, or submit a job",
+                               road, lim->max_road);
+    }
+    if (errs->n || errs->dropped) {
+        qc_job_clear(&out->job);
+        qc_job_defaults(&out->job);
+        return -1;
+    }
+    return 0;
+}

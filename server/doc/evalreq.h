@@ -1,0 +1,56 @@
+/*
+ * evalreq.h - the evaluate request: one design against a job's settings.
+ *
+ * One parser for `qcar eval` and POST /api/v1/evaluate, so that the same
+ * request gives the same document from both (qc_eval_to_json). The request
+ * document (schema/openapi.yaml, EvaluateRequest):
+ *
+ *   { "job": {…any job document…}, "design": {"css": V, "kss": V, "cs1": V,
+ *     "ks1": V}, "taylor": true, "mc": 0 }
+ *
+ * Every field is optional: the job defaults to the paper's case, the design
+ * to the job's nominal design (names not given keep their nominal value),
+ * taylor to true, mc (Monte Carlo samples) to 0. `qcar eval JOB
+ * [--design …] [--taylor] [--mc N]` builds the same document from its
+ * arguments (taylor false unless --taylor).
+ *
+ * The limits are the caller's, because the daemon evaluates on an HTTP
+ * thread and must stay short while the command line may take its time:
+ * QC_EVAL_LIMITS_HTTP for the daemon, QC_EVAL_LIMITS_CLI for qcar.
+ */
+#ifndef QC_EVALREQ_H
+#define QC_EVALREQ_H
+
+#include <jansson.h>
+
+#include "job.h"
+#include "jobspec.h"
+
+typedef struct qc_eval_limits {
+    long max_mc;     /* Monte Carlo samples: 0, or 2..max_mc */
+    double max_work; /* simulated time steps: steps x (1 + 15 if taylor + mc) */
+    double max_road; /* road synthesis: spectral lines (synthesised or given) x time steps */
+} qc_eval_limits;
+
+/* POST /api/v1/evaluate: about 25 ms of computation at most on this machine. */
+#define QC_EVAL_LIMITS_HTTP ((qc_eval_limits){2000, 1.2e7, 2.0e7})
+/* qcar eval: the job's own limits (qc_limits.h). */
+#define QC_EVAL_LIMITS_CLI ((qc_eval_limits){QC_MAX_MC_SAMPLES, INFINITY, INFINITY})
+
+typedef struct qc_evalreq {
+    qc_job job; /* owns its arrays: qc_evalreq_clear */
+    double design[QC_NDESIGN];
+    int taylor;
+    long mc;
+} qc_evalreq;
+
+/* Parse and validate doc (borrowed) under lim. Returns 0 and fills *out (free
+ * with qc_evalreq_clear), or -1 with every error in errs (paths are JSON
+ * pointers into the request: "/job/road/speed", "/design/css", "/mc") and
+ * *out owning nothing. */
+int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalreq *out,
+                         qc_spec_errors *errs);
+
+void qc_evalreq_clear(qc_evalreq *r);
+
+#endif
