@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
-# Configure and build into DIR (default build/). Extra arguments go to cmake.
+# Configure and build one of the CMake presets (CMakePresets.json): default
+# (build/), asan (build-asan/), tsan (build-tsan/), fuzz (build-fuzz/).
+#   scripts/build.sh [PRESET] [extra cmake -D options]
+# Installs web/'s npm packages first when they are missing (the page's
+# plotting library, which qcard serves).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir=${1:-build}
+preset=${1:-default}
 shift || true
+case "$preset" in build) preset=default ;; build-*) preset=${preset#build-} ;; esac
 if [ -f web/package.json ] && [ ! -d web/node_modules ]; then
   (cd web && npm ci --no-audit --no-fund --loglevel=error)
 fi
-cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
-cmake --build "$dir" -j"$(nproc)"
+cmake --preset "$preset" "$@" >/dev/null
+cmake --build --preset "$preset" -j"$(nproc)"

@@ -7,12 +7,12 @@ cd "$(dirname "$0")/.."
 scripts/deps.sh build test
 
 echo "== build (RelWithDebInfo)"
-scripts/build.sh build
+scripts/build.sh default
 echo "== ctest"
 (cd build && ctest --output-on-failure -j2)
 
 echo "== build (ASan + UBSan + LSan)"
-scripts/build.sh build-asan -DQCAR_SANITIZER=address
+scripts/build.sh asan
 echo "== ctest under ASan + UBSan"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j2)
 echo "== API tests"
@@ -32,12 +32,10 @@ tests/crash/run.sh build/qcard; lap
 echo "== load: wrk 30 s x 64 connections while 2 jobs run, then a submission flood"
 tests/load/load.sh build/qcard 30 64; lap
 echo "== TSan build (clang) and the concurrency tests under TSan"
-CC=clang cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQCAR_SANITIZER=thread >/dev/null
-cmake --build build-tsan -j"$(nproc)" --target qcard test_store test_pipeline
+scripts/build.sh tsan
 tests/tsan/run.sh build-tsan; lap
 echo "== fuzz build (clang libFuzzer + ASan + UBSan), regressions, 60 s per target"
-CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQCAR_SANITIZER=fuzzer >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_jobspec fuzz_route
+scripts/build.sh fuzz
 (cd build-fuzz && ctest --output-on-failure -R '^fuzz\.')
 tests/fuzz/run.sh build-fuzz 60; lap
 echo "== PostgreSQL tests: a throwaway cluster, 3 instances on one database, the API suite on it"

@@ -69,5 +69,22 @@ ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/en.json" | head -1)
 [ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] && ok "eval --mc at nominal = run's reference Monte Carlo" ||
   ko "eval --mc at nominal = run's reference Monte Carlo: $ref_mc vs $ev_mc"
 
+# Every command explains itself; an unknown one is named.
+for c in validate eval run bench; do
+  "$QCAR" "$c" --help >"$tmp/h.txt" 2>&1 && grep -q "^usage: qcar $c" "$tmp/h.txt" &&
+    ok "qcar $c --help" || ko "qcar $c --help: $(head -2 "$tmp/h.txt")"
+done
+"$QCAR" frobnicate >/dev/null 2>"$tmp/u.txt"
+[ $? -eq 1 ] && grep -q "unknown command 'frobnicate'" "$tmp/u.txt" && ok "unknown command named" ||
+  ko "unknown command: $(cat "$tmp/u.txt")"
+# --pretty: the same document, indented.
+"$QCAR" eval - --pretty <<<'{"road":{"duration":1}}' >"$tmp/p1.json" &&
+  "$QCAR" eval - <<<'{"road":{"duration":1}}' >"$tmp/p2.json" &&
+  [ "$(wc -l <"$tmp/p1.json")" -gt 5 ] && [ "$(tr -d ' \n' <"$tmp/p1.json")" = "$(tr -d ' \n' <"$tmp/p2.json")" ] &&
+  ok "--pretty indents the same document" || ko "--pretty"
+# eval's request rules are the API's: mc 1 is refused with its pointer.
+"$QCAR" eval - --mc 1 <<<'{}' >"$tmp/m.json" 2>/dev/null
+[ $? -eq 2 ] && grep -q '"/mc"' "$tmp/m.json" && ok "eval --mc 1 refused at /mc" || ko "eval --mc 1: $(cat "$tmp/m.json")"
+
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -3,13 +3,7 @@
 #   tests/hostile/run.sh [PATH/TO/qcard]
 # Uses the API tests' helpers and npm packages (tests/api).
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-qcard="${1:-$root/build/qcard}"
-case "$qcard" in /*) ;; *) qcard="$PWD/$qcard" ;; esac
-[ -x "$qcard" ] || { echo "run.sh: $qcard is not an executable (build first)" >&2; exit 2; }
-if [ ! -d "$root/tests/api/node_modules" ]; then
-  (cd "$root/tests/api" && npm ci --no-audit --no-fund --loglevel=error)
-fi
-export QCARD_BIN="$qcard" QCAR_ROOT="$root"
-exec node --test --test-concurrency=1 --test-reporter=spec "$here"/hostile.test.mjs
+. "$(dirname "$0")/../node-suite.sh"
+suite_qcard "${1:-}"
+suite_npm "$root/tests/api"
+suite_run "$here"/hostile.test.mjs

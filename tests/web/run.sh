@@ -6,26 +6,15 @@
 # browser) against a qcard they start on 127.0.0.1 (port 0) with a temporary
 # database. Screenshots go to tests/artifacts/web/.
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-qcard="${1:-$root/build/qcard}"
-case "$qcard" in /*) ;; *) qcard="$PWD/$qcard" ;; esac
-if [ ! -x "$qcard" ]; then
-  echo "run.sh: $qcard is not an executable (build first)" >&2
-  exit 2
-fi
+. "$(dirname "$0")/../node-suite.sh"
+suite_qcard "${1:-}"
 export CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
 if [ ! -x "$CHROMIUM" ]; then
   echo "run.sh: $CHROMIUM is missing (scripts/deps.sh test installs Debian's chromium)" >&2
   exit 2
 fi
-if [ ! -d "$root/web/node_modules" ]; then
-  (cd "$root/web" && npm ci --no-audit --no-fund --loglevel=error)
-fi
-cd "$here"
-if [ ! -d node_modules ]; then
-  npm ci --no-audit --no-fund --loglevel=error
-fi
+suite_npm "$root/web"
+suite_npm "$here"
 mkdir -p "$root/tests/artifacts/web"
-export QCARD_BIN="$qcard" QCAR_ROOT="$root"
-exec node --test --test-concurrency=1 --test-reporter=spec "$here"/*.test.mjs
+cd "$here"
+suite_run "$here"/*.test.mjs
