@@ -12,5 +12,12 @@ case "$preset" in build) preset=default ;; build-*) preset=${preset#build-} ;; e
 if [ -f web/package.json ] && [ ! -d web/node_modules ]; then
   (cd web && npm ci --no-audit --no-fund --loglevel=error)
 fi
+# The page's large assets pre-compressed beside themselves: qcard serves
+# NAME.gz to clients that take gzip while it is not older than NAME (gzip -k
+# gives the twin the original's modification time).
+find web -type f \( -name '*.js' -o -name '*.css' -o -name '*.html' -o -name '*.svg' \) -size +16k |
+  while read -r f; do
+    if [ ! -e "$f.gz" ] || [ "$f" -nt "$f.gz" ]; then gzip -9 -k -f -n "$f"; fi
+  done
 cmake --preset "$preset" "$@" >/dev/null
 cmake --build --preset "$preset" -j"$(nproc)"

@@ -5,6 +5,8 @@ import { describe, it, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
+import http from 'node:http';
+import zlib from 'node:zlib';
 import path from 'node:path';
 import YAML from 'yaml';
 import {
@@ -35,6 +37,18 @@ async function submit(c, job, extra = {}) {
 async function runToEnd(c, job) {
   const j = await submit(c, job);
   return waitFor(c, j.id, terminal);
+}
+
+// A GET with exactly these headers (fetch adds Accept-Encoding by itself).
+function rawGet(d, p, headers) {
+  return new Promise((resolve, reject) => {
+    const req = http.get({ host: d.host, port: d.port, path: p, headers }, (res) => {
+      let n = 0;
+      res.on('data', (b) => { n += b.length; });
+      res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, bytes: n }));
+    });
+    req.on('error', reject);
+  });
 }
 
 // Wait until a job is running and part-way (0 < fraction < limit).
@@ -412,6 +426,51 @@ describe('qcard', () => {
   });
 
   describe('static files', () => {
+    it('a FIFO (or anything not a regular file) answers 404 at once and blocks nobody', async () => {
+      const fifo = path.join(web, 'pipe.txt');
+      execFileSync('mkfifo', [fifo]);
+      try {
+        const t0 = Date.now();
+        // Two at once: with two HTTP threads, both used to hang in open().
+        const [a, b] = await Promise.all([c.get('/pipe.txt', { validate: false }), c.get('/pipe.txt', { validate: false })]);
+        assert.equal(a.status, 404);
+        assert.equal(b.status, 404);
+        assert.equal((await c.get('/api/v1/health')).status, 200);
+        assert.ok(Date.now() - t0 < 3000, `took ${Date.now() - t0} ms`);
+      } finally {
+        fs.rmSync(fifo);
+      }
+    });
+    it('validators: an ETag, 304 on revisit, Vary: Accept-Encoding', async () => {
+      const r = await c.get('/app.js', { validate: false });
+      assert.equal(r.status, 200);
+      const tag = r.headers.get('etag');
+      assert.ok(tag, 'ETag');
+      assert.match(r.headers.get('vary') ?? '', /Accept-Encoding/);
+      const again = await c.get('/app.js', { headers: { 'If-None-Match': tag }, validate: false });
+      assert.equal(again.status, 304);
+      assert.equal(again.text, '');
+    });
+    it('a pre-compressed twin goes to clients that take gzip, the plain file to the others', async () => {
+      const big = 'function f(){return 1;}\n'.repeat(4000);
+      const file = path.join(web, 'big.js');
+      fs.writeFileSync(file, big);
+      fs.writeFileSync(file + '.gz', zlib.gzipSync(big));
+      const st = fs.statSync(file);
+      fs.utimesSync(file + '.gz', st.atime, st.mtime);
+      const raw1 = await fetch(d.base + '/big.js', { headers: { 'Accept-Encoding': 'gzip' } });
+      assert.equal(raw1.headers.get('content-encoding'), 'gzip');
+      assert.equal(await raw1.text(), big, 'fetch decodes the twin to the same text');
+      const plain = await rawGet(d, '/big.js', {});
+      assert.equal(plain.headers['content-encoding'], undefined);
+      assert.equal(Number(plain.headers['content-length']), big.length);
+      const refused = await rawGet(d, '/big.js', { 'Accept-Encoding': 'gzip;q=0, identity' });
+      assert.equal(refused.headers['content-encoding'], undefined);
+      // An older twin (the file was edited after the build) is not served.
+      fs.utimesSync(file + '.gz', st.atime, new Date(st.mtimeMs - 60000));
+      const stale = await rawGet(d, '/big.js', { 'Accept-Encoding': 'gzip' });
+      assert.equal(stale.headers['content-encoding'], undefined);
+    });
     it('serves index.html for / with the right MIME types', async () => {
       const r = await c.get('/');
       assert.equal(r.status, 200);
@@ -449,6 +508,24 @@ describe('qcard', () => {
         /^qcar_jobs_finished_total\{status="cancelled"\} [1-9]/m]) assert.match(t, re);
       for (const line of t.split('\n')) if (line && !line.startsWith('#')) assert.match(line, /^qcar_/);
     });
+  });
+});
+
+describe('the page\'s own assets', () => {
+  it('Plotly crosses the wire gzip-compressed (<= 1.6 MB) once, then 304', async () => {
+    const d = await startDaemon(); // web/ of the repository, as scripts/build.sh left it
+    try {
+      const p = '/node_modules/plotly.js-dist-min/plotly.min.js';
+      const r = await rawGet(d, p, { 'Accept-Encoding': 'gzip, deflate, br' });
+      assert.equal(r.status, 200);
+      assert.equal(r.headers['content-encoding'], 'gzip', 'scripts/build.sh makes the .gz twin');
+      assert.ok(r.bytes <= 1.6e6, `${r.bytes} bytes`);
+      const again = await rawGet(d, p, { 'Accept-Encoding': 'gzip', 'If-None-Match': r.headers.etag });
+      assert.equal(again.status, 304);
+      assert.equal(again.bytes, 0);
+    } finally {
+      await d.stop();
+    }
   });
 });
 
