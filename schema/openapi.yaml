@@ -27,6 +27,26 @@ info:
     - Times are RFC 3339 UTC with milliseconds.
   license:
     name: see the repository
+    url: https://qcar.invalid/license
+# Bearer tokens are optional: they are needed only when qcard runs with
+# --token (writes) or --token-read (reads); the contracts and health never
+# need one.
+security:
+  - {}
+  - bearer: []
+tags:
+  - name: jobs
+    description: "Submit, list, poll, cancel and delete optimisation jobs."
+  - name: results
+    description: "The result document of a succeeded job and its parts."
+  - name: evaluate
+    description: "One design evaluated at once, small budgets only."
+  - name: service
+    description: "Health and metrics."
+  - name: contracts
+    description: "This document and the JSON Schemas it refers to."
+  - name: page
+    description: "The result page and its files."
 servers:
   - url: http://127.0.0.1:8080
     description: the default --listen address
@@ -34,6 +54,7 @@ paths:
   /api/v1/jobs:
     post:
       operationId: submitJob
+      tags: [jobs]
       summary: Validate, store and enqueue a job.
       security: [{}, {bearer: []}]
       requestBody:
@@ -41,7 +62,7 @@ paths:
         content:
           application/json:
             schema:
-              $ref: 'schema/job'
+              $ref: 'job.schema.json'
             examples:
               paper:
                 summary: the paper's case
@@ -75,6 +96,7 @@ paths:
         '414': {$ref: '#/components/responses/UriTooLong'}
     get:
       operationId: listJobs
+      tags: [jobs]
       summary: List jobs, newest first, a page at a time.
       parameters:
         - name: status
@@ -102,6 +124,7 @@ paths:
       - $ref: '#/components/parameters/JobId'
     get:
       operationId: getJob
+      tags: [jobs]
       summary: Status, progress, timestamps, error and the normalised spec of a job.
       parameters:
         - $ref: '#/components/parameters/IfNoneMatch'
@@ -123,6 +146,7 @@ paths:
         '414': {$ref: '#/components/responses/UriTooLong'}
     delete:
       operationId: deleteJob
+      tags: [jobs]
       summary: Delete a job that is not running, with its result.
       security: [{}, {bearer: []}]
       responses:
@@ -138,6 +162,7 @@ paths:
       - $ref: '#/components/parameters/JobId'
     post:
       operationId: cancelJob
+      tags: [jobs]
       summary: Cancel a queued job (at once) or a running one (it stops within about a second).
       security: [{}, {bearer: []}]
       responses:
@@ -158,6 +183,7 @@ paths:
       - $ref: '#/components/parameters/IfNoneMatch'
     get:
       operationId: getResult
+      tags: [results]
       summary: The whole result document of a succeeded job (stored once; immutable).
       responses:
         '200':
@@ -167,7 +193,7 @@ paths:
           content:
             application/json:
               schema:
-                $ref: 'schema/result'
+                $ref: 'result.schema.json'
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
@@ -180,15 +206,49 @@ paths:
       - $ref: '#/components/parameters/IfNoneMatch'
     get:
       operationId: getPareto
+      tags: [results]
       summary: The Pareto front and the indicators of the result.
       responses:
         '200':
-          description: A slice of the result document.
+          description: |
+            A slice of the result document; with `Accept: text/csv` (before any JSON type) the
+            front as CSV, as /pareto.csv answers it.
           headers:
             ETag: {schema: {type: string}}
+            Vary: {schema: {type: string}}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/ParetoSlice'}
+            text/csv:
+              schema: {type: string}
+        '304': {description: Not modified.}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotFinished'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '414': {$ref: '#/components/responses/UriTooLong'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/jobs/{id}/pareto.csv:
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+      - $ref: '#/components/parameters/IfNoneMatch'
+    get:
+      operationId: getParetoCsv
+      tags: [results]
+      summary: The Pareto front as CSV, one row per front point.
+      description: |
+        A header row with units, then one row per front point in the result's order (by f1).
+        Suspension: `css [N s/m], kss [N/m], cs1 [N s/m], ks1 [N/m], aw_mean [m/s^2],
+        aw_variance [(m/s^2)^2], aw_std [m/s^2], ws_mean [m], ws_std [m], reliability [1],
+        feasible`; benchmarks: `x1..xn, f1, f2`. Reals in their shortest round-trip text, rows
+        end in CRLF (RFC 4180).
+      responses:
+        '200':
+          description: The front.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            text/csv:
+              schema: {type: string}
         '304': {description: Not modified.}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotFinished'}
@@ -201,6 +261,7 @@ paths:
       - $ref: '#/components/parameters/IfNoneMatch'
     get:
       operationId: getStatistics
+      tags: [results]
       summary: The designs (reference, robust, deterministic) without their histograms.
       responses:
         '200':
@@ -222,6 +283,7 @@ paths:
       - $ref: '#/components/parameters/IfNoneMatch'
     get:
       operationId: getHistograms
+      tags: [results]
       summary: The histograms of each design, by design name.
       responses:
         '200':
@@ -240,6 +302,7 @@ paths:
   /api/v1/evaluate:
     post:
       operationId: evaluate
+      tags: [evaluate]
       summary: One design on a job's road, synchronously, with small budgets only.
       description: |
         Runs on the request thread, one evaluation at a time (503 + Retry-After while another
@@ -268,7 +331,9 @@ paths:
   /api/v1/health:
     get:
       operationId: health
+      tags: [service]
       summary: Liveness and a database check.
+      security: []
       responses:
         '200':
           description: Healthy.
@@ -285,6 +350,7 @@ paths:
   /metrics:
     get:
       operationId: metrics
+      tags: [service]
       summary: Prometheus metrics (text format 0.0.4), every name prefixed qcar_.
       responses:
         '200':
@@ -302,7 +368,9 @@ paths:
   /api/v1/schema/job:
     get:
       operationId: jobSchema
+      tags: [contracts]
       summary: The JSON Schema of the job document (schema/job.schema.json).
+      security: []
       responses:
         '200':
           description: The schema.
@@ -313,7 +381,9 @@ paths:
   /api/v1/schema/result:
     get:
       operationId: resultSchema
+      tags: [contracts]
       summary: The JSON Schema of the result document (schema/result.schema.json).
+      security: []
       responses:
         '200':
           description: The schema.
@@ -321,10 +391,38 @@ paths:
             application/schema+json:
               schema: {type: object}
         '404': {$ref: '#/components/responses/NotFound'}
+  /api/v1/job.schema.json:
+    get:
+      operationId: jobSchemaByName
+      tags: [contracts]
+      summary: The job schema again, where this document's relative $refs point.
+      security: []
+      responses:
+        '200':
+          description: The schema (the same bytes as /api/v1/schema/job).
+          content:
+            application/schema+json:
+              schema: {type: object}
+        '404': {$ref: '#/components/responses/NotFound'}
+  /api/v1/result.schema.json:
+    get:
+      operationId: resultSchemaByName
+      tags: [contracts]
+      summary: The result schema again, where this document's relative $refs point.
+      security: []
+      responses:
+        '200':
+          description: The schema (the same bytes as /api/v1/schema/result).
+          content:
+            application/schema+json:
+              schema: {type: object}
+        '404': {$ref: '#/components/responses/NotFound'}
   /api/v1/openapi.yaml:
     get:
       operationId: openapi
+      tags: [contracts]
       summary: This document.
+      security: []
       responses:
         '200':
           description: The OpenAPI document.
@@ -334,6 +432,7 @@ paths:
   /{path}:
     get:
       operationId: staticFile
+      tags: [page]
       summary: The plotting page and its files (the --web folder); `/` is index.html.
       description: |
         GET and HEAD only (405 otherwise). No directory listings; `.`/`..` segments (encoded or
@@ -535,7 +634,7 @@ components:
               description: |
                 The normalised job: every field with its value (defaults filled in) and
                 `conventions`, as in the result document's `job`.
-              $ref: 'schema/result#/$defs/normalised_job'
+              $ref: 'result.schema.json#/$defs/normalised_job'
     JobList:
       type: object
       required: [items]
@@ -550,7 +649,10 @@ components:
       required: [pareto, indicators]
       additionalProperties: false
       properties:
-        pareto: {type: array, description: the result document's pareto}
+        pareto:
+          type: array
+          description: the result document's pareto
+          items: {$ref: 'result.schema.json#/properties/pareto/items'}
         indicators: {type: object}
     StatisticsSlice:
       type: object
@@ -588,13 +690,13 @@ components:
       additionalProperties: false
       properties:
         job:
-          $ref: 'schema/job'
+          $ref: 'job.schema.json'
         design: {$ref: '#/components/schemas/Design'}
         taylor: {type: boolean, default: true}
         mc: {type: integer, minimum: 0, maximum: 2000, default: 0}
     Evaluation:
       description: qc_eval_to_json (server/doc/result.h), the same document `qcar eval` prints.
-      $ref: 'schema/result#/$defs/eval'
+      $ref: 'result.schema.json#/$defs/eval'
     Health:
       type: object
       required: [status, database, schema_version, version, workers, threads]

@@ -18,6 +18,8 @@ echo "== ctest under ASan + UBSan"
 echo "== API tests"
 tests/api/run.sh build/qcard
 echo "== browser tests"; tests/web/run.sh build/qcard
+echo "== API contract: Redocly and Spectral lint, a generated client against the daemon"
+tests/contract/run.sh build/qcard
 
 # ---- hardening (issue 6): sanitizers, hostile input, crashes, load, fuzzing
 t0=$SECONDS

@@ -652,7 +652,7 @@ static enum MHD_Result delete_job(qcd_api *api, qcd_request *rq, const char *id)
     return qcd_http_send(rq, 204, NULL, NULL, 0, NULL);
 }
 
-typedef enum part { PART_ALL, PART_PARETO, PART_STATISTICS, PART_HISTOGRAMS } part;
+typedef enum part { PART_ALL, PART_PARETO, PART_STATISTICS, PART_HISTOGRAMS, PART_PARETO_CSV } part;
 
 static json_t *copy_or_empty(json_t *v)
 {
@@ -701,6 +701,7 @@ static json_t *slice(json_t *doc, part which)
         break;
     }
     case PART_ALL:
+    case PART_PARETO_CSV:
         break;
     }
     return out;
@@ -736,14 +737,16 @@ static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id,
                                 NULL);
     if (rc != QCD_OK)
         return store_problem(rq, rc, s);
-    static const char *const part_names[] = {"", "-pareto", "-statistics", "-histograms"};
+    static const char *const part_names[] = {"", "-pareto", "-statistics", "-histograms",
+                                             "-pareto-csv"};
     char tag[96];
     size_t el = strlen(etag);
     if (el >= 2 && etag[el - 1] == '"')
         snprintf(tag, sizeof tag, "%.*s%s\"", (int)(el - 1), etag, part_names[which]);
     else
         snprintf(tag, sizeof tag, "\"%s%s\"", etag, part_names[which]);
-    const char *h[] = {"ETag", tag, "Cache-Control", "private, no-cache", ARRAY_END};
+    const char *h[] = {"ETag", tag, "Cache-Control", "private, no-cache", "Vary", "Accept",
+                       ARRAY_END};
     if (etag_matches(qcd_http_header(rq, "If-None-Match"), tag)) {
         free(body);
         return qcd_http_send(rq, 304, NULL, NULL, 0, h);
@@ -755,6 +758,13 @@ static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id,
     if (!doc)
         return qcd_http_problem(rq, 500, "internal", NULL, "the stored result is unreadable", NULL,
                                 NULL);
+    if (which == PART_PARETO_CSV) {
+        char *csv = qc_pareto_csv(doc);
+        json_decref(doc);
+        if (!csv)
+            return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
+        return qcd_http_send(rq, 200, "text/csv; charset=utf-8; header=present", csv, strlen(csv), h);
+    }
     json_t *out = slice(doc, which);
     json_decref(doc);
     return qcd_http_send_json(rq, 200, out, h);
@@ -893,7 +903,8 @@ void qcd_api_match(const char *method, const char *url, qcd_match *mt)
                     {"result", QCD_ROUTE_RESULT},
                     {"pareto", QCD_ROUTE_PARETO},
                     {"statistics", QCD_ROUTE_STATISTICS},
-                    {"histograms", QCD_ROUTE_HISTOGRAMS}};
+                    {"histograms", QCD_ROUTE_HISTOGRAMS},
+                    {"pareto.csv", QCD_ROUTE_PARETO_CSV}};
         if (!sub)
             mt->route = QCD_ROUTE_JOB;
         for (size_t i = 0; sub && i < sizeof subs / sizeof subs[0]; i++)
@@ -910,6 +921,11 @@ void qcd_api_match(const char *method, const char *url, qcd_match *mt)
                      {"/metrics", QCD_ROUTE_METRICS},
                      {"/api/v1/schema/job", QCD_ROUTE_SCHEMA},
                      {"/api/v1/schema/result", QCD_ROUTE_RESULT_SCHEMA},
+                     /* The same schemas under the names openapi.yaml's relative
+                      * $refs give them, so that the refs resolve both from the
+                      * file in schema/ and from this URL. */
+                     {"/api/v1/job.schema.json", QCD_ROUTE_SCHEMA},
+                     {"/api/v1/result.schema.json", QCD_ROUTE_RESULT_SCHEMA},
                      {"/api/v1/openapi.yaml", QCD_ROUTE_OPENAPI}};
         for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
             if (is(url, fixed[i].path))
@@ -1045,8 +1061,15 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
         return cancel_job(api, rq, id);
     case QCD_ROUTE_RESULT:
         return get_result(api, rq, id, PART_ALL);
-    case QCD_ROUTE_PARETO:
-        return get_result(api, rq, id, PART_PARETO);
+    case QCD_ROUTE_PARETO: {
+        /* Content negotiation: a client that asks for CSV first gets it. */
+        const char *acc = qcd_http_header(rq, "Accept");
+        int csv = acc && strstr(acc, "text/csv") &&
+                  (!strstr(acc, "application/json") || strstr(acc, "text/csv") < strstr(acc, "application/json"));
+        return get_result(api, rq, id, csv ? PART_PARETO_CSV : PART_PARETO);
+    }
+    case QCD_ROUTE_PARETO_CSV:
+        return get_result(api, rq, id, PART_PARETO_CSV);
     case QCD_ROUTE_STATISTICS:
         return get_result(api, rq, id, PART_STATISTICS);
     case QCD_ROUTE_HISTOGRAMS:

@@ -23,6 +23,7 @@ static const char *const route_labels[QCD_NROUTES] = {
     "/api/v1/jobs/{id}/pareto",
     "/api/v1/jobs/{id}/statistics",
     "/api/v1/jobs/{id}/histograms",
+    "/api/v1/jobs/{id}/pareto.csv",
     "/api/v1/evaluate",
     "/api/v1/health",
     "/metrics",

@@ -17,6 +17,7 @@
 #include "result.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -258,4 +259,97 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
         jb_set(&b, "monte_carlo", mc_json(&d->mc));
     jb_set(&b, "conventions", qc_jobspec_conventions(job));
     return jb_take(&b);
+}
+
+/* ---- CSV ------------------------------------------------------------------- */
+
+typedef struct csvbuf {
+    char *s;
+    size_t n, cap;
+    int bad;
+} csvbuf;
+
+static void csv_put(csvbuf *b, const char *p, size_t n)
+{
+    if (b->bad)
+        return;
+    if (b->n + n + 1 > b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 4096;
+        while (cap < b->n + n + 1)
+            cap *= 2;
+        char *t = realloc(b->s, cap);
+        if (!t) {
+            b->bad = 1;
+            return;
+        }
+        b->s = t;
+        b->cap = cap;
+    }
+    memcpy(b->s + b->n, p, n);
+    b->n += n;
+    b->s[b->n] = 0;
+}
+
+static void csv_value(csvbuf *b, const json_t *v, int first)
+{
+    if (!first)
+        csv_put(b, ",", 1);
+    char t[40];
+    if (json_is_real(v) && isfinite(json_real_value(v)))
+        csv_put(b, t, (size_t)qcd_json_format_real(json_real_value(v), t));
+    else if (json_is_integer(v))
+        csv_put(b, t, (size_t)snprintf(t, sizeof t, "%" JSON_INTEGER_FORMAT, json_integer_value(v)));
+    else if (json_is_boolean(v))
+        csv_put(b, json_is_true(v) ? "true" : "false", json_is_true(v) ? 4 : 5);
+}
+
+char *qc_pareto_csv(const json_t *doc)
+{
+    static const char *const susp_cols[][2] = {
+        {"css", "css [N s/m]"},          {"kss", "kss [N/m]"},
+        {"cs1", "cs1 [N s/m]"},          {"ks1", "ks1 [N/m]"},
+        {"f1", "aw_mean [m/s^2]"},       {"f2", "aw_variance [(m/s^2)^2]"},
+        {"aw_std", "aw_std [m/s^2]"},    {"ws_mean", "ws_mean [m]"},
+        {"ws_std", "ws_std [m]"},        {"reliability", "reliability [1]"},
+        {"feasible", "feasible"}};
+    const json_t *front = json_object_get(doc, "pareto");
+    csvbuf b = {0};
+    const json_t *first = json_array_get(front, 0);
+    int susp = !first || json_object_get(first, "design") != NULL;
+    size_t dim = susp ? 0 : json_array_size(json_object_get(first, "x"));
+    if (susp) {
+        for (size_t c = 0; c < sizeof susp_cols / sizeof susp_cols[0]; c++) {
+            if (c)
+                csv_put(&b, ",", 1);
+            csv_put(&b, susp_cols[c][1], strlen(susp_cols[c][1]));
+        }
+    } else {
+        char t[32];
+        for (size_t k = 0; k < dim; k++)
+            csv_put(&b, t, (size_t)snprintf(t, sizeof t, "x%zu,", k + 1));
+        csv_put(&b, "f1,f2", 5);
+    }
+    csv_put(&b, "\r\n", 2);
+    for (size_t i = 0; i < json_array_size(front); i++) {
+        const json_t *p = json_array_get(front, i);
+        if (susp) {
+            const json_t *d = json_object_get(p, "design");
+            for (size_t c = 0; c < sizeof susp_cols / sizeof susp_cols[0]; c++)
+                csv_value(&b, c < 4 ? json_object_get(d, susp_cols[c][0])
+                                    : json_object_get(p, susp_cols[c][0]),
+                          c == 0);
+        } else {
+            const json_t *x = json_object_get(p, "x");
+            for (size_t k = 0; k < dim; k++)
+                csv_value(&b, json_array_get(x, k), k == 0);
+            csv_value(&b, json_object_get(p, "f1"), dim == 0);
+            csv_value(&b, json_object_get(p, "f2"), 0);
+        }
+        csv_put(&b, "\r\n", 2);
+    }
+    if (b.bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
 }

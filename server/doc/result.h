@@ -28,4 +28,12 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
  * reference, NULL when out of memory. */
 json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
 
+/* The Pareto front of a result document (doc, borrowed) as CSV: a header
+ * row with units, then one row per front point in the document's order.
+ * Suspension: css, kss, cs1, ks1, mean and variance of a_w, its std, ws mean
+ * and std, reliability, feasible; benchmarks: x1..xn, f1, f2. Reals in the
+ * JSON writer's shortest text, empty for null. malloc'd, NULL when out of
+ * memory. */
+char *qc_pareto_csv(const json_t *doc);
+
 #endif

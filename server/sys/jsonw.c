@@ -84,6 +84,21 @@ static void sb_str(sbuf *b, const char *p, size_t n)
     sb_put(b, "\"", 1);
 }
 
+int qcd_json_format_real(double x, char out[40])
+{
+    int len = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        len = snprintf(out, 40, "%.*g", prec, x);
+        if (strtod(out, NULL) == x)
+            break;
+    }
+    if (!strpbrk(out, ".eEn")) {
+        memcpy(out + len, ".0", 3);
+        len += 2;
+    }
+    return len;
+}
+
 static void sb_real(sbuf *b, double x)
 {
     char t[40];
@@ -91,15 +106,7 @@ static void sb_real(sbuf *b, double x)
         sb_put(b, "null", 4);
         return;
     }
-    int len = 0;
-    for (int prec = 15; prec <= 17; prec++) {
-        len = snprintf(t, sizeof t, "%.*g", prec, x);
-        if (strtod(t, NULL) == x)
-            break;
-    }
-    sb_put(b, t, (size_t)len);
-    if (!strpbrk(t, ".eEn"))
-        sb_put(b, ".0", 2);
+    sb_put(b, t, (size_t)qcd_json_format_real(x, t));
 }
 
 /* Newline and two spaces per level, when pretty. */

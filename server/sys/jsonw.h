@@ -19,6 +19,10 @@ char *qcd_json_dump(const json_t *v);
 #define QCD_JSON_PRETTY 1
 char *qcd_json_dumpf(const json_t *v, int flags);
 
+/* The writer's text of a finite real x (shortest round-trip, ".0" when
+ * integral) into out; returns its length. */
+int qcd_json_format_real(double x, char out[40]);
+
 /* A real, or null when not finite (jansson refuses NaN and Inf reals). New
  * reference. */
 json_t *qcd_json_real(double x);

@@ -90,6 +90,9 @@ describe('qcard', () => {
       const s = await c.get('/api/v1/schema/job');
       assert.equal(s.status, 200);
       assert.deepEqual(s.body, JSON.parse(fs.readFileSync(path.join(ROOT, 'schema/job.schema.json'), 'utf8')));
+      // Where openapi.yaml's relative $refs point, from its URL: the same schemas.
+      assert.equal((await c.get('/api/v1/job.schema.json')).text, s.text);
+      assert.equal((await c.get('/api/v1/result.schema.json')).text, (await c.get('/api/v1/schema/result')).text);
       const rs = await c.get('/api/v1/schema/result');
       assert.equal(rs.status, 200);
       assert.equal(rs.body.$id, JSON.parse(fs.readFileSync(path.join(ROOT, 'schema/result.schema.json'), 'utf8')).$id);
@@ -161,6 +164,25 @@ describe('qcard', () => {
       const pe = p.headers.get('etag');
       assert.notEqual(pe, etag);
       assert.equal((await c.get(`/api/v1/jobs/${job.id}/pareto`, { headers: { 'if-none-match': pe } })).status, 304);
+    });
+    it('pareto.csv (and Accept: text/csv on /pareto): a header, one row per front point, exact reals', async () => {
+      const r = await c.get(`/api/v1/jobs/${job.id}/pareto.csv`);
+      assert.equal(r.status, 200);
+      assert.match(r.headers.get('content-type'), /^text\/csv/);
+      const rows = r.text.trimEnd().split('\r\n');
+      assert.equal(rows.length, result.pareto.length + 1);
+      const dim = result.pareto[0].x.length;
+      assert.deepEqual(rows[0].split(','), [...Array.from({ length: dim }, (_, k) => `x${k + 1}`), 'f1', 'f2']);
+      rows.slice(1).forEach((row, i) => {
+        const v = row.split(',').map(Number);
+        assert.deepEqual(v, [...result.pareto[i].x, result.pareto[i].f1, result.pareto[i].f2], `row ${i + 1}`);
+      });
+      const neg = await c.get(`/api/v1/jobs/${job.id}/pareto`, { headers: { accept: 'text/csv' } });
+      assert.equal(neg.text, r.text);
+      assert.match(neg.headers.get('vary') ?? '', /Accept/);
+      const tag = r.headers.get('etag');
+      assert.equal((await c.get(`/api/v1/jobs/${job.id}/pareto.csv`, { headers: { 'if-none-match': tag } })).status, 304);
+      assert.equal((await c.get('/api/v1/jobs/0123456789abcdef0123456789abcdef/pareto.csv')).status, 404);
     });
     it('the status resource answers 304 to its own ETag, and HEAD', async () => {
       const s = await c.get(`/api/v1/jobs/${job.id}`);
@@ -352,6 +374,7 @@ describe('qcard', () => {
     it('a running job cannot be deleted (409) and has no result yet (409)', async () => {
       assert.equal((await c.del(`/api/v1/jobs/${running.id}`)).status, 409);
       assert.equal((await c.get(`/api/v1/jobs/${running.id}/pareto`)).status, 409);
+      assert.equal((await c.get(`/api/v1/jobs/${running.id}/pareto.csv`)).status, 409);
     });
     it('cancel of a running job stops it within about a second', async () => {
       const t0 = Date.now();

@@ -24,8 +24,8 @@ export const jobSchema = JSON.parse(fs.readFileSync(path.join(SCHEMA_DIR, 'job.s
 export const resultSchema = JSON.parse(fs.readFileSync(path.join(SCHEMA_DIR, 'result.schema.json'), 'utf8'));
 const OPENAPI_ID = 'https://qcar.invalid/openapi.yaml';
 
-// Relative references of openapi.yaml ('schema/job', 'schema/result#/...'),
-// which resolve against its URL /api/v1/openapi.yaml, and its local
+// Relative references of openapi.yaml ('job.schema.json', 'result.schema.json#/...'),
+// which resolve from the file in schema/ and from its URL /api/v1/openapi.yaml, and its local
 // '#/components/...' references, rewritten to absolute ids ajv knows.
 function absolutise(node) {
   if (Array.isArray(node)) return node.map(absolutise);
@@ -33,8 +33,8 @@ function absolutise(node) {
     const out = {};
     for (const [k, v] of Object.entries(node)) {
       if (k === '$ref' && typeof v === 'string') {
-        if (v === 'schema/job') out[k] = jobSchema.$id;
-        else if (v.startsWith('schema/result')) out[k] = resultSchema.$id + v.slice('schema/result'.length);
+        if (v === 'job.schema.json') out[k] = jobSchema.$id;
+        else if (v.startsWith('result.schema.json')) out[k] = resultSchema.$id + v.slice('result.schema.json'.length);
         else if (v.startsWith('#/')) out[k] = OPENAPI_ID + v;
         else out[k] = v;
       } else out[k] = absolutise(v);
