@@ -1,25 +1,22 @@
 /*
- * store.c - SQLite behind the qcd_store interface (store.h).
+ * store.c - the store's backend-neutral front (store.h): it picks a backend
+ * once, in qcd_store_open, and forwards every call through that backend's
+ * table of methods (store_impl.h). It holds what does not depend on the
+ * database: status names, error texts, the crash points, the lease policy's
+ * "is the holder dead" rule, the schema-version check, the busy counter.
  *
- * Design:
- * - One connection per qcd_store, opened with SQLITE_OPEN_NOMUTEX ("multi-
- *   thread" mode): the caller guarantees one thread at a time. Each
- *   connection sets WAL (persistent in the file), synchronous=FULL,
- *   foreign_keys=ON and its busy timeout.
- * - Statements are prepared once per connection (SQLITE_PREPARE_PERSISTENT)
- *   on first use and reset after each use; no SQL text is ever built from
- *   input.
- * - Every write is one BEGIN IMMEDIATE ... COMMIT, so a writer takes the
- *   write lock up front and never hits the deferred read->write upgrade that
- *   ignores busy_timeout. Fenced writes check sqlite3_changes() == 1 and roll
- *   back otherwise (QCD_LOST).
- * - Migrations are embedded in the binary (qcd_migrations, generated from
- *   schema/sql at build time) and applied in order past PRAGMA user_version.
- * - No read transaction is held across calls (WAL checkpoints never starve).
+ * Backends: store_sqlite.c (always) and store_pg.c (when built with
+ * QCAR_POSTGRES=ON). Which one serves a handle is decided by the path alone
+ * (a postgresql:// or postgres:// URI, else a SQLite file); callers never ask.
+ *
+ * Before a call reaches a backend the front zeroes its outputs, so every
+ * backend answers an error with the same empty outputs.
+ *
+ * Thread-safety: the front has no state of its own but the crash-point
+ * settings (read once, under pthread_once) and two atomic counters.
  */
-#include "store.h"
+#include "store_impl.h"
 #include "qcd_util.h"
-#include "store_pg.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -28,147 +25,216 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
-#include <sqlite3.h>
-
-#define QCD_ERR_LEASE (-1000) /* error_code of a job failed by the reaper */
-
-enum {
-    ST_BEGIN,
-    ST_COMMIT,
-    ST_ROLLBACK,
-    ST_EVENT,
-    ST_COUNT_QUEUED,
-    ST_SUBMIT,
-    ST_GET,
-    ST_GET_TEXT,
-    ST_LIST_ALL,
-    ST_LIST_STATUS,
-    ST_STATUS_OF,
-    ST_CANCEL_QUEUED,
-    ST_CANCEL_RUNNING,
-    ST_DELETE,
-    ST_CLAIM,
-    ST_CKPT_GET,
-    ST_CKPT_PUT,
-    ST_HEARTBEAT,
-    ST_RENEW,
-    ST_FINISH,
-    ST_RESULT_PUT,
-    ST_CKPT_DEL,
-    ST_FAIL,
-    ST_CANCELLED,
-    ST_RELEASE,
-    ST_REAP,
-    ST_RUNNING_OWNERS,
-    ST_REQUEUE_ONE,
-    ST_RESULT_GET,
-    ST_COUNTS,
-    ST_PING,
-    ST_N
+/* ---- choosing a backend ----------------------------------------------------
+ *
+ * The table of URI schemes, in the manner of curl's list of TLS backends: a
+ * backend that is not compiled in is simply not listed. */
+static const struct {
+    const char *prefix;
+    const qcd_store_methods *m; /* NULL: known, but not built in */
+} schemes[] = {
+#ifdef QCAR_WITH_POSTGRES
+    {"postgresql://", &qcd_storex_pg_methods},
+    {"postgres://", &qcd_storex_pg_methods},
+#else
+    {"postgresql://", NULL},
+    {"postgres://", NULL},
+#endif
 };
 
-#define ROW_COLS                                                                                   \
-    "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
-    "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance"
+qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err, size_t errlen)
+{
+    const qcd_store_methods *m = &qcd_storex_sqlite_methods;
+    for (size_t i = 0; path && i < sizeof schemes / sizeof schemes[0]; i++) {
+        if (strncmp(path, schemes[i].prefix, strlen(schemes[i].prefix)) != 0)
+            continue;
+        m = schemes[i].m;
+        break;
+    }
+    if (!m) {
+        snprintf(err, errlen,
+                 "this qcard was built without PostgreSQL support (configure with libpq-dev "
+                 "installed and -DQCAR_POSTGRES=ON)");
+        return NULL;
+    }
+    qcd_store *s = m->open(path, migrate, busy_ms, err, errlen);
+    if (s)
+        s->m = m;
+    return s;
+}
 
-static const char *const sql_text[ST_N] = {
-    [ST_BEGIN] = "BEGIN IMMEDIATE",
-    [ST_COMMIT] = "COMMIT",
-    [ST_ROLLBACK] = "ROLLBACK",
-    [ST_EVENT] = "INSERT INTO events (job_id, at, kind, detail) VALUES (?1, ?2, ?3, ?4)",
-    [ST_COUNT_QUEUED] = "SELECT count(*) FROM jobs WHERE status = 'queued'",
-    [ST_SUBMIT] = "INSERT INTO jobs (id, name, status, request, spec, created_at, updated_at) "
-                  "VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?5)",
-    [ST_GET] = "SELECT " ROW_COLS " FROM jobs WHERE id = ?1",
-    [ST_GET_TEXT] = "SELECT " ROW_COLS ", request, spec FROM jobs WHERE id = ?1",
-    [ST_LIST_ALL] = "SELECT " ROW_COLS " FROM jobs WHERE (created_at, id) < (?2, ?3) "
-                    "ORDER BY created_at DESC, id DESC LIMIT ?4",
-    [ST_LIST_STATUS] = "SELECT " ROW_COLS " FROM jobs WHERE status = ?1 AND "
-                       "(created_at, id) < (?2, ?3) ORDER BY created_at DESC, id DESC LIMIT ?4",
-    [ST_STATUS_OF] = "SELECT status FROM jobs WHERE id = ?1",
-    [ST_CANCEL_QUEUED] = "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, "
-                         "finished_at = ?2, updated_at = ?2, row_version = row_version + 1 "
-                         "WHERE id = ?1 AND status = 'queued'",
-    [ST_CANCEL_RUNNING] = "UPDATE jobs SET cancel_requested = 1, updated_at = ?2, "
-                          "row_version = row_version + 1 WHERE id = ?1 AND status = 'running'",
-    [ST_DELETE] = "DELETE FROM jobs WHERE id = ?1 AND status <> 'running'",
-    [ST_CLAIM] = "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = ?1, "
-                 "lease_token = ?2, lease_until = ?3, heartbeat_at = ?4, "
-                 "started_at = coalesce(started_at, ?4), updated_at = ?4, "
-                 "row_version = row_version + 1, instance = ?5 "
-                 "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
-                 "ORDER BY created_at, id LIMIT 1) "
-                 "RETURNING id, request, attempts, run_seconds, cancel_requested",
-    [ST_CKPT_GET] = "SELECT data FROM checkpoints WHERE job_id = ?1",
-    [ST_CKPT_PUT] = "INSERT INTO checkpoints (job_id, data, phase, simulations, saved_at) "
-                    "VALUES (?1, ?2, ?3, ?4, ?5) ON CONFLICT (job_id) DO UPDATE SET "
-                    "data = excluded.data, phase = excluded.phase, "
-                    "simulations = excluded.simulations, saved_at = excluded.saved_at",
-    [ST_HEARTBEAT] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4, updated_at = ?4, "
-                     "phase = ?5, fraction = ?6, simulations = ?7, budget = ?8, "
-                     "run_seconds = ?9, row_version = row_version + 1 "
-                     "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
-                     "RETURNING cancel_requested",
-    [ST_RENEW] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4 "
-                 "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
-                 "RETURNING cancel_requested",
-    [ST_FINISH] = "UPDATE jobs SET status = 'succeeded', finished_at = ?3, updated_at = ?3, "
-                  "phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, run_seconds = ?8, "
-                  "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
-                  "row_version = row_version + 1 "
-                  "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
-    [ST_RESULT_PUT] = "INSERT INTO results (job_id, body, etag, created_at) "
-                      "VALUES (?1, ?2, ?3, ?4)",
-    [ST_CKPT_DEL] = "DELETE FROM checkpoints WHERE job_id = ?1",
-    [ST_FAIL] = "UPDATE jobs SET status = 'failed', finished_at = ?3, updated_at = ?3, "
-                "error_code = ?4, error_message = ?5, run_seconds = ?6, lease_owner = NULL, "
-                "lease_token = NULL, lease_until = NULL, row_version = row_version + 1 "
-                "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
-    [ST_CANCELLED] = "UPDATE jobs SET status = 'cancelled', finished_at = ?3, updated_at = ?3, "
-                     "run_seconds = ?4, lease_owner = NULL, lease_token = NULL, "
-                     "lease_until = NULL, row_version = row_version + 1 "
-                     "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
-    [ST_RELEASE] = "UPDATE jobs SET status = 'queued', attempts = max(attempts - 1, 0), "
-                   "updated_at = ?3, phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, "
-                   "run_seconds = ?8, lease_owner = NULL, lease_token = NULL, "
-                   "lease_until = NULL, row_version = row_version + 1 "
-                   "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
-    [ST_REAP] = "UPDATE jobs SET "
-                "status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END, "
-                "error_code = CASE WHEN attempts >= ?2 THEN -1000 END, "
-                "error_message = CASE WHEN attempts >= ?2 THEN "
-                "'the job lost its lease ' || attempts || ' times' END, "
-                "finished_at = CASE WHEN attempts >= ?2 THEN ?1 END, "
-                "lease_owner = NULL, lease_token = NULL, lease_until = NULL, updated_at = ?1, "
-                "row_version = row_version + 1 "
-                "WHERE status = 'running' AND lease_until < ?1 RETURNING id, status",
-    [ST_RUNNING_OWNERS] = "SELECT id, lease_owner, lease_token FROM jobs "
-                          "WHERE status = 'running'",
-    [ST_REQUEUE_ONE] = "UPDATE jobs SET "
-                       "status = CASE WHEN attempts >= ?3 THEN 'failed' ELSE 'queued' END, "
-                       "error_code = CASE WHEN attempts >= ?3 THEN -1000 END, "
-                       "error_message = CASE WHEN attempts >= ?3 THEN "
-                       "'the job was orphaned ' || attempts || ' times' END, "
-                       "finished_at = CASE WHEN attempts >= ?3 THEN ?4 END, "
-                       "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
-                       "updated_at = ?4, row_version = row_version + 1 "
-                       "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
-                       "RETURNING status",
-    [ST_RESULT_GET] = "SELECT body, etag FROM results WHERE job_id = ?1",
-    [ST_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
-    [ST_PING] = "PRAGMA user_version",
-};
+void qcd_store_close(qcd_store *s)
+{
+    if (s)
+        s->m->close(s);
+}
 
-struct qcd_store {
-    sqlite3 *db;
-    sqlite3_stmt *st[ST_N];
-    qcd_pg *pg; /* non-NULL: the PostgreSQL backend (store_pg.c) serves every call */
-};
+const char *qcd_store_errmsg(const qcd_store *s)
+{
+    return s ? s->m->errmsg(s) : "no database";
+}
 
-static atomic_long busy_total;
+int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen)
+{
+    if (errlen)
+        err[0] = '\0';
+    return s->m->quick_check(s, err, errlen);
+}
+
+int qcd_store_ping(qcd_store *s, int *version)
+{
+    return s->m->ping(s, version);
+}
+
+int qcd_store_schema_latest(const qcd_store *s)
+{
+    return qcd_storex_newest(s->m->migrations, *s->m->nmigrations);
+}
+
+/* ---- forwarding --------------------------------------------------------- */
+
+int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
+                     const char *spec, int64_t now, long max_queue)
+{
+    return s->m->submit(s, id, name, request, spec, now, max_queue);
+}
+
+int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
+{
+    memset(out, 0, sizeof *out);
+    return s->m->get(s, id, with_text, out);
+}
+
+int qcd_store_list(qcd_store *s, int status, int64_t after_created, const char *after_id, int limit,
+                   qcd_job_row *rows, int *n, int *more)
+{
+    *n = 0;
+    *more = 0;
+    return s->m->list(s, status, after_created, after_id, limit, rows, n, more);
+}
+
+int qcd_store_cancel(qcd_store *s, const char *id, int64_t now, int *was)
+{
+    return s->m->cancel(s, id, now, was);
+}
+
+int qcd_store_delete(qcd_store *s, const char *id)
+{
+    return s->m->remove(s, id);
+}
+
+int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_ms, qcd_claim *out)
+{
+    /* The instance recorded on the row: the owner "INSTANCE/wN" up to its
+     * last '/'. */
+    char instance[200];
+    snprintf(instance, sizeof instance, "%s", owner);
+    char *slash = strrchr(instance, '/');
+    if (slash)
+        *slash = '\0';
+    memset(out, 0, sizeof *out);
+    return s->m->claim(s, owner, instance, now, lease_ms, out);
+}
+
+int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len)
+{
+    *data = NULL;
+    *len = 0;
+    return s->m->checkpoint(s, id, data, len);
+}
+
+int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                        const qcd_progress *p, double run_seconds, const void *ckpt,
+                        size_t ckpt_len, int *cancel)
+{
+    return s->m->heartbeat(s, id, token, now, lease_ms, p, run_seconds, ckpt, ckpt_len, cancel);
+}
+
+int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                    int *cancel)
+{
+    return s->m->renew(s, id, token, now, lease_ms, cancel);
+}
+
+int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
+                     const qcd_progress *p, double run_seconds, const void *body, size_t len,
+                     const char *etag)
+{
+    return s->m->finish(s, id, token, now, p, run_seconds, body, len, etag);
+}
+
+int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,
+                   const char *message, double run_seconds)
+{
+    return s->m->fail(s, id, token, now, code, message, run_seconds);
+}
+
+int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_t now,
+                             double run_seconds)
+{
+    return s->m->mark_cancelled(s, id, token, now, run_seconds);
+}
+
+int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
+                      const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len)
+{
+    return s->m->release(s, id, token, now, p, run_seconds, ckpt, ckpt_len);
+}
+
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed)
+{
+    *requeued = *failed = 0;
+    return s->m->reap(s, now, max_attempts, requeued, failed);
+}
+
+int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
+                              int *requeued)
+{
+    *requeued = 0;
+    return s->m->requeue_orphans(s, host, now, max_attempts, requeued);
+}
+
+int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64])
+{
+    *body = NULL;
+    *len = 0;
+    etag[0] = '\0';
+    return s->m->result(s, id, body, len, etag);
+}
+
+int qcd_store_counts(qcd_store *s, long counts[QCD_NSTATUS])
+{
+    for (int i = 0; i < QCD_NSTATUS; i++)
+        counts[i] = 0;
+    return s->m->counts(s, counts);
+}
+
+/* ---- rows ----------------------------------------------------------------- */
+
+void qcd_job_row_clear(qcd_job_row *r)
+{
+    if (!r)
+        return;
+    free(r->name);
+    free(r->request);
+    free(r->spec);
+    free(r->error_message);
+    free(r->instance);
+    memset(r, 0, sizeof *r);
+}
+
+void qcd_claim_clear(qcd_claim *c)
+{
+    if (!c)
+        return;
+    free(c->request);
+    memset(c, 0, sizeof *c);
+}
+
+/* ---- names and errors ----------------------------------------------------- */
 
 static const char *const status_names[QCD_NSTATUS] = {"queued", "running", "succeeded", "failed",
                                                       "cancelled"};
@@ -219,965 +285,32 @@ const char *qcd_store_strerror(int rc)
     }
 }
 
+static atomic_long busy_total;
+
+void qcd_storex_count_busy(void)
+{
+    atomic_fetch_add(&busy_total, 1);
+}
+
 long qcd_store_busy_count(void)
 {
     return atomic_load(&busy_total);
 }
 
-const char *qcd_store_errmsg(const qcd_store *s)
+/* ---- schema versions ------------------------------------------------------ */
+
+int qcd_storex_newest(const qcd_migration *set, int n)
 {
-    if (s && s->pg)
-        return qcd_pg_errmsg(s->pg);
-    return s && s->db ? sqlite3_errmsg(s->db) : "no database";
+    return n > 0 ? set[n - 1].version : 0;
 }
 
-/* Map an SQLite result code to a store code. */
-static int map_rc(int rc)
+void qcd_storex_too_new(char *err, size_t errlen, int have, int want)
 {
-    switch (rc & 0xff) {
-    case SQLITE_OK:
-    case SQLITE_DONE:
-    case SQLITE_ROW:
-        return QCD_OK;
-    case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-        atomic_fetch_add(&busy_total, 1);
-        return QCD_BUSY;
-    case SQLITE_NOMEM:
-        return QCD_ENOMEM;
-    case SQLITE_READONLY:
-    case SQLITE_FULL:
-    case SQLITE_IOERR:
-    case SQLITE_CANTOPEN:
-    case SQLITE_CORRUPT:
-    case SQLITE_NOTADB:
-    case SQLITE_PERM:
-        return QCD_EIO;
-    default:
-        return QCD_EDB;
-    }
+    snprintf(err, errlen, "the database has schema version %d, newer than this qcard knows (%d)",
+             have, want);
 }
 
-/* ---- crash points (tests only) ---------------------------------------------
- *
- * tests/crash kills qcard inside the windows that matter: while a checkpoint
- * or a result is being committed. QCARD_TEST_CRASH=POINT:N:WHEN makes the
- * N-th commit at POINT (checkpoint, result, claim, submit) kill the process
- * with SIGKILL, WHEN = before (the transaction's writes done, COMMIT not
- * started), during (a thread sends SIGKILL 0-2 ms after COMMIT starts, so it
- * lands inside the WAL write or its fsync) or after (committed, the caller not
- * told). Without the variable (every normal run) this is one branch on a flag
- * read once. */
-enum { CRASH_BEFORE, CRASH_DURING, CRASH_AFTER };
-static struct {
-    pthread_once_t once;
-    int enabled, when;
-    long n;
-    char point[16];
-    atomic_long hits;
-} crash = {PTHREAD_ONCE_INIT, 0, 0, 0, "", 0};
-
-static void crash_init(void)
-{
-    const char *v = getenv("QCARD_TEST_CRASH");
-    char when[16] = "";
-    if (!v || sscanf(v, "%15[a-z]:%ld:%15[a-z]", crash.point, &crash.n, when) != 3 || crash.n < 1)
-        return;
-    crash.when = strcmp(when, "before") == 0   ? CRASH_BEFORE
-                 : strcmp(when, "during") == 0 ? CRASH_DURING
-                                               : CRASH_AFTER;
-    crash.enabled = 1;
-    fprintf(stderr, "qcard: QCARD_TEST_CRASH: SIGKILL at %s commit #%ld (%s)\n", crash.point,
-            crash.n, when);
-}
-
-static void *crash_killer(void *arg)
-{
-    unsigned us = (unsigned)(uintptr_t)arg;
-    struct timespec ts = {0, (long)us * 1000L};
-    nanosleep(&ts, NULL);
-    kill(getpid(), SIGKILL);
-    return NULL;
-}
-
-/* 1 when this commit at point is the one to crash at. */
-static int crash_armed(const char *point)
-{
-    pthread_once(&crash.once, crash_init);
-    if (!crash.enabled || strcmp(point, crash.point) != 0)
-        return 0;
-    return atomic_fetch_add(&crash.hits, 1) + 1 == crash.n;
-}
-
-/* The prepared statement `which`, reset and with bindings cleared. */
-static sqlite3_stmt *stmt(qcd_store *s, int which)
-{
-    if (!s->st[which]) {
-        if (sqlite3_prepare_v3(s->db, sql_text[which], -1, SQLITE_PREPARE_PERSISTENT, &s->st[which],
-                               NULL) != SQLITE_OK)
-            return NULL;
-    }
-    sqlite3_reset(s->st[which]);
-    sqlite3_clear_bindings(s->st[which]);
-    return s->st[which];
-}
-
-/* Run a statement that returns no rows (or whose rows are ignored). */
-static int exec_stmt(sqlite3_stmt *q)
-{
-    int rc;
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW)
-        ;
-    int out = map_rc(rc);
-    sqlite3_reset(q);
-    return out;
-}
-
-static int simple(qcd_store *s, int which)
-{
-    sqlite3_stmt *q = stmt(s, which);
-    return q ? exec_stmt(q) : map_rc(sqlite3_errcode(s->db));
-}
-
-static int begin(qcd_store *s)
-{
-    return simple(s, ST_BEGIN);
-}
-
-/* Commit, or roll back when rc says the transaction failed. Returns rc, or
- * the commit's error. */
-static int end_tx(qcd_store *s, int rc)
-{
-    if (rc == QCD_OK) {
-        int c = simple(s, ST_COMMIT);
-        if (c == QCD_OK)
-            return QCD_OK;
-        rc = c;
-    }
-    if (!sqlite3_get_autocommit(s->db))
-        simple(s, ST_ROLLBACK);
-    return rc;
-}
-
-/* end_tx with a crash point around the COMMIT (see crash_armed). */
-static int end_tx_at(qcd_store *s, int rc, const char *point)
-{
-    if (!crash_armed(point))
-        return end_tx(s, rc);
-    if (crash.when == CRASH_BEFORE)
-        kill(getpid(), SIGKILL);
-    if (crash.when == CRASH_DURING) {
-        unsigned short r = 0;
-        qcd_random(&r, sizeof r);
-        pthread_t th;
-        if (pthread_create(&th, NULL, crash_killer, (void *)(uintptr_t)(r % 2000u)) != 0)
-            kill(getpid(), SIGKILL);
-    }
-    (void)end_tx(s, rc);
-    for (;;) /* after, or during when the commit was quicker than the killer */
-        kill(getpid(), SIGKILL);
-}
-
-static int event(qcd_store *s, const char *id, int64_t now, const char *kind, const char *detail)
-{
-    sqlite3_stmt *q = stmt(s, ST_EVENT);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(q, 2, now);
-    sqlite3_bind_text(q, 3, kind, -1, SQLITE_STATIC);
-    if (detail)
-        sqlite3_bind_text(q, 4, detail, -1, SQLITE_TRANSIENT);
-    return exec_stmt(q);
-}
-
-static int pragma(sqlite3 *db, const char *sql, char *err, size_t errlen)
-{
-    char *msg = NULL;
-    if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
-        snprintf(err, errlen, "%s: %s", sql, msg ? msg : sqlite3_errmsg(db));
-        sqlite3_free(msg);
-        return -1;
-    }
-    return 0;
-}
-
-static int user_version(sqlite3 *db, int *v)
-{
-    sqlite3_stmt *q;
-    if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &q, NULL) != SQLITE_OK)
-        return -1;
-    int rc = sqlite3_step(q);
-    if (rc == SQLITE_ROW)
-        *v = sqlite3_column_int(q, 0);
-    sqlite3_finalize(q);
-    return rc == SQLITE_ROW ? 0 : -1;
-}
-
-static int migrate_db(sqlite3 *db, char *err, size_t errlen)
-{
-    int have = 0;
-    if (user_version(db, &have) != 0) {
-        snprintf(err, errlen, "reading user_version: %s", sqlite3_errmsg(db));
-        return -1;
-    }
-    int newest = qcd_nmigrations > 0 ? qcd_migrations[qcd_nmigrations - 1].version : 0;
-    if (have > newest) {
-        snprintf(err, errlen,
-                 "the database has schema version %d, newer than this qcard knows (%d)", have,
-                 newest);
-        return -1;
-    }
-    for (int i = 0; i < qcd_nmigrations; i++) {
-        const qcd_migration *m = &qcd_migrations[i];
-        if (m->version <= have)
-            continue;
-        if (pragma(db, "BEGIN IMMEDIATE", err, errlen) != 0)
-            return -1;
-        /* Another process may have migrated while we waited for the lock. */
-        int now = 0;
-        if (user_version(db, &now) != 0 || now >= m->version) {
-            sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
-            continue;
-        }
-        char *msg = NULL;
-        if (sqlite3_exec(db, m->sql, NULL, NULL, &msg) != SQLITE_OK) {
-            snprintf(err, errlen, "migration %s: %s", m->name, msg ? msg : sqlite3_errmsg(db));
-            sqlite3_free(msg);
-            sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
-            return -1;
-        }
-        char set[64];
-        snprintf(set, sizeof set, "PRAGMA user_version = %d", m->version);
-        if (pragma(db, set, err, errlen) != 0 || pragma(db, "COMMIT", err, errlen) != 0) {
-            sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
-            return -1;
-        }
-    }
-    return 0;
-}
-
-qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err, size_t errlen)
-{
-    qcd_store *s = calloc(1, sizeof *s);
-    if (!s) {
-        snprintf(err, errlen, "out of memory");
-        return NULL;
-    }
-    if (qcd_pg_is_uri(path)) {
-        if (!(s->pg = qcd_pg_open(path, migrate, busy_ms, err, errlen))) {
-            free(s);
-            return NULL;
-        }
-        return s;
-    }
-    int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
-    if (sqlite3_open_v2(path, &s->db, flags, NULL) != SQLITE_OK) {
-        snprintf(err, errlen, "%s: %s", path, s->db ? sqlite3_errmsg(s->db) : "cannot open");
-        if (s->db)
-            goto explain;
-        goto fail;
-    }
-    sqlite3_extended_result_codes(s->db, 1);
-    sqlite3_busy_timeout(s->db, busy_ms);
-    if (pragma(s->db, "PRAGMA journal_mode = WAL", err, errlen) != 0 ||
-        pragma(s->db, "PRAGMA synchronous = FULL", err, errlen) != 0 ||
-        pragma(s->db, "PRAGMA foreign_keys = ON", err, errlen) != 0)
-        goto explain;
-    /* SQLite silently opens a file it may not write read-only; a queue that
-     * cannot write would accept nothing and lose every heartbeat. */
-    if (sqlite3_db_readonly(s->db, "main") == 1) {
-        snprintf(err, errlen,
-                 "%s: the database is read-only (file or folder permissions, or a read-only "
-                 "file system); qcard needs to write it",
-                 path);
-        goto fail;
-    }
-    if (migrate && migrate_db(s->db, err, errlen) != 0)
-        goto explain;
-    return s;
-explain:;
-    /* Say what to do about the common causes. */
-    int code = sqlite3_errcode(s->db) & 0xff;
-    size_t n = strlen(err);
-    const char *hint = NULL;
-    if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT)
-        hint = " (the file is damaged or not a qcard database: restore a backup or move it away)";
-    else if (code == SQLITE_READONLY || code == SQLITE_CANTOPEN || code == SQLITE_PERM)
-        hint = " (qcard must be able to write the database and create its -wal and -shm files "
-               "in the same folder)";
-    else if (code == SQLITE_FULL)
-        hint = " (the disk is full)";
-    else if (code == SQLITE_BUSY || code == SQLITE_LOCKED)
-        hint = " (another process holds a lock on the database)";
-    if (hint && n + 1 < errlen)
-        snprintf(err + n, errlen - n, "%s", hint);
-fail:
-    qcd_store_close(s);
-    return NULL;
-}
-
-int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen)
-{
-    if (s->pg)
-        return QCD_OK; /* the server checks its own pages */
-    sqlite3_stmt *q;
-    if (sqlite3_prepare_v2(s->db, "PRAGMA quick_check(3)", -1, &q, NULL) != SQLITE_OK) {
-        snprintf(err, errlen, "quick_check: %s", sqlite3_errmsg(s->db));
-        return map_rc(sqlite3_errcode(s->db));
-    }
-    size_t n = 0;
-    int r, bad = 0;
-    err[0] = '\0';
-    while ((r = sqlite3_step(q)) == SQLITE_ROW) {
-        const char *t = (const char *)sqlite3_column_text(q, 0);
-        if (t && strcmp(t, "ok") == 0)
-            continue;
-        bad = 1;
-        if (n + 3 < errlen)
-            n += (size_t)snprintf(err + n, errlen - n, "%s%s", n ? "; " : "", t ? t : "?");
-        if (n >= errlen)
-            n = errlen - 1;
-    }
-    if (r != SQLITE_DONE && !bad) {
-        snprintf(err, errlen, "quick_check: %s", sqlite3_errmsg(s->db));
-        sqlite3_finalize(q);
-        return map_rc(r) == QCD_BUSY ? QCD_BUSY : QCD_EIO;
-    }
-    sqlite3_finalize(q);
-    return bad ? QCD_EIO : QCD_OK;
-}
-
-void qcd_store_close(qcd_store *s)
-{
-    if (!s)
-        return;
-    qcd_pg_close(s->pg);
-    for (int i = 0; i < ST_N; i++)
-        sqlite3_finalize(s->st[i]);
-    sqlite3_close(s->db);
-    free(s);
-}
-
-const char *qcd_store_sqlite_version(void)
-{
-    return sqlite3_libversion();
-}
-
-int qcd_store_ping(qcd_store *s, int *version)
-{
-    if (s->pg)
-        return qcd_pg_ping(s->pg, version);
-    sqlite3_stmt *q = stmt(s, ST_PING);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    int rc = sqlite3_step(q);
-    if (rc == SQLITE_ROW && version)
-        *version = sqlite3_column_int(q, 0);
-    sqlite3_reset(q);
-    return rc == SQLITE_ROW ? QCD_OK : map_rc(rc);
-}
-
-static char *dup_col(sqlite3_stmt *q, int col)
-{
-    const unsigned char *t = sqlite3_column_text(q, col);
-    if (!t)
-        return NULL;
-    size_t n = (size_t)sqlite3_column_bytes(q, col);
-    char *d = malloc(n + 1);
-    if (d) {
-        memcpy(d, t, n);
-        d[n] = '\0';
-    }
-    return d;
-}
-
-void qcd_job_row_clear(qcd_job_row *r)
-{
-    if (!r)
-        return;
-    free(r->name);
-    free(r->request);
-    free(r->spec);
-    free(r->error_message);
-    free(r->instance);
-    memset(r, 0, sizeof *r);
-}
-
-/* Fill r from the ROW_COLS columns (and request, spec at 18, 19 if with_text). */
-static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
-{
-    memset(r, 0, sizeof *r);
-    const unsigned char *id = sqlite3_column_text(q, 0);
-    snprintf(r->id, sizeof r->id, "%s", id ? (const char *)id : "");
-    r->name = dup_col(q, 1);
-    r->status = qcd_status_parse((const char *)sqlite3_column_text(q, 2));
-    r->created_at = sqlite3_column_int64(q, 3);
-    r->started_at = sqlite3_column_int64(q, 4);
-    r->finished_at = sqlite3_column_int64(q, 5);
-    r->updated_at = sqlite3_column_int64(q, 6);
-    r->attempts = sqlite3_column_int(q, 7);
-    r->cancel_requested = sqlite3_column_int(q, 8);
-    const unsigned char *ph = sqlite3_column_text(q, 9);
-    snprintf(r->progress.phase, sizeof r->progress.phase, "%s", ph ? (const char *)ph : "");
-    r->progress.fraction = sqlite3_column_double(q, 10);
-    r->progress.simulations = (long)sqlite3_column_int64(q, 11);
-    r->progress.budget =
-        sqlite3_column_type(q, 12) == SQLITE_NULL ? -1 : (long)sqlite3_column_int64(q, 12);
-    r->run_seconds = sqlite3_column_double(q, 13);
-    r->has_error = sqlite3_column_type(q, 14) != SQLITE_NULL;
-    r->error_code = sqlite3_column_int(q, 14);
-    r->error_message = dup_col(q, 15);
-    r->row_version = sqlite3_column_int64(q, 16);
-    r->instance = dup_col(q, 17);
-    r->has_result = r->status == QCD_SUCCEEDED;
-    if (with_text) {
-        r->request = dup_col(q, 18);
-        r->spec = dup_col(q, 19);
-        if (!r->request || !r->spec)
-            goto nomem;
-    }
-    if (!r->name)
-        goto nomem;
-    return QCD_OK;
-nomem:
-    qcd_job_row_clear(r);
-    return QCD_ENOMEM;
-}
-
-int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
-                     const char *spec, int64_t now, long max_queue)
-{
-    if (s->pg)
-        return qcd_pg_submit(s->pg, id, name, request, spec, max_queue);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    if (max_queue > 0) {
-        sqlite3_stmt *q = stmt(s, ST_COUNT_QUEUED);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        int r = sqlite3_step(q);
-        long queued = r == SQLITE_ROW ? (long)sqlite3_column_int64(q, 0) : 0;
-        sqlite3_reset(q);
-        if (r != SQLITE_ROW)
-            return end_tx(s, map_rc(r));
-        if (queued >= max_queue)
-            return end_tx(s, QCD_FULL);
-    }
-    sqlite3_stmt *q = stmt(s, ST_SUBMIT);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 2, name ? name : "", -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 3, request, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 4, spec, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 5, now);
-    rc = exec_stmt(q);
-    if (rc == QCD_OK)
-        rc = event(s, id, now, "submitted", NULL);
-    return end_tx_at(s, rc, "submit");
-}
-
-int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
-{
-    if (s->pg)
-        return qcd_pg_get(s->pg, id, with_text, out);
-    sqlite3_stmt *q = stmt(s, with_text ? ST_GET_TEXT : ST_GET);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int r = sqlite3_step(q);
-    int rc;
-    if (r == SQLITE_ROW)
-        rc = read_row(q, out, with_text);
-    else
-        rc = r == SQLITE_DONE ? QCD_NOTFOUND : map_rc(r);
-    sqlite3_reset(q);
-    return rc;
-}
-
-int qcd_store_list(qcd_store *s, int status, int64_t after_created, const char *after_id, int limit,
-                   qcd_job_row *rows, int *n, int *more)
-{
-    if (s->pg)
-        return qcd_pg_list(s->pg, status, after_created, after_id, limit, rows, n, more);
-    *n = 0;
-    *more = 0;
-    sqlite3_stmt *q = stmt(s, status >= 0 ? ST_LIST_STATUS : ST_LIST_ALL);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    if (status >= 0)
-        sqlite3_bind_text(q, 1, qcd_status_name(status), -1, SQLITE_STATIC);
-    if (after_id) {
-        sqlite3_bind_int64(q, 2, after_created);
-        sqlite3_bind_text(q, 3, after_id, -1, SQLITE_STATIC);
-    } else {
-        sqlite3_bind_int64(q, 2, INT64_MAX);
-        sqlite3_bind_text(q, 3, "", -1, SQLITE_STATIC);
-    }
-    sqlite3_bind_int(q, 4, limit + 1);
-    int r, rc = QCD_OK;
-    while ((r = sqlite3_step(q)) == SQLITE_ROW) {
-        if (*n == limit) {
-            *more = 1;
-            break;
-        }
-        rc = read_row(q, &rows[*n], 0);
-        if (rc != QCD_OK)
-            break;
-        (*n)++;
-    }
-    if (rc == QCD_OK && r != SQLITE_ROW && r != SQLITE_DONE)
-        rc = map_rc(r);
-    sqlite3_reset(q);
-    if (rc != QCD_OK) {
-        for (int i = 0; i < *n; i++)
-            qcd_job_row_clear(&rows[i]);
-        *n = 0;
-    }
-    return rc;
-}
-
-/* Status of a job inside the current transaction: QCD_OK and *status, or
- * QCD_NOTFOUND. */
-static int status_of(qcd_store *s, const char *id, int *status)
-{
-    sqlite3_stmt *q = stmt(s, ST_STATUS_OF);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int r = sqlite3_step(q);
-    int rc = r == SQLITE_ROW ? QCD_OK : r == SQLITE_DONE ? QCD_NOTFOUND : map_rc(r);
-    if (r == SQLITE_ROW)
-        *status = qcd_status_parse((const char *)sqlite3_column_text(q, 0));
-    sqlite3_reset(q);
-    return rc;
-}
-
-int qcd_store_cancel(qcd_store *s, const char *id, int64_t now, int *was)
-{
-    if (s->pg)
-        return qcd_pg_cancel(s->pg, id, was);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    int st = -1;
-    rc = status_of(s, id, &st);
-    if (was)
-        *was = st;
-    if (rc != QCD_OK)
-        return end_tx(s, rc);
-    if (qcd_status_terminal(st))
-        return end_tx(s, QCD_CONFLICT);
-    sqlite3_stmt *q = stmt(s, st == QCD_QUEUED ? ST_CANCEL_QUEUED : ST_CANCEL_RUNNING);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, now);
-    rc = exec_stmt(q);
-    if (rc == QCD_OK && sqlite3_changes(s->db) != 1)
-        rc = QCD_CONFLICT;
-    if (rc == QCD_OK)
-        rc = event(s, id, now, st == QCD_QUEUED ? "cancelled" : "cancel_requested", NULL);
-    return end_tx(s, rc);
-}
-
-int qcd_store_delete(qcd_store *s, const char *id)
-{
-    if (s->pg)
-        return qcd_pg_delete(s->pg, id);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    int st = -1;
-    rc = status_of(s, id, &st);
-    if (rc == QCD_OK && st == QCD_RUNNING)
-        rc = QCD_CONFLICT;
-    if (rc == QCD_OK) {
-        sqlite3_stmt *q = stmt(s, ST_DELETE);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        rc = exec_stmt(q);
-        if (rc == QCD_OK && sqlite3_changes(s->db) != 1)
-            rc = QCD_CONFLICT;
-    }
-    return end_tx(s, rc);
-}
-
-void qcd_claim_clear(qcd_claim *c)
-{
-    if (!c)
-        return;
-    free(c->request);
-    memset(c, 0, sizeof *c);
-}
-
-int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_ms, qcd_claim *out)
-{
-    char instance[200];
-    snprintf(instance, sizeof instance, "%s", owner);
-    char *slash = strrchr(instance, '/');
-    if (slash)
-        *slash = '\0';
-    if (s->pg)
-        return qcd_pg_claim(s->pg, owner, instance, lease_ms, out);
-    memset(out, 0, sizeof *out);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_CLAIM);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    int64_t token = qcd_new_token();
-    sqlite3_bind_text(q, 1, owner, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now + lease_ms);
-    sqlite3_bind_int64(q, 4, now);
-    sqlite3_bind_text(q, 5, instance, -1, SQLITE_STATIC);
-    int r = sqlite3_step(q);
-    if (r == SQLITE_ROW) {
-        const unsigned char *id = sqlite3_column_text(q, 0);
-        snprintf(out->id, sizeof out->id, "%s", id ? (const char *)id : "");
-        out->request = dup_col(q, 1);
-        out->attempts = sqlite3_column_int(q, 2);
-        out->run_seconds = sqlite3_column_double(q, 3);
-        out->cancel_requested = sqlite3_column_int(q, 4);
-        out->token = token;
-        rc = out->request ? QCD_OK : QCD_ENOMEM;
-        while ((r = sqlite3_step(q)) == SQLITE_ROW)
-            ;
-    } else {
-        rc = r == SQLITE_DONE ? QCD_EMPTY : map_rc(r);
-    }
-    sqlite3_reset(q);
-    if (rc == QCD_OK) {
-        char detail[160];
-        snprintf(detail, sizeof detail, "owner %s, attempt %d", owner, out->attempts);
-        rc = event(s, out->id, now, "claimed", detail);
-    }
-    if (rc == QCD_EMPTY) {
-        end_tx(s, QCD_OK);
-        return QCD_EMPTY;
-    }
-    rc = end_tx_at(s, rc, "claim");
-    if (rc != QCD_OK)
-        qcd_claim_clear(out);
-    return rc;
-}
-
-int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len)
-{
-    if (s->pg)
-        return qcd_pg_checkpoint(s->pg, id, data, len);
-    *data = NULL;
-    *len = 0;
-    sqlite3_stmt *q = stmt(s, ST_CKPT_GET);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int r = sqlite3_step(q);
-    int rc;
-    if (r == SQLITE_ROW) {
-        size_t n = (size_t)sqlite3_column_bytes(q, 0);
-        const void *b = sqlite3_column_blob(q, 0);
-        *data = malloc(n ? n : 1);
-        if (*data) {
-            if (n)
-                memcpy(*data, b, n);
-            *len = n;
-            rc = QCD_OK;
-        } else {
-            rc = QCD_ENOMEM;
-        }
-    } else {
-        rc = r == SQLITE_DONE ? QCD_NOTFOUND : map_rc(r);
-    }
-    sqlite3_reset(q);
-    return rc;
-}
-
-static void bind_progress(sqlite3_stmt *q, int first, const qcd_progress *p)
-{
-    if (p && p->phase[0])
-        sqlite3_bind_text(q, first, p->phase, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_double(q, first + 1, p ? p->fraction : 0.0);
-    sqlite3_bind_int64(q, first + 2, p ? p->simulations : 0);
-    if (p && p->budget >= 0)
-        sqlite3_bind_int64(q, first + 3, p->budget);
-}
-
-static int put_checkpoint(qcd_store *s, const char *id, int64_t now, const qcd_progress *p,
-                          const void *ckpt, size_t len)
-{
-    sqlite3_stmt *q = stmt(s, ST_CKPT_PUT);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_blob64(q, 2, ckpt, len, SQLITE_STATIC);
-    if (p && p->phase[0])
-        sqlite3_bind_text(q, 3, p->phase, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(q, 4, p ? p->simulations : 0);
-    sqlite3_bind_int64(q, 5, now);
-    return exec_stmt(q);
-}
-
-int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
-                        const qcd_progress *p, double run_seconds, const void *ckpt,
-                        size_t ckpt_len, int *cancel)
-{
-    if (s->pg)
-        return qcd_pg_heartbeat(s->pg, id, token, lease_ms, p, run_seconds, ckpt, ckpt_len, cancel);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_HEARTBEAT);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now + lease_ms);
-    sqlite3_bind_int64(q, 4, now);
-    bind_progress(q, 5, p);
-    sqlite3_bind_double(q, 9, run_seconds);
-    int r = sqlite3_step(q);
-    if (r == SQLITE_ROW) {
-        if (cancel)
-            *cancel = sqlite3_column_int(q, 0);
-        while ((r = sqlite3_step(q)) == SQLITE_ROW)
-            ;
-        rc = QCD_OK;
-    } else {
-        rc = r == SQLITE_DONE ? QCD_LOST : map_rc(r);
-    }
-    sqlite3_reset(q);
-    if (rc == QCD_OK && ckpt)
-        rc = put_checkpoint(s, id, now, p, ckpt, ckpt_len);
-    return ckpt ? end_tx_at(s, rc, "checkpoint") : end_tx(s, rc);
-}
-
-int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
-                    int *cancel)
-{
-    if (s->pg)
-        return qcd_pg_renew(s->pg, id, token, lease_ms, cancel);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_RENEW);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now + lease_ms);
-    sqlite3_bind_int64(q, 4, now);
-    int r = sqlite3_step(q);
-    if (r == SQLITE_ROW) {
-        if (cancel)
-            *cancel = sqlite3_column_int(q, 0);
-        while ((r = sqlite3_step(q)) == SQLITE_ROW)
-            ;
-        rc = QCD_OK;
-    } else {
-        rc = r == SQLITE_DONE ? QCD_LOST : map_rc(r);
-    }
-    sqlite3_reset(q);
-    return end_tx(s, rc);
-}
-
-/* Run a fenced UPDATE whose first two parameters are id and token, already
- * bound; QCD_LOST when it changed nothing. */
-static int fenced(qcd_store *s, sqlite3_stmt *q)
-{
-    int rc = exec_stmt(q);
-    if (rc == QCD_OK && sqlite3_changes(s->db) != 1)
-        rc = QCD_LOST;
-    return rc;
-}
-
-/* The end of a job's run, inside its transaction: its checkpoint is no longer
- * needed, and the event log says how it ended. */
-static int close_job(qcd_store *s, const char *id, int64_t now, const char *kind,
-                     const char *detail)
-{
-    sqlite3_stmt *q = stmt(s, ST_CKPT_DEL);
-    if (!q)
-        return QCD_EDB;
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int rc = exec_stmt(q);
-    return rc == QCD_OK ? event(s, id, now, kind, detail) : rc;
-}
-
-int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
-                     const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag)
-{
-    if (s->pg)
-        return qcd_pg_finish(s->pg, id, token, p, run_seconds, body, len, etag);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_FINISH);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now);
-    bind_progress(q, 4, p);
-    sqlite3_bind_double(q, 8, run_seconds);
-    rc = fenced(s, q);
-    if (rc == QCD_OK) {
-        q = stmt(s, ST_RESULT_PUT);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        sqlite3_bind_blob64(q, 2, body, len, SQLITE_STATIC);
-        sqlite3_bind_text(q, 3, etag, -1, SQLITE_STATIC);
-        sqlite3_bind_int64(q, 4, now);
-        rc = exec_stmt(q);
-    }
-    if (rc == QCD_OK)
-        rc = close_job(s, id, now, "succeeded", NULL);
-    return end_tx_at(s, rc, "result");
-}
-
-int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,
-                   const char *message, double run_seconds)
-{
-    if (s->pg)
-        return qcd_pg_fail(s->pg, id, token, code, message, run_seconds);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_FAIL);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now);
-    sqlite3_bind_int(q, 4, code);
-    sqlite3_bind_text(q, 5, message ? message : "", -1, SQLITE_STATIC);
-    sqlite3_bind_double(q, 6, run_seconds);
-    rc = fenced(s, q);
-    if (rc == QCD_OK)
-        rc = close_job(s, id, now, "failed", message);
-    return end_tx(s, rc);
-}
-
-int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_t now,
-                             double run_seconds)
-{
-    if (s->pg)
-        return qcd_pg_mark_cancelled(s->pg, id, token, run_seconds);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_CANCELLED);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now);
-    sqlite3_bind_double(q, 4, run_seconds);
-    rc = fenced(s, q);
-    if (rc == QCD_OK)
-        rc = close_job(s, id, now, "cancelled", NULL);
-    return end_tx(s, rc);
-}
-
-int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
-                      const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len)
-{
-    if (s->pg)
-        return qcd_pg_release(s->pg, id, token, p, run_seconds, ckpt, ckpt_len);
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_RELEASE);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, token);
-    sqlite3_bind_int64(q, 3, now);
-    bind_progress(q, 4, p);
-    sqlite3_bind_double(q, 8, run_seconds);
-    rc = fenced(s, q);
-    if (rc == QCD_OK && ckpt)
-        rc = put_checkpoint(s, id, now, p, ckpt, ckpt_len);
-    if (rc == QCD_OK)
-        rc = event(s, id, now, "released", "shutdown; resumes from its checkpoint");
-    return end_tx(s, rc);
-}
-
-/* Ids collected from a RETURNING statement, for the event rows. */
-typedef struct idlist {
-    char (*id)[33];
-    int *status;
-    int n, cap;
-} idlist;
-
-static int idlist_add(idlist *l, const char *id, int status)
-{
-    if (l->n == l->cap) {
-        int cap = l->cap ? 2 * l->cap : 16;
-        char(*nid)[33] = realloc(l->id, (size_t)cap * sizeof *nid);
-        if (!nid)
-            return QCD_ENOMEM;
-        l->id = nid;
-        int *ns = realloc(l->status, (size_t)cap * sizeof *ns);
-        if (!ns)
-            return QCD_ENOMEM;
-        l->status = ns;
-        l->cap = cap;
-    }
-    snprintf(l->id[l->n], 33, "%s", id ? id : "");
-    l->status[l->n] = status;
-    l->n++;
-    return QCD_OK;
-}
-
-static void idlist_free(idlist *l)
-{
-    free(l->id);
-    free(l->status);
-}
-
-int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed)
-{
-    if (s->pg)
-        return qcd_pg_reap(s->pg, max_attempts, requeued, failed);
-    *requeued = *failed = 0;
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_REAP);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    sqlite3_bind_int64(q, 1, now);
-    sqlite3_bind_int(q, 2, max_attempts);
-    idlist l = {0};
-    int r;
-    while (rc == QCD_OK && (r = sqlite3_step(q)) == SQLITE_ROW)
-        rc = idlist_add(&l, (const char *)sqlite3_column_text(q, 0),
-                        qcd_status_parse((const char *)sqlite3_column_text(q, 1)));
-    if (rc == QCD_OK && r != SQLITE_DONE)
-        rc = map_rc(r);
-    sqlite3_reset(q);
-    for (int i = 0; rc == QCD_OK && i < l.n; i++) {
-        int f = l.status[i] == QCD_FAILED;
-        if (f)
-            (*failed)++;
-        else
-            (*requeued)++;
-        rc = event(s, l.id[i], now, f ? "failed" : "requeued", "lease expired");
-    }
-    idlist_free(&l);
-    rc = end_tx(s, rc);
-    if (rc != QCD_OK)
-        *requeued = *failed = 0;
-    return rc;
-}
+/* ---- lease policy --------------------------------------------------------- */
 
 /* "host:pid/..." -> pid if the host matches, else 0. */
 static long owner_pid(const char *owner, const char *host)
@@ -1190,123 +323,93 @@ static long owner_pid(const char *owner, const char *host)
     return end != owner + hl + 1 && pid > 0 ? pid : 0;
 }
 
-int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
-                              int *requeued)
+int qcd_storex_holder_gone(const char *owner, const char *host)
 {
-    if (s->pg)
-        return qcd_pg_requeue_orphans(s->pg, host, max_attempts, requeued);
-    *requeued = 0;
-    int rc = begin(s);
-    if (rc != QCD_OK)
-        return rc;
-    sqlite3_stmt *q = stmt(s, ST_RUNNING_OWNERS);
-    if (!q)
-        return end_tx(s, QCD_EDB);
-    idlist l = {0};
-    int64_t *tokens = NULL;
-    int ntok = 0, r;
-    while (rc == QCD_OK && (r = sqlite3_step(q)) == SQLITE_ROW) {
-        long pid = owner_pid((const char *)sqlite3_column_text(q, 1), host);
-        if (pid == 0)
-            continue;
-        if (pid != (long)getpid() && !(kill((pid_t)pid, 0) == -1 && errno == ESRCH))
-            continue; /* a live process of this host holds it: leave it to the reaper */
-        rc = idlist_add(&l, (const char *)sqlite3_column_text(q, 0), 0);
-        if (rc != QCD_OK)
-            break;
-        int64_t *nt = realloc(tokens, (size_t)l.cap * sizeof *nt);
-        if (!nt) {
-            rc = QCD_ENOMEM;
-            break;
-        }
-        tokens = nt;
-        tokens[ntok++] = sqlite3_column_int64(q, 2);
-    }
-    if (rc == QCD_OK && r != SQLITE_DONE && r != SQLITE_ROW)
-        rc = map_rc(r);
-    sqlite3_reset(q);
-    for (int i = 0; rc == QCD_OK && i < l.n; i++) {
-        q = stmt(s, ST_REQUEUE_ONE);
-        if (!q) {
-            rc = QCD_EDB;
-            break;
-        }
-        sqlite3_bind_text(q, 1, l.id[i], -1, SQLITE_STATIC);
-        sqlite3_bind_int64(q, 2, tokens[i]);
-        sqlite3_bind_int(q, 3, max_attempts);
-        sqlite3_bind_int64(q, 4, now);
-        r = sqlite3_step(q);
-        int st = r == SQLITE_ROW ? qcd_status_parse((const char *)sqlite3_column_text(q, 0)) : -1;
-        sqlite3_reset(q);
-        if (r != SQLITE_ROW && r != SQLITE_DONE) {
-            rc = map_rc(r);
-            break;
-        }
-        if (st < 0)
-            continue;
-        if (st == QCD_QUEUED)
-            (*requeued)++;
-        rc = event(s, l.id[i], now, st == QCD_QUEUED ? "requeued" : "failed",
-                   "orphaned by a previous qcard process");
-    }
-    idlist_free(&l);
-    free(tokens);
-    rc = end_tx(s, rc);
-    if (rc != QCD_OK)
-        *requeued = 0;
-    return rc;
+    long pid = owner_pid(owner, host);
+    if (pid == 0)
+        return 0; /* another host's, or not a "host:pid" owner (--instance) */
+    if (pid == (long)getpid())
+        return 1;
+    return kill((pid_t)pid, 0) == -1 && errno == ESRCH;
 }
 
-int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64])
+/* ---- crash points (tests only) ---------------------------------------------
+ *
+ * tests/crash (SQLite) and tests/pg (PostgreSQL) kill qcard inside the
+ * windows that matter: while a checkpoint or a result is being committed.
+ * QCARD_TEST_CRASH=POINT:N:WHEN makes the N-th commit at POINT (checkpoint,
+ * result, claim, submit) kill the process with SIGKILL, WHEN = before (the
+ * transaction's writes done, COMMIT not started), during (a thread sends
+ * SIGKILL 0-2 ms after COMMIT starts, so it lands inside the WAL write or its
+ * fsync, or inside the server's round trip) or after (committed, the caller
+ * not told). The commits are counted over every connection of the process.
+ * Without the variable (every normal run) this is one branch on a flag read
+ * once. */
+enum { CRASH_BEFORE, CRASH_DURING, CRASH_AFTER };
+static const char *const crash_names[QCD_NCRASH] = {
+    [QCD_CRASH_SUBMIT] = "submit",
+    [QCD_CRASH_CLAIM] = "claim",
+    [QCD_CRASH_CHECKPOINT] = "checkpoint",
+    [QCD_CRASH_RESULT] = "result",
+};
+static struct {
+    pthread_once_t once;
+    int enabled, point, when;
+    long n;
+    atomic_long hits;
+} crash = {PTHREAD_ONCE_INIT, 0, 0, 0, 0, 0};
+
+static void crash_init(void)
 {
-    if (s->pg)
-        return qcd_pg_result(s->pg, id, body, len, etag);
-    *body = NULL;
-    *len = 0;
-    etag[0] = '\0';
-    sqlite3_stmt *q = stmt(s, ST_RESULT_GET);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int r = sqlite3_step(q);
-    int rc;
-    if (r == SQLITE_ROW) {
-        size_t n = (size_t)sqlite3_column_bytes(q, 0);
-        const void *b = sqlite3_column_blob(q, 0);
-        *body = malloc(n + 1);
-        if (*body) {
-            if (n)
-                memcpy(*body, b, n);
-            (*body)[n] = '\0';
-            *len = n;
-            const unsigned char *e = sqlite3_column_text(q, 1);
-            snprintf(etag, 64, "%s", e ? (const char *)e : "");
-            rc = QCD_OK;
-        } else {
-            rc = QCD_ENOMEM;
-        }
-    } else {
-        rc = r == SQLITE_DONE ? QCD_NOTFOUND : map_rc(r);
-    }
-    sqlite3_reset(q);
-    return rc;
+    const char *v = getenv("QCARD_TEST_CRASH");
+    char point[16] = "", when[16] = "";
+    if (!v || sscanf(v, "%15[a-z]:%ld:%15[a-z]", point, &crash.n, when) != 3 || crash.n < 1)
+        return;
+    crash.point = -1;
+    for (int i = 0; i < QCD_NCRASH; i++)
+        if (strcmp(point, crash_names[i]) == 0)
+            crash.point = i;
+    crash.when = strcmp(when, "before") == 0   ? CRASH_BEFORE
+                 : strcmp(when, "during") == 0 ? CRASH_DURING
+                                               : CRASH_AFTER;
+    crash.enabled = crash.point >= 0; /* an unknown point never fires */
+    fprintf(stderr, "qcard: QCARD_TEST_CRASH: SIGKILL at %s commit #%ld (%s)\n", point, crash.n,
+            when);
 }
 
-int qcd_store_counts(qcd_store *s, long counts[QCD_NSTATUS])
+static void *crash_killer(void *arg)
 {
-    if (s->pg)
-        return qcd_pg_counts(s->pg, counts);
-    for (int i = 0; i < QCD_NSTATUS; i++)
-        counts[i] = 0;
-    sqlite3_stmt *q = stmt(s, ST_COUNTS);
-    if (!q)
-        return map_rc(sqlite3_errcode(s->db));
-    int r;
-    while ((r = sqlite3_step(q)) == SQLITE_ROW) {
-        int st = qcd_status_parse((const char *)sqlite3_column_text(q, 0));
-        if (st >= 0)
-            counts[st] = (long)sqlite3_column_int64(q, 1);
+    unsigned us = (unsigned)(uintptr_t)arg;
+    struct timespec ts = {0, (long)us * 1000L};
+    nanosleep(&ts, NULL);
+    kill(getpid(), SIGKILL);
+    return NULL;
+}
+
+/* 1 when this commit at point is the one to crash at. */
+static int crash_armed(qcd_crash_point point)
+{
+    pthread_once(&crash.once, crash_init);
+    if (!crash.enabled || (int)point != crash.point)
+        return 0;
+    return atomic_fetch_add(&crash.hits, 1) + 1 == crash.n;
+}
+
+int qcd_storex_commit_at(qcd_store *s, int rc, qcd_crash_point point,
+                         int (*end)(qcd_store *s, int rc))
+{
+    if (!crash_armed(point))
+        return end(s, rc);
+    if (crash.when == CRASH_BEFORE)
+        kill(getpid(), SIGKILL);
+    if (crash.when == CRASH_DURING) {
+        unsigned short r = 0;
+        qcd_random(&r, sizeof r);
+        pthread_t th;
+        if (pthread_create(&th, NULL, crash_killer, (void *)(uintptr_t)(r % 2000u)) != 0)
+            kill(getpid(), SIGKILL);
     }
-    sqlite3_reset(q);
-    return r == SQLITE_DONE ? QCD_OK : map_rc(r);
+    (void)end(s, rc);
+    for (;;) /* after, or during when the commit was quicker than the killer */
+        kill(getpid(), SIGKILL);
 }

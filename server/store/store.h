@@ -1,11 +1,19 @@
 /*
- * store.h - the daemon's SQLite store: jobs (which are the queue), results,
- * checkpoints and events.
+ * store.h - the daemon's store: jobs (which are the queue), results,
+ * checkpoints and events, behind one interface with two backends: SQLite
+ * (a file, the embedded default) and PostgreSQL (a postgresql:// URI, for
+ * several instances on one database). qcd_store_open picks the backend from
+ * the path once; nothing else in this interface depends on which it is.
  *
- * One qcd_store is one SQLite connection with its prepared statements; use it
- * from one thread at a time (each HTTP thread and each worker opens its own).
- * Every write runs in BEGIN IMMEDIATE, with synchronous=FULL: once a function
- * returns QCD_OK the change survives a crash or a power loss.
+ * One qcd_store is one database connection with its prepared statements;
+ * use it from one thread at a time (each HTTP thread and each worker opens
+ * its own). Every write is one transaction; once a function returns QCD_OK
+ * the change survives a crash (SQLite: synchronous=FULL; PostgreSQL: the
+ * server's commit).
+ *
+ * Times are milliseconds since the epoch. SQLite stores the `now` the caller
+ * passes; PostgreSQL ignores every `now` argument and takes its times from
+ * the database clock, so that instances with skewed clocks agree on leases.
  *
  * Queue protocol (see schema/sql/001_init.sql):
  *   submit         -> queued
@@ -36,10 +44,29 @@ enum {
     QCD_FULL = 4,     /* --max-queue queued jobs already */
     QCD_EMPTY = 5,    /* nothing to claim */
     QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
-    QCD_EDB = -2,     /* any other SQLite error (message in qcd_store_errmsg) */
+    QCD_EDB = -2,     /* any other database error (message in qcd_store_errmsg) */
     QCD_ENOMEM = -3,
     QCD_EIO = -4 /* storage fault: read-only, disk full, I/O error, corrupt file */
 };
+
+/* error_code of a job the store failed because it kept losing its lease:
+ * reaped, or orphaned by a dead process, when it already had max_attempts
+ * claims (qcd_store_reap, qcd_store_requeue_orphans). Stored in the jobs
+ * table and named "lease_expired" by the API: never renumber. */
+#define QCD_ERR_LEASE (-1000)
+
+/* Busy timeouts (qcd_store_open's busy_ms): how long one call waits for a
+ * lock (SQLite) or for a lost server to come back (PostgreSQL) before it
+ * answers QCD_BUSY.
+ * - REQUEST, for the HTTP threads: a client is waiting; past 2 s it gets 503
+ *   with Retry-After and asks again, rather than hanging.
+ * - WORKER, for the runners, the lease keeper and start-up: nobody waits on
+ *   them, and their writes (progress, checkpoints, results) should rather
+ *   wait than fail (the worker retries a busy final write 20 times on top,
+ *   about 100 s in all); qcard refuses to start on a database locked past
+ *   it. */
+#define QCD_STORE_BUSY_MS_REQUEST 2000
+#define QCD_STORE_BUSY_MS_WORKER  5000
 
 /* Job statuses, in the order of the API's enum. */
 enum {
@@ -56,39 +83,39 @@ int qcd_status_parse(const char *s); /* -1 if unknown */
 int qcd_status_terminal(int status);
 const char *qcd_store_strerror(int rc);
 
-/* The migrations compiled into the binary (from schema/sql/NNN_*.sql). */
-typedef struct qcd_migration {
-    int version;
-    const char *name;
-    const char *sql;
-} qcd_migration;
-extern const qcd_migration qcd_migrations[];
-extern const int qcd_nmigrations;
-
-/* Open (creating if needed) the database at path. A postgresql:// or
- * postgres:// URI opens the PostgreSQL backend instead (store_pg.h: same
- * contract, migrations from schema/sql/pg, times from the database clock).
- * When migrate is non-zero,
- * apply the embedded migrations past PRAGMA user_version, each in its own
- * transaction; a database newer than this binary is refused. busy_ms is the
- * busy timeout. On failure returns NULL and writes why into err. */
+/* Open the database at path: a postgresql:// or postgres:// URI opens the
+ * PostgreSQL backend (migrations from schema/sql/pg; refused with a message
+ * by a qcard built with -DQCAR_POSTGRES=OFF), anything else is a SQLite file,
+ * created if needed (migrations from schema/sql). When migrate is non-zero,
+ * apply the migrations compiled into the binary that the database lacks; a
+ * database newer than this binary is refused. busy_ms is the busy timeout
+ * (QCD_STORE_BUSY_MS_*). On failure returns NULL and writes why into err.
+ * Close with qcd_store_close. */
 qcd_store *qcd_store_open(const char *path, int migrate, int busy_ms, char *err, size_t errlen);
 void qcd_store_close(qcd_store *s); /* NULL is fine */
 
-/* PRAGMA quick_check: QCD_OK, or QCD_EIO with what is wrong in err (the
- * daemon refuses to start on a damaged database). */
+/* An integrity check of the database (SQLite: PRAGMA quick_check;
+ * PostgreSQL: nothing, the server checks its own pages): QCD_OK, or QCD_EIO
+ * with what is wrong in err (the daemon refuses to start on a damaged
+ * database). */
 int qcd_store_quick_check(qcd_store *s, char *err, size_t errlen);
 
-/* The last SQLite error message of this connection. */
+/* The last error message of this connection (static or owned by s: valid
+ * until the next call on s). */
 const char *qcd_store_errmsg(const qcd_store *s);
 
 /* The SQLite library's version text (for the build-info metric). */
 const char *qcd_store_sqlite_version(void);
 
-/* Schema version (PRAGMA user_version) and a trivial query: the health check. */
+/* The database's schema version and a trivial query: the health check. */
 int qcd_store_ping(qcd_store *s, int *version);
 
-/* Number of SQLITE_BUSY answers seen by every connection of the process. */
+/* The newest schema version this binary knows for s's backend (what ping
+ * reports once the migrations ran). */
+int qcd_store_schema_latest(const qcd_store *s);
+
+/* Number of SQLITE_BUSY answers seen by every SQLite connection of the
+ * process (the PostgreSQL backend does not count its QCD_BUSY answers). */
 long qcd_store_busy_count(void);
 
 typedef struct qcd_progress {
@@ -196,11 +223,13 @@ int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
                       const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len);
 
 /* Requeue running jobs whose lease expired before now; jobs that already had
- * max_attempts attempts fail instead. *requeued and *failed count them. */
+ * max_attempts attempts fail instead (error QCD_ERR_LEASE). *requeued and
+ * *failed count them. */
 int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed);
 
 /* At start: requeue running jobs held by this host ("host:pid/..." owners)
- * whose process is gone (or is this process). */
+ * whose process is gone (or is this process); jobs that already had
+ * max_attempts attempts fail instead (error QCD_ERR_LEASE). */
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
                               int *requeued);
 

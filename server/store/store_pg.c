@@ -1,175 +1,52 @@
 /*
- * store_pg.c - PostgreSQL (libpq) behind the qcd_store interface; see
- * store_pg.h for how it differs from the SQLite store and store.h for the
- * contract of every function.
+ * store_pg.c - the PostgreSQL (libpq) backend of the store (store_impl.h):
+ * several qcard instances, on any number of machines, on one database. The
+ * contract of every method is that of store.h. Compiled only when
+ * QCAR_POSTGRES is ON (the default; it needs libpq).
+ *
+ * Differences from the SQLite backend, by design (SERVICE-NOTES §2.5):
+ * - Lease times come from the database clock: lease_until, heartbeat_at and
+ *   every timestamp are computed with qcd_now_ms() (a SQL function of the
+ *   migration: now() of the transaction, in ms), never from the caller's
+ *   `now`, so instances with skewed clocks agree on who holds what. The
+ *   `now` arguments are ignored.
+ * - Claims pick their row with FOR UPDATE SKIP LOCKED at READ COMMITTED, so
+ *   concurrent claimers on any number of instances never wait for each other
+ *   and never get the same job.
+ * - Migrations (schema/sql/pg/NNN_*.sql, embedded as qcd_pg_migrations) run
+ *   in one transaction under pg_advisory_xact_lock, so several instances may
+ *   start at once; no session advisory lock is ever taken (they break under
+ *   PgBouncer transaction pooling).
+ * - One PGconn per handle, used by one thread at a time (as with SQLite).
+ *   When the server goes away a call reconnects with backoff for up to
+ *   busy_ms (the SQLite busy timeout's role) and then answers QCD_BUSY: the
+ *   API answers 503 with Retry-After, the workers retry. A statement is
+ *   re-sent after a reconnect only when nothing of it can have run (a read,
+ *   or the BEGIN of a write transaction); a COMMIT lost with the connection
+ *   answers QCD_BUSY (it may have happened: fenced writes then answer
+ *   QCD_LOST).
  *
  * Design:
- * - One PGconn per qcd_pg, used by one thread at a time. Parameters are
- *   always bound (PQexecParams); no SQL text is built from input. Binary
- *   parameters for bytea, text for the rest; bytea is read back in binary
- *   result format, so result documents and checkpoints travel verbatim.
+ * - Parameters are always bound (PQexecParams); no SQL text is built from
+ *   input. Binary parameters for bytea, text for the rest; bytea is read
+ *   back in binary result format, so result documents and checkpoints travel
+ *   verbatim.
  * - Every write is one BEGIN ... COMMIT at READ COMMITTED. Fenced writes
  *   check that exactly one row changed and roll back otherwise (QCD_LOST).
- *   The claim picks its row with FOR UPDATE SKIP LOCKED, so concurrent
- *   claimers on any number of instances never wait for each other and never
- *   get the same job.
- * - Times: qcd_now_ms() (a SQL function of the migration: now() in ms) for
- *   every stored time, so leases are measured on the database clock.
  * - Lost connections: see conn_ready. Errors of class 08 (connection), 57P
- *   (shutdown, starting up), 40001/40P01 (serialization, deadlock) and 53
- *   (out of resources) answer QCD_BUSY, so callers retry (workers) or answer
- *   503 with Retry-After (the API).
+ *   (shutdown, starting up), 40001/40P01 (serialization, deadlock) and 55P03
+ *   (lock timeout) answer QCD_BUSY, so callers retry (workers) or answer 503
+ *   with Retry-After (the API); 53 (out of resources), 58 and XX answer
+ *   QCD_EIO.
  */
 #define _DEFAULT_SOURCE
-#include "store_pg.h"
+#include "store_impl.h"
 #include "qcd_util.h"
 
-#include <errno.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <unistd.h>
-
-int qcd_pg_is_uri(const char *path)
-{
-    return path &&
-           (strncmp(path, "postgresql://", 13) == 0 || strncmp(path, "postgres://", 11) == 0);
-}
-
-#ifdef QCAR_NO_POSTGRES
-
-struct qcd_pg {
-    int unused;
-};
-
-qcd_pg *qcd_pg_open(const char *uri, int migrate, int busy_ms, char *err, size_t errlen)
-{
-    (void)uri, (void)migrate, (void)busy_ms;
-    snprintf(err, errlen,
-             "this qcard was built without PostgreSQL support (configure with libpq-dev "
-             "installed and -DQCAR_POSTGRES=ON)");
-    return NULL;
-}
-void qcd_pg_close(qcd_pg *p)
-{
-    (void)p;
-}
-/* Never reached: no qcd_pg is ever opened. */
-#define NOPG return QCD_EDB
-const char *qcd_pg_errmsg(const qcd_pg *p)
-{
-    (void)p;
-    return "no PostgreSQL support";
-}
-int qcd_pg_ping(qcd_pg *p, int *v)
-{
-    (void)p, (void)v;
-    NOPG;
-}
-int qcd_pg_submit(qcd_pg *p, const char *id, const char *name, const char *request,
-                  const char *spec, long max_queue)
-{
-    (void)p, (void)id, (void)name, (void)request, (void)spec, (void)max_queue;
-    NOPG;
-}
-int qcd_pg_get(qcd_pg *p, const char *id, int with_text, qcd_job_row *out)
-{
-    (void)p, (void)id, (void)with_text, (void)out;
-    NOPG;
-}
-int qcd_pg_list(qcd_pg *p, int status, int64_t after_created, const char *after_id, int limit,
-                qcd_job_row *rows, int *n, int *more)
-{
-    (void)p, (void)status, (void)after_created, (void)after_id, (void)limit, (void)rows;
-    *n = *more = 0;
-    NOPG;
-}
-int qcd_pg_cancel(qcd_pg *p, const char *id, int *was)
-{
-    (void)p, (void)id, (void)was;
-    NOPG;
-}
-int qcd_pg_delete(qcd_pg *p, const char *id)
-{
-    (void)p, (void)id;
-    NOPG;
-}
-int qcd_pg_claim(qcd_pg *p, const char *owner, const char *instance, int64_t lease_ms,
-                 qcd_claim *out)
-{
-    (void)p, (void)owner, (void)instance, (void)lease_ms;
-    memset(out, 0, sizeof *out);
-    NOPG;
-}
-int qcd_pg_checkpoint(qcd_pg *p, const char *id, void **data, size_t *len)
-{
-    (void)p, (void)id;
-    *data = NULL, *len = 0;
-    NOPG;
-}
-int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
-                     const qcd_progress *pr, double run_seconds, const void *ckpt, size_t ckpt_len,
-                     int *cancel)
-{
-    (void)p, (void)id, (void)token, (void)lease_ms, (void)pr, (void)run_seconds, (void)ckpt,
-        (void)ckpt_len, (void)cancel;
-    NOPG;
-}
-int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int *cancel)
-{
-    (void)p, (void)id, (void)token, (void)lease_ms, (void)cancel;
-    NOPG;
-}
-int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                  double run_seconds, const void *body, size_t len, const char *etag)
-{
-    (void)p, (void)id, (void)token, (void)pr, (void)run_seconds, (void)body, (void)len, (void)etag;
-    NOPG;
-}
-int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
-                double run_seconds)
-{
-    (void)p, (void)id, (void)token, (void)code, (void)message, (void)run_seconds;
-    NOPG;
-}
-int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_seconds)
-{
-    (void)p, (void)id, (void)token, (void)run_seconds;
-    NOPG;
-}
-int qcd_pg_release(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                   double run_seconds, const void *ckpt, size_t ckpt_len)
-{
-    (void)p, (void)id, (void)token, (void)pr, (void)run_seconds, (void)ckpt, (void)ckpt_len;
-    NOPG;
-}
-int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
-{
-    (void)p, (void)max_attempts;
-    *requeued = *failed = 0;
-    NOPG;
-}
-int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *requeued)
-{
-    (void)p, (void)host, (void)max_attempts;
-    *requeued = 0;
-    NOPG;
-}
-int qcd_pg_result(qcd_pg *p, const char *id, char **body, size_t *len, char etag[64])
-{
-    (void)p, (void)id;
-    *body = NULL, *len = 0, etag[0] = '\0';
-    NOPG;
-}
-int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
-{
-    (void)p, (void)counts;
-    NOPG;
-}
-
-#else /* PostgreSQL support */
 
 #include <libpq-fe.h>
 
@@ -178,14 +55,17 @@ int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
 #define QUEUE_CAP_LOCK "1903387507"
 #define MAXP           12
 
-struct qcd_pg {
+typedef struct pg_store {
+    qcd_store base; /* first: the front's handle (store_impl.h) */
     PGconn *c;
     char *uri;
     int busy_ms;
     char err[512];
-};
+} pg_store;
 
-static void set_err(qcd_pg *p, const char *msg)
+#define PG(b) ((pg_store *)(b))
+
+static void set_err(pg_store *p, const char *msg)
 {
     snprintf(p->err, sizeof p->err, "%s", msg && *msg ? msg : "PostgreSQL error");
     size_t n = strlen(p->err);
@@ -193,9 +73,9 @@ static void set_err(qcd_pg *p, const char *msg)
         p->err[--n] = '\0';
 }
 
-const char *qcd_pg_errmsg(const qcd_pg *p)
+static const char *pg_errmsg(const qcd_store *b)
 {
-    return p ? p->err : "no database";
+    return ((const pg_store *)b)->err;
 }
 
 static void quiet(void *arg, const char *message)
@@ -242,7 +122,7 @@ static void nap_ms(int ms)
  * timeout plays; then QCD_BUSY. So while the server is away an HTTP request
  * (busy_ms 2 s) answers 503 after 2 s, and a worker's write (5 s, retried 20
  * times by the worker) waits for it about 100 s. QCD_OK or QCD_BUSY. */
-static int conn_ready(qcd_pg *p)
+static int conn_ready(pg_store *p)
 {
     if (p->c && PQstatus(p->c) == CONNECTION_OK)
         return QCD_OK;
@@ -264,7 +144,7 @@ static int conn_ready(qcd_pg *p)
 }
 
 /* Map a failed result to a store code (and remember its message). */
-static int map_res(qcd_pg *p, PGresult *r)
+static int map_res(pg_store *p, PGresult *r)
 {
     const char *state = r ? PQresultErrorField(r, PG_DIAG_SQLSTATE) : NULL;
     set_err(p, r && PQresultErrorMessage(r)[0] ? PQresultErrorMessage(r) : PQerrorMessage(p->c));
@@ -336,7 +216,7 @@ static void p_progress(params *q, const qcd_progress *pr)
         p_text(q, NULL);
 }
 
-static PGresult *run(qcd_pg *p, const char *sql, const params *q, int binary)
+static PGresult *run(pg_store *p, const char *sql, const params *q, int binary)
 {
     return PQexecParams(p->c, sql, q ? q->n : 0, NULL, q ? q->v : NULL, q ? q->len : NULL,
                         q ? q->fmt : NULL, binary);
@@ -351,7 +231,7 @@ static int res_ok(PGresult *r)
 /* A read outside any transaction: re-sent once after a reconnect, since a
  * read that failed on a dead connection changed nothing. *out is the result
  * (PQclear it) when QCD_OK. */
-static int read_query(qcd_pg *p, const char *sql, const params *q, int binary, PGresult **out)
+static int read_query(pg_store *p, const char *sql, const params *q, int binary, PGresult **out)
 {
     *out = NULL;
     for (int attempt = 0;; attempt++) {
@@ -371,7 +251,7 @@ static int read_query(qcd_pg *p, const char *sql, const params *q, int binary, P
 }
 
 /* BEGIN, re-sent once after a reconnect (a BEGIN that never arrived). */
-static int begin_tx(qcd_pg *p)
+static int begin_tx(pg_store *p)
 {
     PGresult *r = NULL;
     int rc = read_query(p, "BEGIN ISOLATION LEVEL READ COMMITTED", NULL, 0, &r);
@@ -382,7 +262,7 @@ static int begin_tx(qcd_pg *p)
 /* Commit when rc is QCD_OK, else roll back; returns rc or the commit's
  * error. A COMMIT lost with the connection answers QCD_BUSY: it may or may
  * not have happened, as with any database. */
-static int end_tx(qcd_pg *p, int rc)
+static int end_tx(pg_store *p, int rc)
 {
     if (PQstatus(p->c) != CONNECTION_OK)
         return rc == QCD_OK ? QCD_BUSY : rc;
@@ -395,9 +275,20 @@ static int end_tx(qcd_pg *p, int rc)
     return rc;
 }
 
+static int end_cb(qcd_store *b, int rc)
+{
+    return end_tx(PG(b), rc);
+}
+
+/* end_tx at one of the protocol moments with a crash point (store_impl.h). */
+static int end_tx_at(pg_store *p, int rc, qcd_crash_point point)
+{
+    return qcd_storex_commit_at(&p->base, rc, point, end_cb);
+}
+
 /* A statement inside the current transaction. *out gets the result when
  * QCD_OK (NULL out: freed here). */
-static int tx_exec(qcd_pg *p, const char *sql, const params *q, int binary, PGresult **out)
+static int tx_exec(pg_store *p, const char *sql, const params *q, int binary, PGresult **out)
 {
     PGresult *r = run(p, sql, q, binary);
     if (!res_ok(r)) {
@@ -451,7 +342,7 @@ static char *dup_val(PGresult *r, int row, int col)
     return d;
 }
 
-static int event(qcd_pg *p, const char *id, const char *kind, const char *detail)
+static int event(pg_store *p, const char *id, const char *kind, const char *detail)
 {
     params q = {0};
     p_text(&q, id);
@@ -464,7 +355,7 @@ static int event(qcd_pg *p, const char *id, const char *kind, const char *detail
 
 /* ---- open, migrate, close ------------------------------------------------- */
 
-static int migrate(qcd_pg *p, char *err, size_t errlen)
+static int migrate(pg_store *p, char *err, size_t errlen)
 {
     PGresult *r = NULL;
     int rc = begin_tx(p);
@@ -485,11 +376,9 @@ static int migrate(qcd_pg *p, char *err, size_t errlen)
         goto fail;
     int have = (int)i64(r, 0, 0);
     PQclear(r);
-    int newest = qcd_pg_nmigrations > 0 ? qcd_pg_migrations[qcd_pg_nmigrations - 1].version : 0;
+    int newest = qcd_storex_newest(qcd_pg_migrations, qcd_pg_nmigrations);
     if (have > newest) {
-        snprintf(err, errlen,
-                 "the database has schema version %d, newer than this qcard knows (%d)", have,
-                 newest);
+        qcd_storex_too_new(err, errlen, have, newest);
         end_tx(p, QCD_EDB);
         return -1;
     }
@@ -524,9 +413,18 @@ fail:
     return -1;
 }
 
-qcd_pg *qcd_pg_open(const char *uri, int migrate_now, int busy_ms, char *err, size_t errlen)
+static void pg_close(qcd_store *b)
 {
-    qcd_pg *p = calloc(1, sizeof *p);
+    pg_store *p = PG(b);
+    if (p->c)
+        PQfinish(p->c);
+    free(p->uri);
+    free(p);
+}
+
+static qcd_store *pg_open(const char *uri, int migrate_now, int busy_ms, char *err, size_t errlen)
+{
+    pg_store *p = calloc(1, sizeof *p);
     if (!p || !(p->uri = strdup(uri))) {
         free(p);
         snprintf(err, errlen, "out of memory");
@@ -537,28 +435,25 @@ qcd_pg *qcd_pg_open(const char *uri, int migrate_now, int busy_ms, char *err, si
     if (!p->c || PQstatus(p->c) != CONNECTION_OK || session_setup(p->c) != 0) {
         set_err(p, p->c ? PQerrorMessage(p->c) : "out of memory");
         snprintf(err, errlen, "PostgreSQL: %s", p->err);
-        qcd_pg_close(p);
+        pg_close(&p->base);
         return NULL;
     }
     if (migrate_now && migrate(p, err, errlen) != 0) {
-        qcd_pg_close(p);
+        pg_close(&p->base);
         return NULL;
     }
-    return p;
+    return &p->base;
 }
 
-void qcd_pg_close(qcd_pg *p)
+static int pg_quick_check(qcd_store *b, char *err, size_t errlen)
 {
-    if (!p)
-        return;
-    if (p->c)
-        PQfinish(p->c);
-    free(p->uri);
-    free(p);
+    (void)b, (void)err, (void)errlen;
+    return QCD_OK; /* the server checks its own pages */
 }
 
-int qcd_pg_ping(qcd_pg *p, int *version)
+static int pg_ping(qcd_store *b, int *version)
 {
+    pg_store *p = PG(b);
     PGresult *r;
     int rc = read_query(p, "SELECT coalesce(max(version), 0) FROM qcar_schema", NULL, 0, &r);
     if (rc == QCD_OK) {
@@ -575,8 +470,6 @@ int qcd_pg_ping(qcd_pg *p, int *version)
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
     "error_message, row_version, instance"
-
-void qcd_job_row_clear(qcd_job_row *r);
 
 static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
 {
@@ -609,9 +502,11 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     return QCD_OK;
 }
 
-int qcd_pg_submit(qcd_pg *p, const char *id, const char *name, const char *request,
-                  const char *spec, long max_queue)
+static int pg_submit(qcd_store *b, const char *id, const char *name, const char *request,
+                     const char *spec, int64_t now, long max_queue)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -640,11 +535,12 @@ int qcd_pg_submit(qcd_pg *p, const char *id, const char *name, const char *reque
                  &q, 0, NULL);
     if (rc == QCD_OK)
         rc = event(p, id, "submitted", NULL);
-    return end_tx(p, rc);
+    return end_tx_at(p, rc, QCD_CRASH_SUBMIT);
 }
 
-int qcd_pg_get(qcd_pg *p, const char *id, int with_text, qcd_job_row *out)
+static int pg_get(qcd_store *b, const char *id, int with_text, qcd_job_row *out)
 {
+    pg_store *p = PG(b);
     params q = {0};
     p_text(&q, id);
     PGresult *r;
@@ -659,11 +555,10 @@ int qcd_pg_get(qcd_pg *p, const char *id, int with_text, qcd_job_row *out)
     return rc;
 }
 
-int qcd_pg_list(qcd_pg *p, int status, int64_t after_created, const char *after_id, int limit,
-                qcd_job_row *rows, int *n, int *more)
+static int pg_list(qcd_store *b, int status, int64_t after_created, const char *after_id, int limit,
+                   qcd_job_row *rows, int *n, int *more)
 {
-    *n = 0;
-    *more = 0;
+    pg_store *p = PG(b);
     params q = {0};
     p_text(&q, status >= 0 ? qcd_status_name(status) : NULL);
     p_i64(&q, after_id ? after_created : INT64_MAX);
@@ -701,7 +596,7 @@ int qcd_pg_list(qcd_pg *p, int status, int64_t after_created, const char *after_
 }
 
 /* Status of a job, its row locked for the rest of the transaction. */
-static int status_for_update(qcd_pg *p, const char *id, int *status)
+static int status_for_update(pg_store *p, const char *id, int *status)
 {
     params q = {0};
     p_text(&q, id);
@@ -716,8 +611,10 @@ static int status_for_update(qcd_pg *p, const char *id, int *status)
     return rc;
 }
 
-int qcd_pg_cancel(qcd_pg *p, const char *id, int *was)
+static int pg_cancel(qcd_store *b, const char *id, int64_t now, int *was)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -750,8 +647,9 @@ int qcd_pg_cancel(qcd_pg *p, const char *id, int *was)
     return end_tx(p, rc);
 }
 
-int qcd_pg_delete(qcd_pg *p, const char *id)
+static int pg_remove(qcd_store *b, const char *id)
 {
+    pg_store *p = PG(b);
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -773,10 +671,11 @@ int qcd_pg_delete(qcd_pg *p, const char *id)
     return end_tx(p, rc);
 }
 
-int qcd_pg_claim(qcd_pg *p, const char *owner, const char *instance, int64_t lease_ms,
-                 qcd_claim *out)
+static int pg_claim(qcd_store *b, const char *owner, const char *instance, int64_t now,
+                    int64_t lease_ms, qcd_claim *out)
 {
-    memset(out, 0, sizeof *out);
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -816,15 +715,15 @@ int qcd_pg_claim(qcd_pg *p, const char *owner, const char *instance, int64_t lea
         snprintf(detail, sizeof detail, "owner %s, attempt %d", owner, out->attempts);
         rc = event(p, out->id, "claimed", detail);
     }
-    rc = end_tx(p, rc);
+    rc = end_tx_at(p, rc, QCD_CRASH_CLAIM);
     if (rc != QCD_OK)
         qcd_claim_clear(out);
     return rc;
 }
 
 /* One bytea column (and optionally a text one) of one row, binary format. */
-static int read_blob(qcd_pg *p, const char *sql, const char *id, void **data, size_t *len, int nul,
-                     char etag[64])
+static int read_blob(pg_store *p, const char *sql, const char *id, void **data, size_t *len,
+                     int nul, char etag[64])
 {
     *data = NULL;
     *len = 0;
@@ -856,21 +755,23 @@ static int read_blob(qcd_pg *p, const char *sql, const char *id, void **data, si
     return QCD_OK;
 }
 
-int qcd_pg_checkpoint(qcd_pg *p, const char *id, void **data, size_t *len)
+static int pg_checkpoint(qcd_store *b, const char *id, void **data, size_t *len)
 {
+    pg_store *p = PG(b);
     return read_blob(p, "SELECT data FROM checkpoints WHERE job_id = $1", id, data, len, 0, NULL);
 }
 
-int qcd_pg_result(qcd_pg *p, const char *id, char **body, size_t *len, char etag[64])
+static int pg_result(qcd_store *b, const char *id, char **body, size_t *len, char etag[64])
 {
-    etag[0] = '\0';
-    void *b = NULL;
-    int rc = read_blob(p, "SELECT body, etag FROM results WHERE job_id = $1", id, &b, len, 1, etag);
-    *body = b;
+    pg_store *p = PG(b);
+    void *data = NULL;
+    int rc =
+        read_blob(p, "SELECT body, etag FROM results WHERE job_id = $1", id, &data, len, 1, etag);
+    *body = data;
     return rc;
 }
 
-static int put_checkpoint(qcd_pg *p, const char *id, const qcd_progress *pr, const void *ckpt,
+static int put_checkpoint(pg_store *p, const char *id, const qcd_progress *pr, const void *ckpt,
                           size_t len)
 {
     params q = {0};
@@ -888,7 +789,7 @@ static int put_checkpoint(qcd_pg *p, const char *id, const qcd_progress *pr, con
 
 /* A fenced UPDATE ($1 id, $2 token) that must change exactly one row; with
  * cancel, reads cancel_requested from its RETURNING. */
-static int fenced(qcd_pg *p, const char *sql, const params *q, int *cancel)
+static int fenced(pg_store *p, const char *sql, const params *q, int *cancel)
 {
     PGresult *r;
     int rc = tx_exec(p, sql, q, 0, &r);
@@ -901,10 +802,12 @@ static int fenced(qcd_pg *p, const char *sql, const params *q, int *cancel)
     return rc;
 }
 
-int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
-                     const qcd_progress *pr, double run_seconds, const void *ckpt, size_t ckpt_len,
-                     int *cancel)
+static int pg_heartbeat(qcd_store *b, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                        const qcd_progress *pr, double run_seconds, const void *ckpt,
+                        size_t ckpt_len, int *cancel)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -924,14 +827,17 @@ int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
                 &q, &c);
     if (rc == QCD_OK && ckpt)
         rc = put_checkpoint(p, id, pr, ckpt, ckpt_len);
-    rc = end_tx(p, rc);
+    rc = ckpt ? end_tx_at(p, rc, QCD_CRASH_CHECKPOINT) : end_tx(p, rc);
     if (rc == QCD_OK && cancel)
         *cancel = c;
     return rc;
 }
 
-int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int *cancel)
+static int pg_renew(qcd_store *b, const char *id, int64_t token, int64_t now, int64_t lease_ms,
+                    int *cancel)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -951,16 +857,19 @@ int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int
     return rc;
 }
 
-static int drop_checkpoint(qcd_pg *p, const char *id)
+static int drop_checkpoint(pg_store *p, const char *id)
 {
     params q = {0};
     p_text(&q, id);
     return tx_exec(p, "DELETE FROM checkpoints WHERE job_id = $1", &q, 0, NULL);
 }
 
-int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                  double run_seconds, const void *body, size_t len, const char *etag)
+static int pg_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
+                     const qcd_progress *pr, double run_seconds, const void *body, size_t len,
+                     const char *etag)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -977,25 +886,27 @@ int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK) {
-        params b = {0};
-        p_text(&b, id);
-        p_bin(&b, body, len);
-        p_text(&b, etag);
+        params res = {0};
+        p_text(&res, id);
+        p_bin(&res, body, len);
+        p_text(&res, etag);
         rc = tx_exec(p,
                      "INSERT INTO results (job_id, body, etag, created_at) "
                      "VALUES ($1, $2, $3, qcd_now_ms())",
-                     &b, 0, NULL);
+                     &res, 0, NULL);
     }
     if (rc == QCD_OK)
         rc = drop_checkpoint(p, id);
     if (rc == QCD_OK)
         rc = event(p, id, "succeeded", NULL);
-    return end_tx(p, rc);
+    return end_tx_at(p, rc, QCD_CRASH_RESULT);
 }
 
-int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
-                double run_seconds)
+static int pg_fail(qcd_store *b, const char *id, int64_t token, int64_t now, int code,
+                   const char *message, double run_seconds)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -1019,8 +930,11 @@ int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *
     return end_tx(p, rc);
 }
 
-int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_seconds)
+static int pg_mark_cancelled(qcd_store *b, const char *id, int64_t token, int64_t now,
+                             double run_seconds)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -1041,9 +955,11 @@ int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_s
     return end_tx(p, rc);
 }
 
-int qcd_pg_release(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                   double run_seconds, const void *ckpt, size_t ckpt_len)
+static int pg_release(qcd_store *b, const char *id, int64_t token, int64_t now,
+                      const qcd_progress *pr, double run_seconds, const void *ckpt, size_t ckpt_len)
 {
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -1066,22 +982,26 @@ int qcd_pg_release(qcd_pg *p, const char *id, int64_t token, const qcd_progress 
     return end_tx(p, rc);
 }
 
-int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
+static int pg_reap(qcd_store *b, int64_t now, int max_attempts, int *requeued, int *failed)
 {
-    *requeued = *failed = 0;
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
     params q = {0};
     p_i64(&q, max_attempts);
+    p_i64(&q, QCD_ERR_LEASE);
+    p_text(&q, QCD_STOREX_WHY_LEASE);
+    p_text(&q, QCD_STOREX_EVENT_LEASE);
     PGresult *r;
     /* Expired on the database clock; the events go in the same statement. */
     rc = tx_exec(p,
                  "WITH r AS (UPDATE jobs SET "
                  "status = CASE WHEN attempts >= $1 THEN 'failed' ELSE 'queued' END, "
-                 "error_code = CASE WHEN attempts >= $1 THEN -1000 END, "
+                 "error_code = CASE WHEN attempts >= $1 THEN $2::integer END, "
                  "error_message = CASE WHEN attempts >= $1 THEN "
-                 "'the job lost its lease ' || attempts || ' times' END, "
+                 "$3::text || ' ' || attempts || ' times' END, "
                  "finished_at = CASE WHEN attempts >= $1 THEN qcd_now_ms() END, "
                  "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                  "updated_at = qcd_now_ms(), row_version = row_version + 1 "
@@ -1089,7 +1009,7 @@ int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
                  "RETURNING id, status) "
                  "INSERT INTO events (job_id, at, kind, detail) "
                  "SELECT id, qcd_now_ms(), CASE WHEN status = 'failed' THEN 'failed' "
-                 "ELSE 'requeued' END, 'lease expired' FROM r RETURNING kind",
+                 "ELSE 'requeued' END, $4::text FROM r RETURNING kind",
                  &q, 0, &r);
     int rq = 0, fl = 0;
     if (rc == QCD_OK) {
@@ -1108,20 +1028,11 @@ int qcd_pg_reap(qcd_pg *p, int max_attempts, int *requeued, int *failed)
     return rc;
 }
 
-/* "host:pid/..." -> pid if the host matches, else 0. */
-static long owner_pid(const char *owner, const char *host)
+static int pg_requeue_orphans(qcd_store *b, const char *host, int64_t now, int max_attempts,
+                              int *requeued)
 {
-    size_t hl = strlen(host);
-    if (!owner || strncmp(owner, host, hl) != 0 || owner[hl] != ':')
-        return 0;
-    char *end;
-    long pid = strtol(owner + hl + 1, &end, 10);
-    return end != owner + hl + 1 && pid > 0 ? pid : 0;
-}
-
-int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *requeued)
-{
-    *requeued = 0;
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
     int rc = begin_tx(p);
     if (rc != QCD_OK)
         return rc;
@@ -1134,22 +1045,21 @@ int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *r
         return end_tx(p, rc);
     int n = 0;
     for (int i = 0; rc == QCD_OK && i < PQntuples(r); i++) {
-        long pid = owner_pid(v(r, i, 1), host);
-        if (pid == 0)
+        if (!qcd_storex_holder_gone(v(r, i, 1), host))
             continue;
-        if (pid != (long)getpid() && !(kill((pid_t)pid, 0) == -1 && errno == ESRCH))
-            continue; /* a live process of this host holds it: leave it to the reaper */
         params q = {0};
         p_text(&q, v(r, i, 0));
         p_text(&q, v(r, i, 2));
         p_i64(&q, max_attempts);
+        p_i64(&q, QCD_ERR_LEASE);
+        p_text(&q, QCD_STOREX_WHY_ORPHANED);
         PGresult *u;
         rc = tx_exec(p,
                      "UPDATE jobs SET "
                      "status = CASE WHEN attempts >= $3 THEN 'failed' ELSE 'queued' END, "
-                     "error_code = CASE WHEN attempts >= $3 THEN -1000 END, "
+                     "error_code = CASE WHEN attempts >= $3 THEN $4::integer END, "
                      "error_message = CASE WHEN attempts >= $3 THEN "
-                     "'the job was orphaned ' || attempts || ' times' END, "
+                     "$5::text || ' ' || attempts || ' times' END, "
                      "finished_at = CASE WHEN attempts >= $3 THEN qcd_now_ms() END, "
                      "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                      "updated_at = qcd_now_ms(), row_version = row_version + 1 "
@@ -1165,7 +1075,7 @@ int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *r
         if (st == QCD_QUEUED)
             n++;
         rc = event(p, v(r, i, 0), st == QCD_QUEUED ? "requeued" : "failed",
-                   "orphaned by a previous qcard process");
+                   QCD_STOREX_EVENT_ORPHANED);
     }
     PQclear(r);
     rc = end_tx(p, rc);
@@ -1174,10 +1084,9 @@ int qcd_pg_requeue_orphans(qcd_pg *p, const char *host, int max_attempts, int *r
     return rc;
 }
 
-int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
+static int pg_counts(qcd_store *b, long counts[QCD_NSTATUS])
 {
-    for (int i = 0; i < QCD_NSTATUS; i++)
-        counts[i] = 0;
+    pg_store *p = PG(b);
     PGresult *r;
     int rc = read_query(p, "SELECT status, count(*) FROM jobs GROUP BY status", NULL, 0, &r);
     if (rc != QCD_OK)
@@ -1191,4 +1100,30 @@ int qcd_pg_counts(qcd_pg *p, long counts[QCD_NSTATUS])
     return QCD_OK;
 }
 
-#endif
+const qcd_store_methods qcd_storex_pg_methods = {
+    .name = "postgresql",
+    .migrations = qcd_pg_migrations,
+    .nmigrations = &qcd_pg_nmigrations,
+    .open = pg_open,
+    .close = pg_close,
+    .errmsg = pg_errmsg,
+    .quick_check = pg_quick_check,
+    .ping = pg_ping,
+    .submit = pg_submit,
+    .get = pg_get,
+    .list = pg_list,
+    .cancel = pg_cancel,
+    .remove = pg_remove,
+    .claim = pg_claim,
+    .checkpoint = pg_checkpoint,
+    .heartbeat = pg_heartbeat,
+    .renew = pg_renew,
+    .finish = pg_finish,
+    .fail = pg_fail,
+    .mark_cancelled = pg_mark_cancelled,
+    .release = pg_release,
+    .reap = pg_reap,
+    .requeue_orphans = pg_requeue_orphans,
+    .result = pg_result,
+    .counts = pg_counts,
+};

@@ -49,7 +49,7 @@ static void test_migrations(void)
     check(s != NULL, "open creates and migrates");
     int v = -1;
     check(qcd_store_ping(s, &v) == QCD_OK, "ping");
-    check(v == qcd_migrations[qcd_nmigrations - 1].version, "user_version %d after migrate", v);
+    check(v == qcd_store_schema_latest(s), "user_version %d after migrate", v);
     qcd_store_close(s);
     s = open_db();
     check(s != NULL, "reopen of a migrated database");
