@@ -64,7 +64,7 @@ static qcd_store *thread_store(qcd_api *api)
     if (s)
         return s;
     char err[512];
-    s = qcd_store_open(api->db_path, 0, 2000, err, sizeof err);
+    s = qcd_store_open(api->db_path, 0, QCD_STORE_BUSY_MS_REQUEST, err, sizeof err);
     if (!s) {
         qcd_log(QCD_LOG_ERROR, "opening the database for an HTTP thread: %s", err);
         return NULL;
@@ -201,7 +201,7 @@ static const char *error_code_name(int code)
         return "format";
     case QC_EINFEASIBLE:
         return "infeasible";
-    case -1000:
+    case QCD_ERR_LEASE:
         return "lease_expired";
     default:
         return "internal";

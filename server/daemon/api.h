@@ -6,8 +6,9 @@
  * qcd_api_handle is the qcd_http handler. It runs on MHD's threads and does
  * no computation except POST /api/v1/evaluate, whose budget is capped
  * (QCD_EVAL_*) so that it answers in well under a second, one at a time.
- * Each MHD thread uses its own SQLite connection (opened on first use, busy
- * timeout 2 s; a busy database answers 503 with Retry-After).
+ * Each MHD thread uses its own store connection (opened on first use, busy
+ * timeout QCD_STORE_BUSY_MS_REQUEST, 2 s; a busy database answers 503 with
+ * Retry-After).
  */
 #ifndef QCD_API_H
 #define QCD_API_H

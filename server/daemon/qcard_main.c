@@ -255,7 +255,7 @@ int main(int argc, char **argv)
     }
 
     char err[1024];
-    qcd_store *st = qcd_store_open(c.db, 1, 5000, err, sizeof err);
+    qcd_store *st = qcd_store_open(c.db, 1, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
     if (!st) {
         qcd_log(QCD_LOG_ERROR, "database: %s", err);
         return 1;

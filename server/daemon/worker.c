@@ -2,7 +2,7 @@
  * worker.c - job runners and the lease keeper (see worker.h).
  *
  * Threads and state:
- * - Each runner owns one SQLite connection and one slot. The slot's id and
+ * - Each runner owns one store connection and one slot. The slot's id and
  *   token are written under w->mu when a job starts and ends; its cancel and
  *   lost flags are atomics read by the exec cancel callback from compute
  *   threads.
@@ -309,7 +309,7 @@ static void *runner_main(void *arg)
     slot *s = arg;
     qcd_workers *w = s->w;
     char err[512];
-    qcd_store *st = qcd_store_open(w->db_path, 0, 5000, err, sizeof err);
+    qcd_store *st = qcd_store_open(w->db_path, 0, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
     if (!st) {
         qcd_log(QCD_LOG_ERROR, "worker %d: %s", s->index, err);
         return NULL;
@@ -349,7 +349,7 @@ static void *keeper_main(void *arg)
 {
     qcd_workers *w = arg;
     char err[512];
-    qcd_store *st = qcd_store_open(w->db_path, 0, 5000, err, sizeof err);
+    qcd_store *st = qcd_store_open(w->db_path, 0, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
     if (!st) {
         qcd_log(QCD_LOG_ERROR, "lease keeper: %s", err);
         return NULL;
@@ -436,7 +436,7 @@ qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t 
     pthread_cond_init(&w->kcv, NULL);
     atomic_init(&w->stop, 0);
 
-    qcd_store *st = qcd_store_open(w->db_path, 0, 5000, err, errlen);
+    qcd_store *st = qcd_store_open(w->db_path, 0, QCD_STORE_BUSY_MS_WORKER, err, errlen);
     if (!st)
         goto fail;
     int rq = 0;
