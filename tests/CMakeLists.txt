@@ -7,9 +7,6 @@ function(qc_add_tests folder)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.c)
   foreach(t ${srcs})
     get_filename_component(name ${t} NAME_WE)
-    if(name IN_LIST QCAR_TESTS_EXCLUDE)
-      continue()
-    endif()
     add_executable(${name} ${t})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name} PRIVATE ${ARGN})
@@ -20,17 +17,12 @@ endfunction()
 
 qc_add_tests(core qccore)
 qc_add_tests(doc qcdoc)
-if(NOT QCAR_POSTGRES)
-  set(QCAR_TESTS_EXCLUDE test_store_pg)
-endif()
 qc_add_tests(store qcstore)
-if(TARGET test_store_pg)
-  # Needs a server: tests/pg/run.sh runs it on its throwaway cluster
-  # (QCAR_TEST_PG_URL); plain ctest reports it skipped (exit 77).
-  set_tests_properties(store.test_store_pg PROPERTIES SKIP_RETURN_CODE 77)
-  set_target_properties(test_store_pg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-  target_link_libraries(test_store_pg PRIVATE PkgConfig::LIBPQ)
-endif()
+# The store's contract suite: ctest runs it on SQLite (and on PostgreSQL too
+# when QCAR_TEST_PG_URL is set); tests/pg/run.sh runs `test_store pg` on its
+# throwaway cluster, so it is built beside qcard. It reaches the databases only
+# through the store and the sqlite3/psql command-line clients.
+set_target_properties(test_store PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)

@@ -2,10 +2,11 @@
 # PostgreSQL tests: tests/pg/run.sh [PATH/TO/qcard]
 # Starts a throwaway PostgreSQL 15 cluster (tests/pg/cluster.sh: initdb in a
 # temporary folder, a free port, the unix socket in that folder, no TCP),
-# runs tests/pg/*.test.mjs (several qcard instances on one database: shared
-# work, SIGKILL takeover, a database restart), then the whole API suite
-# (tests/api) with QCAR_API_DB_URL set so that every daemon runs on
-# PostgreSQL. The cluster is stopped and removed on exit.
+# runs the store's contract suite on it (test_store pg), then
+# tests/pg/*.test.mjs (several qcard instances on one database: shared work,
+# SIGKILL takeover, a database restart; SIGKILL at the store's crash points),
+# then the whole API suite (tests/api) with QCAR_API_DB_URL set so that every
+# daemon runs on PostgreSQL. The cluster is stopped and removed on exit.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -29,13 +30,13 @@ if [ ! -d "$root/tests/api/node_modules" ]; then
 fi
 export QCARD_BIN="$qcard" QCAR_ROOT="$root" QCAR_API_DB_URL="$url" QCAR_PG_CLUSTER="$dir" \
   QCAR_PSQL="$bin/psql" QCAR_CREATEDB="$bin/createdb"
-echo "-- the store (tests/store/test_store_pg.c)"
-store_test="$(dirname "$qcard")/test_store_pg"
+echo "-- the store's contract suite on PostgreSQL (tests/store/test_store.c)"
+store_test="$(dirname "$qcard")/test_store"
 if [ -x "$store_test" ]; then
   "$bin/createdb" --maintenance-db="$url" qcar_store_test
-  QCAR_TEST_PG_URL="${url/\/qcar\?//qcar_store_test?}" "$store_test"
+  QCAR_TEST_PG_URL="${url/\/qcar\?//qcar_store_test?}" "$store_test" pg
 else
-  echo "run.sh: $store_test missing (built with -DQCAR_POSTGRES=ON next to qcard)" >&2
+  echo "run.sh: $store_test missing (it is built next to qcard)" >&2
   exit 2
 fi
 cd "$root/tests/api"

@@ -1,37 +1,157 @@
 /*
- * test_store.c - the SQLite store on a real database file in a temp folder:
- * migrations, submit/get/list with keyset pagination, the queue protocol
- * (claim, heartbeat, checkpoint, finish, fail, cancel, release), fencing by
- * lease token, the reaper, orphan requeue at start, delete, and concurrent
- * claims from several connections (no job claimed twice).
+ * test_store.c - the store's contract (store.h), written once and run
+ * against each backend: a SQLite file in a temporary folder always, and
+ * PostgreSQL when QCAR_TEST_PG_URL names an empty database (tests/pg/run.sh
+ * creates one).
+ *
+ * The contract: migrations and the refusal of a newer schema, submit / get /
+ * list with keyset pagination and the queue cap, the queue protocol (claim,
+ * heartbeat, renew, checkpoint, finish, fail, cancel, release) with fencing
+ * by lease token, bytes stored verbatim, the reaper and the lease policy,
+ * orphan requeue at start, delete, and concurrent claims from several
+ * connections (no job claimed twice). Where the backends differ by design,
+ * the difference is a field of the backend under test (B): PostgreSQL takes
+ * every time from the database clock and ignores the `now` arguments, so
+ * times are checked for plausibility instead of equality, and leases are
+ * made to expire by waiting instead of by passing a later `now`.
+ *
+ * Backend sections, marked below: SQLite (a file that is not a database);
+ * PostgreSQL (migrations racing from several connections, reconnection after
+ * the server dropped every connection).
+ *
+ * The test reaches the database itself only through the command-line clients
+ * (sqlite3, psql: scripts/deps.sh installs them), to empty the queue between
+ * sections and to fake a newer schema; it includes no database library's
+ * header.
+ *
+ * Usage: test_store [sqlite] [pg]. Without arguments: SQLite, then
+ * PostgreSQL when QCAR_TEST_PG_URL is set. `test_store pg` without the URL
+ * exits 77 (skipped).
  */
 #define _DEFAULT_SOURCE /* mkdtemp */
 #include "qctest.h"
 
 #include <pthread.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
-
-#include <sqlite3.h>
 
 #include "qcd_util.h"
 #include "store.h"
 
-static char dir[256];
-static char dbpath[320];
+/* The backend under test: what the contract needs to know about it. */
+static struct {
+    const char *name; /* "sqlite", "pg": prefixes every check's label */
+    char url[1024];   /* what qcd_store_open gets */
+    int db_clock;     /* times come from the database; `now` arguments are ignored */
+    int64_t lease_ms; /* a lease the reaper section waits out (or skips past) */
+    /* Run SQL on database url with the command-line client; 0 when it worked. */
+    int (*client)(const char *url, const char *sql);
+    const char *wipe_sql; /* empty the queue (results, checkpoints, events go with it) */
+    /* A database whose schema is newer than this binary; newer_done undoes it. */
+    const char *(*newer)(char *buf, size_t len);
+    void (*newer_done)(void);
+} B;
 
-static qcd_store *open_db(void)
+static char dir[256]; /* the temporary folder of the SQLite files */
+
+__attribute__((format(printf, 2, 3))) static void bcheck(int cond, const char *fmt, ...)
 {
-    char err[256] = "";
-    qcd_store *s = qcd_store_open(dbpath, 1, 5000, err, sizeof err);
+    char label[600];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(label, sizeof label, fmt, ap);
+    va_end(ap);
+    check(cond, "%s: %s", B.name, label);
+}
+
+static void nap(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+/* A time the store wrote: exactly the caller's `now` (want), or, on the
+ * database clock, a plausible time of the database (after 2023). */
+static int time_is(int64_t got, int64_t want)
+{
+    return B.db_clock ? got > 1700000000000 : got == want;
+}
+
+/* Run argv (a command-line client), its output discarded; 0 when it
+ * succeeded. */
+static int run(char *const argv[])
+{
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (!freopen("/dev/null", "w", stdout))
+            _exit(127);
+        execvp(argv[0], argv);
+        fprintf(stderr, "test_store: cannot run %s\n", argv[0]);
+        _exit(127);
+    }
+    int st = 0;
+    if (pid < 0 || waitpid(pid, &st, 0) != pid)
+        return -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int sqlite3_client(const char *url, const char *q)
+{
+    char *const argv[] = {"sqlite3", "-bail", (char *)url, (char *)q, NULL};
+    return run(argv);
+}
+
+static int psql_client(const char *url, const char *q)
+{
+    const char *psql = getenv("QCAR_PSQL"); /* tests/pg/run.sh: the cluster's own */
+    char *const argv[] = {(char *)(psql && *psql ? psql : "psql"),
+                          "-X",
+                          "-q",
+                          "-v",
+                          "ON_ERROR_STOP=1",
+                          "-d",
+                          (char *)url,
+                          "-c",
+                          (char *)q,
+                          NULL};
+    return run(argv);
+}
+
+static void sql_on(const char *url, const char *q)
+{
+    int rc = B.client(url, q);
+    if (rc != 0)
+        printf("%s: sql %s: exit %d\n", B.name, q, rc);
+}
+
+static void sql(const char *q)
+{
+    sql_on(B.url, q);
+}
+
+/* Delete every job so that each section starts from an empty queue. */
+static void wipe(void)
+{
+    sql(B.wipe_sql);
+}
+
+static qcd_store *open_db(int migrate)
+{
+    char err[512] = "";
+    qcd_store *s = qcd_store_open(B.url, migrate, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
     if (!s)
-        printf("open: %s\n", err);
+        printf("%s: open: %s\n", B.name, err);
     return s;
 }
 
+/* n jobs named "job i", created at t0 + i (on the database clock: 2 ms
+ * apart, so that their created_at differ and the order is known). */
 static void submit_n(qcd_store *s, int n, int64_t t0, char ids[][33])
 {
     for (int i = 0; i < n; i++) {
@@ -39,67 +159,53 @@ static void submit_n(qcd_store *s, int n, int64_t t0, char ids[][33])
         char name[32];
         snprintf(name, sizeof name, "job %d", i);
         int rc = qcd_store_submit(s, ids[i], name, "{}", "{\"x\":1}", t0 + i, 0);
-        check(rc == QCD_OK, "submit %d: %s", i, qcd_store_strerror(rc));
+        bcheck(rc == QCD_OK, "submit %d: %s (%s)", i, qcd_store_strerror(rc), qcd_store_errmsg(s));
+        if (B.db_clock)
+            nap(2);
     }
 }
 
+/* ================================ the contract ============================ */
+
 static void test_migrations(void)
 {
-    qcd_store *s = open_db();
-    check(s != NULL, "open creates and migrates");
+    qcd_store *s = open_db(1);
+    bcheck(s != NULL, "open migrates");
     int v = -1;
-    check(qcd_store_ping(s, &v) == QCD_OK, "ping");
-    check(v == qcd_store_schema_latest(s), "user_version %d after migrate", v);
+    bcheck(s && qcd_store_ping(s, &v) == QCD_OK, "ping");
+    bcheck(s && v == qcd_store_schema_latest(s) && v >= 2,
+           "schema version %d after migrate, the newest this binary knows", v);
+    char err[512] = "x";
+    bcheck(s && qcd_store_quick_check(s, err, sizeof err) == QCD_OK && err[0] == '\0',
+           "quick_check of a sound database: OK");
     qcd_store_close(s);
-    s = open_db();
-    check(s != NULL, "reopen of a migrated database");
+    s = open_db(1);
+    bcheck(s != NULL, "reopen of a migrated database");
     qcd_store_close(s);
 
-    /* A database from a newer qcard is refused. */
-    char newer[400];
-    snprintf(newer, sizeof newer, "%s/newer.db", dir);
-    sqlite3 *db;
-    sqlite3_open(newer, &db);
-    sqlite3_exec(db, "PRAGMA user_version = 999", NULL, NULL, NULL);
-    sqlite3_close(db);
-    char err[256] = "";
+    char path[400];
+    const char *newer = B.newer(path, sizeof path);
     s = qcd_store_open(newer, 1, 1000, err, sizeof err);
-    check(s == NULL && strstr(err, "newer") != NULL, "newer schema refused (%s)", err);
+    bcheck(s == NULL && strstr(err, "newer") != NULL, "a newer schema is refused (%s)", err);
     qcd_store_close(s);
+    B.newer_done();
 }
 
-static void test_submit_list(void)
+static void walk_pages(qcd_store *s, int page, int njobs, char ids[][33])
 {
-    qcd_store *s = open_db();
-    char ids[5][33];
-    submit_n(s, 5, 1000000, ids);
-
-    qcd_job_row r;
-    check(qcd_store_get(s, ids[2], 1, &r) == QCD_OK, "get");
-    check(r.status == QCD_QUEUED && strcmp(r.name, "job 2") == 0, "get: queued, name");
-    check(r.request && strcmp(r.request, "{}") == 0 && strcmp(r.spec, "{\"x\":1}") == 0,
-          "get: request and spec text");
-    check(r.created_at == 1000002 && r.started_at == 0 && r.progress.budget == -1,
-          "get: timestamps and progress");
-    qcd_job_row_clear(&r);
-    check(qcd_store_get(s, "00000000000000000000000000000000", 0, &r) == QCD_NOTFOUND,
-          "get unknown -> NOTFOUND");
-
-    /* Pages of 2, newest first. */
-    qcd_job_row rows[2];
-    int n, more, seen = 0;
+    qcd_job_row rows[4];
+    int n, more, seen = 0, ok = 1;
     int64_t ac = 0;
     char aid[33] = "";
-    int ok_order = 1;
-    for (int page = 0; page < 4; page++) {
-        int rc = qcd_store_list(s, -1, ac, page ? aid : NULL, 2, rows, &n, &more);
-        check(rc == QCD_OK, "list page %d", page);
+    for (int k = 0; k < njobs + 2; k++) {
+        if (qcd_store_list(s, -1, ac, seen ? aid : NULL, page, rows, &n, &more) != QCD_OK)
+            ok = 0;
         for (int i = 0; i < n; i++) {
-            if (strcmp(rows[i].id, ids[4 - seen]) != 0)
-                ok_order = 0;
+            if (seen >= njobs || strcmp(rows[i].id, ids[njobs - 1 - seen]) != 0)
+                ok = 0;
             seen++;
         }
-        if (n > 0) {
+        if (n) {
             ac = rows[n - 1].created_at;
             snprintf(aid, sizeof aid, "%s", rows[n - 1].id);
         }
@@ -108,132 +214,181 @@ static void test_submit_list(void)
         if (!more)
             break;
     }
-    check(seen == 5 && ok_order, "list: 5 jobs over 3 pages, newest first (%d)", seen);
+    bcheck(ok && seen == njobs, "pages of %d walk all %d jobs once, newest first (%d)", page, njobs,
+           seen);
+}
 
-    check(qcd_store_list(s, QCD_RUNNING, 0, NULL, 2, rows, &n, &more) == QCD_OK && n == 0,
-          "list ?status=running is empty");
+static void test_submit_list(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[7][33];
+    submit_n(s, 7, 1000000, ids);
+
+    qcd_job_row r;
+    bcheck(qcd_store_get(s, ids[2], 1, &r) == QCD_OK, "get");
+    bcheck(r.status == QCD_QUEUED && r.name && strcmp(r.name, "job 2") == 0, "get: queued, name");
+    bcheck(r.request && strcmp(r.request, "{}") == 0 && r.spec && strcmp(r.spec, "{\"x\":1}") == 0,
+           "get: request and spec text");
+    bcheck(time_is(r.created_at, 1000002) && r.started_at == 0 && r.progress.budget == -1,
+           "get: timestamps and progress");
+    bcheck(r.instance == NULL, "no instance before the first claim");
+    qcd_job_row_clear(&r);
+    bcheck(qcd_store_get(s, "00000000000000000000000000000000", 0, &r) == QCD_NOTFOUND,
+           "get unknown -> NOTFOUND");
+
+    walk_pages(s, 2, 7, ids);
+    walk_pages(s, 3, 7, ids);
+    qcd_job_row rows[2];
+    int n, more;
+    bcheck(qcd_store_list(s, QCD_RUNNING, 0, NULL, 2, rows, &n, &more) == QCD_OK && n == 0 && !more,
+           "list ?status=running is empty");
+    bcheck(qcd_store_list(s, QCD_QUEUED, 0, NULL, 2, rows, &n, &more) == QCD_OK && n == 2 && more &&
+               strcmp(rows[0].id, ids[6]) == 0,
+           "list ?status=queued: the newest first, more to come");
+    for (int i = 0; i < n; i++)
+        qcd_job_row_clear(&rows[i]);
 
     /* --max-queue */
     char id[33];
     qcd_new_id(id);
-    check(qcd_store_submit(s, id, "", "{}", "{}", 2000000, 5) == QCD_FULL, "max_queue 5 -> FULL");
-    check(qcd_store_submit(s, id, "", "{}", "{}", 2000000, 6) == QCD_OK, "max_queue 6 -> OK");
+    bcheck(qcd_store_submit(s, id, "", "{}", "{}", 2000000, 7) == QCD_FULL, "max_queue 7 -> FULL");
+    bcheck(qcd_store_submit(s, id, "", "{}", "{}", 2000000, 8) == QCD_OK, "max_queue 8 -> OK");
+    bcheck(qcd_store_submit(s, id, "", "{}", "{}", 2000000, 0) == QCD_EDB, "duplicate id -> EDB");
 
     long counts[QCD_NSTATUS];
-    check(qcd_store_counts(s, counts) == QCD_OK && counts[QCD_QUEUED] == 6, "counts: 6 queued");
+    bcheck(qcd_store_counts(s, counts) == QCD_OK && counts[QCD_QUEUED] == 8 &&
+               counts[QCD_RUNNING] == 0,
+           "counts: 8 queued");
     qcd_store_close(s);
-}
-
-/* Delete every job so that each test starts from an empty queue. */
-static void wipe(void)
-{
-    sqlite3 *db;
-    sqlite3_open(dbpath, &db);
-    sqlite3_exec(db, "PRAGMA foreign_keys=ON; DELETE FROM jobs", NULL, NULL, NULL);
-    sqlite3_close(db);
 }
 
 static void test_queue_protocol(void)
 {
     wipe();
-    qcd_store *s = open_db();
+    qcd_store *s = open_db(0);
     char ids[3][33];
     submit_n(s, 3, 5000000, ids);
 
     qcd_claim c;
-    int rc = qcd_store_claim(s, "testhost:1/w0", 6000000, 30000, &c);
-    check(rc == QCD_OK && strcmp(c.id, ids[0]) == 0, "claim takes the oldest");
-    check(c.attempts == 1 && c.token > 0 && strcmp(c.request, "{}") == 0, "claim: attempt 1");
+    int rc = qcd_store_claim(s, "inst-a/w0", 6000000, 30000, &c);
+    bcheck(rc == QCD_OK && strcmp(c.id, ids[0]) == 0, "claim takes the oldest");
+    bcheck(c.attempts == 1 && c.token > 0 && c.request && strcmp(c.request, "{}") == 0,
+           "claim: attempt 1");
 
-    qcd_progress p = {"robust", 0.25, 100, 400};
+    qcd_progress p = {"robust", 0.1 + 0.2, 100, 400};
     int cancel = -1;
-    rc = qcd_store_heartbeat(s, c.id, c.token, 6001000, 30000, &p, 1.5, "ckpt-1", 6, &cancel);
-    check(rc == QCD_OK && cancel == 0, "heartbeat with the token");
+    const char ck[] = {'c', 0, 'k', (char)0xff, (char)0x80, 0};
+    rc = qcd_store_heartbeat(s, c.id, c.token, 6001000, 30000, &p, 1.0 / 3.0, ck, sizeof ck,
+                             &cancel);
+    bcheck(rc == QCD_OK && cancel == 0, "heartbeat with the token");
     rc = qcd_store_heartbeat(s, c.id, c.token + 1, 6001000, 30000, &p, 1.5, NULL, 0, &cancel);
-    check(rc == QCD_LOST, "heartbeat with a wrong token -> LOST");
+    bcheck(rc == QCD_LOST, "heartbeat with a wrong token -> LOST");
+    bcheck(qcd_store_renew(s, c.id, c.token, 6001500, 30000, &cancel) == QCD_OK && cancel == 0,
+           "renew");
+    bcheck(qcd_store_renew(s, c.id, c.token + 1, 6001500, 30000, &cancel) == QCD_LOST,
+           "renew with a wrong token -> LOST");
 
     void *data;
     size_t len;
     rc = qcd_store_checkpoint(s, c.id, &data, &len);
-    check(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-1", 6) == 0, "checkpoint read back");
+    bcheck(rc == QCD_OK && len == sizeof ck && memcmp(data, ck, len) == 0,
+           "checkpoint bytes read back verbatim (NUL, 0xff)");
     free(data);
 
     qcd_job_row r;
     qcd_store_get(s, c.id, 0, &r);
-    check(r.status == QCD_RUNNING && strcmp(r.progress.phase, "robust") == 0 &&
-              r.progress.simulations == 100 && r.progress.budget == 400 && r.started_at == 6000000,
-          "running row carries progress");
-    check_rel(r.progress.fraction, 0.25, 0.0, "progress fraction stored exactly");
-    check_abs(r.run_seconds, 1.5, 0.0, "run_seconds stored exactly");
+    bcheck(r.status == QCD_RUNNING && strcmp(r.progress.phase, "robust") == 0 &&
+               r.progress.simulations == 100 && r.progress.budget == 400 &&
+               time_is(r.started_at, 6000000) && r.instance && strcmp(r.instance, "inst-a") == 0,
+           "running row carries progress and the instance");
+    bcheck(r.progress.fraction == 0.1 + 0.2, "progress fraction stored exactly");
+    bcheck(r.run_seconds == 1.0 / 3.0, "run_seconds stored exactly");
     qcd_job_row_clear(&r);
 
-    check(qcd_store_delete(s, c.id) == QCD_CONFLICT, "delete running -> CONFLICT");
+    bcheck(qcd_store_delete(s, c.id) == QCD_CONFLICT, "delete running -> CONFLICT");
 
     /* Cancel while running: a flag the heartbeat returns. */
     int was = -1;
-    check(qcd_store_cancel(s, c.id, 6002000, &was) == QCD_OK && was == QCD_RUNNING,
-          "cancel running -> OK (requested)");
+    bcheck(qcd_store_cancel(s, c.id, 6002000, &was) == QCD_OK && was == QCD_RUNNING,
+           "cancel running -> OK (requested)");
     qcd_store_heartbeat(s, c.id, c.token, 6002500, 30000, &p, 2.0, NULL, 0, &cancel);
-    check(cancel == 1, "heartbeat reports cancel_requested");
-    check(qcd_store_mark_cancelled(s, c.id, c.token, 6003000, 2.0) == QCD_OK, "mark cancelled");
-    check(qcd_store_checkpoint(s, c.id, &data, &len) == QCD_NOTFOUND,
-          "checkpoint dropped when cancelled");
-    check(qcd_store_cancel(s, c.id, 6004000, &was) == QCD_CONFLICT && was == QCD_CANCELLED,
-          "cancel a cancelled job -> CONFLICT");
+    bcheck(cancel == 1, "heartbeat reports cancel_requested");
+    bcheck(qcd_store_mark_cancelled(s, c.id, c.token, 6003000, 2.0) == QCD_OK, "mark cancelled");
+    bcheck(qcd_store_checkpoint(s, c.id, &data, &len) == QCD_NOTFOUND,
+           "checkpoint dropped when cancelled");
+    bcheck(qcd_store_cancel(s, c.id, 6004000, &was) == QCD_CONFLICT && was == QCD_CANCELLED,
+           "cancel a cancelled job -> CONFLICT");
+    bcheck(qcd_store_cancel(s, "00000000000000000000000000000000", 6004000, &was) == QCD_NOTFOUND,
+           "cancel an unknown job -> NOTFOUND");
 
     /* Cancel while queued: at once. */
-    check(qcd_store_cancel(s, ids[2], 6004000, &was) == QCD_OK && was == QCD_QUEUED,
-          "cancel queued -> OK");
+    bcheck(qcd_store_cancel(s, ids[2], 6004000, &was) == QCD_OK && was == QCD_QUEUED,
+           "cancel queued -> OK");
     qcd_store_get(s, ids[2], 0, &r);
-    check(r.status == QCD_CANCELLED && r.finished_at == 6004000, "queued job is cancelled");
+    bcheck(r.status == QCD_CANCELLED && time_is(r.finished_at, 6004000), "queued job is cancelled");
     qcd_job_row_clear(&r);
     qcd_claim_clear(&c);
 
     /* Claim the second, release it (shutdown), claim again: new token. */
-    rc = qcd_store_claim(s, "testhost:1/w0", 7000000, 30000, &c);
-    check(rc == QCD_OK && strcmp(c.id, ids[1]) == 0, "claim the next");
+    rc = qcd_store_claim(s, "inst-b/w1", 7000000, 30000, &c);
+    bcheck(rc == QCD_OK && strcmp(c.id, ids[1]) == 0, "claim the next");
     int64_t old = c.token;
-    qcd_progress p2 = {"deterministic", 0.5, 200, 400};
-    check(qcd_store_release(s, c.id, c.token, 7001000, &p2, 3.0, "ckpt-2", 6) == QCD_OK, "release");
+    qcd_progress p2 = {"deterministic", 0.5, 200, -1};
+    bcheck(qcd_store_release(s, c.id, c.token, 7001000, &p2, 3.0, "ckpt-2", 6) == QCD_OK,
+           "release");
     qcd_store_get(s, c.id, 0, &r);
-    check(r.status == QCD_QUEUED && r.attempts == 0 && r.progress.simulations == 200 &&
-              r.run_seconds == 3.0,
-          "released job is queued, attempt not counted, progress kept");
+    bcheck(r.status == QCD_QUEUED && r.attempts == 0 && r.progress.simulations == 200 &&
+               r.progress.budget == -1 && r.run_seconds == 3.0,
+           "released job is queued, attempt not counted, progress kept");
     qcd_job_row_clear(&r);
     qcd_claim_clear(&c);
-    rc = qcd_store_claim(s, "testhost:1/w0", 7002000, 30000, &c);
-    check(rc == QCD_OK && strcmp(c.id, ids[1]) == 0 && c.token != old && c.run_seconds == 3.0,
-          "reclaim: new token, run_seconds carried");
+    rc = qcd_store_claim(s, "inst-c/w0", 7002000, 30000, &c);
+    bcheck(rc == QCD_OK && strcmp(c.id, ids[1]) == 0 && c.token != old && c.run_seconds == 3.0,
+           "reclaim: new token, run_seconds carried");
     rc = qcd_store_checkpoint(s, c.id, &data, &len);
-    check(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-2", 6) == 0,
-          "checkpoint survives release");
+    bcheck(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-2", 6) == 0,
+           "checkpoint survives release");
     free(data);
-    check(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"") == QCD_LOST,
-          "finish with the stale token -> LOST");
+    bcheck(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"") == QCD_LOST,
+           "finish with the stale token -> LOST");
     char *body;
     char etag[64];
-    check(qcd_store_result(s, c.id, &body, &len, etag) == QCD_NOTFOUND,
-          "no result after a stale finish");
+    bcheck(qcd_store_result(s, c.id, &body, &len, etag) == QCD_NOTFOUND,
+           "no result after a stale finish");
     qcd_progress pd = {"done", 1.0, 400, 400};
-    check(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, "{\"r\":1}", 7, "\"abc\"") ==
-              QCD_OK,
-          "finish with the token");
+    const char doc[] = "{\"r\":1.0000000000000002,\"s\":\"\xc3\xa9\"}";
+    bcheck(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, doc, strlen(doc), "\"abc\"") ==
+               QCD_OK,
+           "finish with the token");
     rc = qcd_store_result(s, c.id, &body, &len, etag);
-    check(rc == QCD_OK && len == 7 && strcmp(body, "{\"r\":1}") == 0 &&
-              strcmp(etag, "\"abc\"") == 0,
-          "result stored once, with its ETag");
+    bcheck(rc == QCD_OK && len == strlen(doc) && strcmp(body, doc) == 0 &&
+               strcmp(etag, "\"abc\"") == 0,
+           "result bytes stored once, verbatim, with the ETag");
     free(body);
-    check(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"") == QCD_LOST,
-          "second finish -> LOST");
+    bcheck(qcd_store_checkpoint(s, c.id, &data, &len) == QCD_NOTFOUND,
+           "checkpoint dropped when finished");
+    qcd_store_get(s, c.id, 0, &r);
+    bcheck(r.status == QCD_SUCCEEDED && r.has_result && r.instance &&
+               strcmp(r.instance, "inst-c") == 0 && time_is(r.finished_at, 7004000),
+           "the instance of the last claim stays after the end");
+    qcd_job_row_clear(&r);
+    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"") == QCD_LOST,
+           "second finish -> LOST");
     qcd_claim_clear(&c);
-    check(qcd_store_claim(s, "testhost:1/w0", 7006000, 30000, &c) == QCD_EMPTY,
-          "nothing left to claim");
+    bcheck(qcd_store_claim(s, "inst-a/w0", 7006000, 30000, &c) == QCD_EMPTY,
+           "nothing left to claim");
+
+    long counts[QCD_NSTATUS];
+    bcheck(qcd_store_counts(s, counts) == QCD_OK && counts[QCD_SUCCEEDED] == 1 &&
+               counts[QCD_CANCELLED] == 2 && counts[QCD_QUEUED] == 0,
+           "counts per status");
 
     /* Delete a finished job: row, result and events go. */
-    check(qcd_store_delete(s, ids[1]) == QCD_OK, "delete finished");
-    check(qcd_store_get(s, ids[1], 0, &r) == QCD_NOTFOUND, "deleted job is gone");
-    check(qcd_store_result(s, ids[1], &body, &len, etag) == QCD_NOTFOUND, "its result is gone");
-    check(qcd_store_delete(s, ids[1]) == QCD_NOTFOUND, "delete again -> NOTFOUND");
+    bcheck(qcd_store_delete(s, ids[1]) == QCD_OK, "delete finished");
+    bcheck(qcd_store_get(s, ids[1], 0, &r) == QCD_NOTFOUND, "deleted job is gone");
+    bcheck(qcd_store_result(s, ids[1], &body, &len, etag) == QCD_NOTFOUND, "its result is gone");
+    bcheck(qcd_store_delete(s, ids[1]) == QCD_NOTFOUND, "delete again -> NOTFOUND");
     qcd_claim_clear(&c);
     qcd_store_close(s);
 }
@@ -241,41 +396,51 @@ static void test_queue_protocol(void)
 static void test_fail_and_reap(void)
 {
     wipe();
-    qcd_store *s = open_db();
+    qcd_store *s = open_db(0);
     char ids[2][33];
     submit_n(s, 2, 8000000, ids);
     qcd_claim c;
     qcd_store_claim(s, "testhost:1/w0", 8100000, 30000, &c);
-    check(qcd_store_fail(s, c.id, c.token, 8100500, -5, "NaN in the model", 0.5) == QCD_OK, "fail");
+    bcheck(qcd_store_fail(s, c.id, c.token, 8100500, -5, "NaN in the model", 0.5) == QCD_OK,
+           "fail");
     qcd_job_row r;
     qcd_store_get(s, c.id, 0, &r);
-    check(r.status == QCD_FAILED && r.has_error && r.error_code == -5 &&
-              strcmp(r.error_message, "NaN in the model") == 0,
-          "failed row carries its error");
+    bcheck(r.status == QCD_FAILED && r.has_error && r.error_code == -5 && r.error_message &&
+               strcmp(r.error_message, "NaN in the model") == 0 && time_is(r.finished_at, 8100500),
+           "failed row carries its error");
     qcd_job_row_clear(&r);
+    bcheck(qcd_store_fail(s, c.id, c.token, 8100600, -5, "again", 0.5) == QCD_LOST,
+           "fail a failed job -> LOST");
     qcd_claim_clear(&c);
 
-    /* The reaper: an expired lease goes back to the queue, twice, then fails. */
+    /* The reaper: an expired lease goes back to the queue, twice, then the
+     * job fails with the lease error. On the database clock the `now`
+     * arguments are ignored (far-future ones prove it) and the lease is let
+     * expire for real. */
     int rq, fl;
     for (int attempt = 1; attempt <= 3; attempt++) {
         int64_t t = 8200000 + attempt * 100000;
-        qcd_store_claim(s, "otherhost:42/w0", t, 30000, &c);
-        check(c.attempts == attempt, "reap loop: attempt %d", c.attempts);
-        qcd_store_reap(s, t + 29999, 3, &rq, &fl);
-        check(rq == 0 && fl == 0, "lease not yet expired: nothing reaped");
-        qcd_store_reap(s, t + 30001, 3, &rq, &fl);
+        qcd_store_claim(s, "otherhost:42/w0", B.db_clock ? INT64_MAX / 4 : t, B.lease_ms, &c);
+        bcheck(c.attempts == attempt, "reap loop: attempt %d", c.attempts);
+        qcd_store_reap(s, B.db_clock ? INT64_MAX / 2 : t + B.lease_ms - 1, 3, &rq, &fl);
+        bcheck(rq == 0 && fl == 0, "lease not yet expired: nothing reaped");
+        if (B.db_clock)
+            nap((int)B.lease_ms + 150);
+        qcd_store_reap(s, t + B.lease_ms + 1, 3, &rq, &fl);
         if (attempt < 3)
-            check(rq == 1 && fl == 0, "expired lease requeued (attempt %d)", attempt);
+            bcheck(rq == 1 && fl == 0, "expired lease requeued (attempt %d)", attempt);
         else
-            check(rq == 0 && fl == 1, "expired lease after 3 attempts -> failed");
+            bcheck(rq == 0 && fl == 1, "expired lease after 3 attempts -> failed");
         int cancel;
-        check(qcd_store_heartbeat(s, c.id, c.token, t + 30002, 30000, NULL, 0, NULL, 0, &cancel) ==
-                  QCD_LOST,
-              "the old holder's heartbeat is fenced off");
+        bcheck(qcd_store_heartbeat(s, c.id, c.token, t + B.lease_ms + 2, 30000, NULL, 0, NULL, 0,
+                                   &cancel) == QCD_LOST,
+               "the old holder's heartbeat is fenced off");
         qcd_claim_clear(&c);
     }
     qcd_store_get(s, ids[1], 0, &r);
-    check(r.status == QCD_FAILED && r.error_code == -1000, "reaped job failed with a lease error");
+    bcheck(r.status == QCD_FAILED && r.has_error && r.error_code == QCD_ERR_LEASE &&
+               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times") == 0,
+           "reaped job failed with a lease error (%s)", r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
     qcd_store_close(s);
 }
@@ -283,9 +448,9 @@ static void test_fail_and_reap(void)
 static void test_orphans(void)
 {
     wipe();
-    qcd_store *s = open_db();
-    char ids[3][33];
-    submit_n(s, 3, 9000000, ids);
+    qcd_store *s = open_db(0);
+    char ids[4][33];
+    submit_n(s, 4, 9000000, ids);
 
     pid_t child = fork();
     if (child == 0)
@@ -296,23 +461,44 @@ static void test_orphans(void)
     snprintf(dead, sizeof dead, "testhost:%ld/w0", (long)child);
     snprintf(mine, sizeof mine, "testhost:%ld/w1", (long)getpid());
     snprintf(alive, sizeof alive, "testhost:%ld/w0", (long)getppid());
-    qcd_claim c[3];
+    qcd_claim c[4];
     qcd_store_claim(s, dead, 9100000, 600000, &c[0]);
     qcd_store_claim(s, mine, 9100000, 600000, &c[1]);
     qcd_store_claim(s, alive, 9100000, 600000, &c[2]);
+    qcd_store_claim(s, "inst-z/w0", 9100000, 600000, &c[3]); /* --instance: no pid */
     int rq = -1;
-    check(qcd_store_requeue_orphans(s, "otherhost", 9100001, 5, &rq) == QCD_OK && rq == 0,
-          "orphans of another host are left alone");
-    check(qcd_store_requeue_orphans(s, "testhost", 9100001, 5, &rq) == QCD_OK && rq == 2,
-          "a dead pid's and this pid's jobs are requeued (%d)", rq);
+    bcheck(qcd_store_requeue_orphans(s, "otherhost", 9100001, 5, &rq) == QCD_OK && rq == 0,
+           "orphans of another host are left alone");
+    bcheck(qcd_store_requeue_orphans(s, "testhost", 9100001, 5, &rq) == QCD_OK && rq == 2,
+           "a dead pid's and this pid's jobs are requeued (%d)", rq);
     qcd_job_row r;
     qcd_store_get(s, c[2].id, 0, &r);
-    check(r.status == QCD_RUNNING, "a live process keeps its job");
+    bcheck(r.status == QCD_RUNNING, "a live process keeps its job");
+    qcd_job_row_clear(&r);
+    qcd_store_get(s, c[3].id, 0, &r);
+    bcheck(r.status == QCD_RUNNING, "an owner without host:pid is left to the reaper");
     qcd_job_row_clear(&r);
     qcd_store_get(s, c[0].id, 0, &r);
-    check(r.status == QCD_QUEUED && r.attempts == 1, "orphan queued with its attempt counted");
+    bcheck(r.status == QCD_QUEUED && r.attempts == 1, "orphan queued with its attempt counted");
     qcd_job_row_clear(&r);
-    for (int i = 0; i < 3; i++)
+    int cancel;
+    bcheck(qcd_store_renew(s, c[0].id, c[0].token, 9100002, 30000, &cancel) == QCD_LOST,
+           "the orphan's old lease is fenced off");
+
+    /* An orphan that already had max_attempts claims fails with the lease
+     * error instead. */
+    qcd_claim_clear(&c[0]);
+    qcd_store_claim(s, dead, 9200000, 600000, &c[0]); /* attempt 2 of the same job */
+    bcheck(c[0].attempts == 2, "orphan reclaimed: attempt 2");
+    bcheck(qcd_store_requeue_orphans(s, "testhost", 9200001, 2, &rq) == QCD_OK && rq == 0,
+           "an orphan at max_attempts is not requeued");
+    qcd_store_get(s, c[0].id, 0, &r);
+    bcheck(r.status == QCD_FAILED && r.error_code == QCD_ERR_LEASE && r.error_message &&
+               strcmp(r.error_message, "the job was orphaned 2 times") == 0,
+           "an orphan at max_attempts fails with the lease error (%s)",
+           r.error_message ? r.error_message : "-");
+    qcd_job_row_clear(&r);
+    for (int i = 0; i < 4; i++)
         qcd_claim_clear(&c[i]);
     qcd_store_close(s);
 }
@@ -326,7 +512,7 @@ static char claim_ids[NCLAIM][33];
 static void *claimer(void *arg)
 {
     int me = (int)(long)arg;
-    qcd_store *s = open_db();
+    qcd_store *s = open_db(0);
     if (!s)
         return NULL;
     char owner[64];
@@ -351,7 +537,8 @@ static void *claimer(void *arg)
 static void test_concurrent_claims(void)
 {
     wipe();
-    qcd_store *s = open_db();
+    memset(claimed_by, 0, sizeof claimed_by);
+    qcd_store *s = open_db(0);
     submit_n(s, NCLAIM, 10000000, claim_ids);
     qcd_store_close(s);
     pthread_t th[NTHREADS];
@@ -362,12 +549,152 @@ static void test_concurrent_claims(void)
     int once = 0;
     for (int i = 0; i < NCLAIM; i++)
         once += claimed_by[i] == 1;
-    check(once == NCLAIM, "%d threads: each of %d jobs claimed exactly once (%d)", NTHREADS, NCLAIM,
-          once);
-    s = open_db();
+    bcheck(once == NCLAIM, "%d connections: each of %d jobs claimed exactly once (%d)", NTHREADS,
+           NCLAIM, once);
+    s = open_db(0);
     long counts[QCD_NSTATUS];
     qcd_store_counts(s, counts);
-    check(counts[QCD_SUCCEEDED] == NCLAIM, "all %d succeeded", NCLAIM);
+    bcheck(counts[QCD_SUCCEEDED] == NCLAIM, "all %d succeeded", NCLAIM);
+    qcd_store_close(s);
+}
+
+static void contract(void)
+{
+    test_migrations();
+    test_submit_list();
+    test_queue_protocol();
+    test_fail_and_reap();
+    test_orphans();
+    test_concurrent_claims();
+}
+
+/* ============================ SQLite section ============================== */
+
+/* A newer schema: a new file with a future user_version. */
+static const char *sqlite_newer(char *buf, size_t len)
+{
+    snprintf(buf, len, "%s/newer.db", dir);
+    sql_on(buf, "PRAGMA user_version = 999");
+    return buf;
+}
+
+static void sqlite_newer_done(void) {}
+
+static void sqlite_file_faults(void)
+{
+    /* A file that is not a SQLite database is refused, with what to do. */
+    char path[400];
+    snprintf(path, sizeof path, "%s/garbage.db", dir);
+    FILE *f = fopen(path, "w");
+    for (int i = 0; f && i < 512; i++)
+        fputs("not a database ", f);
+    if (f)
+        fclose(f);
+    char err[512] = "";
+    qcd_store *s = qcd_store_open(path, 1, 1000, err, sizeof err);
+    bcheck(s == NULL && strstr(err, "not a qcard database") != NULL,
+           "a file that is not a database is refused (%s)", err);
+    qcd_store_close(s);
+}
+
+static void run_sqlite(void)
+{
+    B.name = "sqlite";
+    snprintf(B.url, sizeof B.url, "%s/test.db", dir);
+    B.db_clock = 0;
+    B.lease_ms = 30000;
+    B.client = sqlite3_client;
+    B.wipe_sql = "PRAGMA foreign_keys = ON; DELETE FROM jobs";
+    B.newer = sqlite_newer;
+    B.newer_done = sqlite_newer_done;
+    contract();
+    sqlite_file_faults();
+}
+
+/* ========================== PostgreSQL section ============================ */
+
+/* A newer schema: a future row in qcar_schema of the same database. */
+static const char *pg_newer(char *buf, size_t len)
+{
+    (void)buf, (void)len;
+    sql("INSERT INTO qcar_schema (version, name) VALUES (999, 'future')");
+    return B.url;
+}
+
+static void pg_newer_done(void)
+{
+    sql("DELETE FROM qcar_schema WHERE version = 999");
+}
+
+static void *migrator(void *arg)
+{
+    qcd_store *s = open_db(1);
+    *(int *)arg = s != NULL;
+    qcd_store_close(s);
+    return NULL;
+}
+
+/* Before the contract, on the empty database: several instances start at
+ * once and migrate it (under the transaction-scoped advisory lock). */
+static void pg_racing_migrations(void)
+{
+    pthread_t th[4];
+    int ok[4] = {0};
+    for (int i = 0; i < 4; i++)
+        pthread_create(&th[i], NULL, migrator, &ok[i]);
+    for (int i = 0; i < 4; i++)
+        pthread_join(th[i], NULL);
+    bcheck(ok[0] && ok[1] && ok[2] && ok[3], "4 connections migrate an empty database at once");
+    qcd_store *s = open_db(1);
+    int v = -1;
+    bcheck(s && qcd_store_ping(s, &v) == QCD_OK && v == 2, "schema version 2 (%d)", v);
+    qcd_store_close(s);
+}
+
+static void pg_reconnect(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[1][33];
+    submit_n(s, 1, 0, ids);
+    /* The server drops every qcard connection (as in a restart). */
+    sql("SELECT pg_terminate_backend(pid) FROM pg_stat_activity WHERE application_name = 'qcard'");
+    qcd_job_row r;
+    bcheck(qcd_store_get(s, ids[0], 0, &r) == QCD_OK, "a read after the drop reconnects");
+    qcd_job_row_clear(&r);
+    sql("SELECT pg_terminate_backend(pid) FROM pg_stat_activity WHERE application_name = 'qcard'");
+    qcd_claim c;
+    bcheck(qcd_store_claim(s, "inst-r/w0", 0, 30000, &c) == QCD_OK,
+           "a write transaction after the drop reconnects (its BEGIN is re-sent)");
+    qcd_claim_clear(&c);
+    qcd_store_close(s);
+}
+
+static void run_pg(const char *url)
+{
+    B.name = "pg";
+    snprintf(B.url, sizeof B.url, "%s", url);
+    B.db_clock = 1;
+    B.lease_ms = 300;
+    B.client = psql_client;
+    B.wipe_sql = "DELETE FROM jobs";
+    B.newer = pg_newer;
+    B.newer_done = pg_newer_done;
+    pg_racing_migrations();
+    contract();
+    pg_reconnect();
+}
+
+/* ============================ both, and neither ============================ */
+
+static void test_unservable_uri(void)
+{
+    /* A postgresql:// URI that cannot be served (no such server; or a build
+     * without PostgreSQL) is refused with a message that says PostgreSQL. */
+    char err[512] = "";
+    qcd_store *s =
+        qcd_store_open("postgresql:///nosuchdb_qcar?host=/nonexistent", 0, 100, err, sizeof err);
+    check(!s && strstr(err, "PostgreSQL") != NULL, "unservable postgresql:// URI: %s", err);
     qcd_store_close(s);
 }
 
@@ -391,26 +718,54 @@ static void test_util(void)
     check(qcd_secure_equal("tok", "tok") && !qcd_secure_equal("tok", "tok2") &&
               !qcd_secure_equal("", "x"),
           "token comparison");
+    /* The number is stored in databases and named by the API: never renumber. */
+    check(QCD_ERR_LEASE == -1000, "QCD_ERR_LEASE is -1000");
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
-    snprintf(dir, sizeof dir, "/tmp/qcar-store-XXXXXX");
-    if (!mkdtemp(dir)) {
-        perror("mkdtemp");
-        return 1;
+    int want_sqlite = argc < 2, want_pg = argc < 2;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "sqlite") == 0)
+            want_sqlite = 1;
+        else if (strcmp(argv[i], "pg") == 0)
+            want_pg = 2; /* asked for: skip (77) without a URL */
+        else {
+            fprintf(stderr, "usage: test_store [sqlite] [pg]\n");
+            return 2;
+        }
     }
-    snprintf(dbpath, sizeof dbpath, "%s/test.db", dir);
+    const char *url = getenv("QCAR_TEST_PG_URL");
+    if (!url || !*url) {
+        if (want_pg == 2 && !want_sqlite) {
+            printf("SKIP: QCAR_TEST_PG_URL is not set (tests/pg/run.sh sets it)\n");
+            return 77;
+        }
+        if (want_pg)
+            printf("pg: skipped (QCAR_TEST_PG_URL is not set; tests/pg/run.sh sets it)\n");
+        want_pg = 0;
+    }
+
     test_util();
-    test_migrations();
-    test_submit_list();
-    test_queue_protocol();
-    test_fail_and_reap();
-    test_orphans();
-    test_concurrent_claims();
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0)
-        printf("could not remove %s\n", dir);
+    test_unservable_uri();
+    if (want_sqlite) {
+        snprintf(dir, sizeof dir, "/tmp/qcar-store-XXXXXX");
+        if (!mkdtemp(dir)) {
+            perror("mkdtemp");
+            return 1;
+        }
+        int before = qct_passed + qct_failed;
+        run_sqlite();
+        printf("sqlite: %d checks\n", qct_passed + qct_failed - before);
+        char cmd[300];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        if (system(cmd) != 0)
+            printf("could not remove %s\n", dir);
+    }
+    if (want_pg) {
+        int before = qct_passed + qct_failed;
+        run_pg(url);
+        printf("pg: %d checks\n", qct_passed + qct_failed - before);
+    }
     return check_summary("store");
 }
