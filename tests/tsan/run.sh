@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The concurrency tests under ThreadSanitizer: tests/tsan/run.sh [BUILD_DIR]
 # (a clang QCAR_SANITIZER=thread build, default build-tsan). Runs the store's
-# concurrent-claim test and the pipeline's thread-pool tests under ctest, then
+# contract suite (its concurrent claims from four connections; on SQLite, and
+# on PostgreSQL too when QCAR_TEST_PG_URL is set) and the pipeline's
+# thread-pool tests under ctest, then
 # tsan.test.mjs: the TSan-built daemon with 2 workers, 2 compute threads and
 # 2 HTTP threads under concurrent polling, cancels, deletes, an evaluate,
 # a SIGTERM mid-job and a restart. Any TSan report fails the run.
