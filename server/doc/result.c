@@ -23,6 +23,7 @@
 
 #include "jobspec.h"
 #include "jsonw.h"
+#include "sbuf.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 
@@ -263,32 +264,8 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
 
 /* ---- CSV ------------------------------------------------------------------- */
 
-typedef struct csvbuf {
-    char *s;
-    size_t n, cap;
-    int bad;
-} csvbuf;
-
-static void csv_put(csvbuf *b, const char *p, size_t n)
-{
-    if (b->bad)
-        return;
-    if (b->n + n + 1 > b->cap) {
-        size_t cap = b->cap ? 2 * b->cap : 4096;
-        while (cap < b->n + n + 1)
-            cap *= 2;
-        char *t = realloc(b->s, cap);
-        if (!t) {
-            b->bad = 1;
-            return;
-        }
-        b->s = t;
-        b->cap = cap;
-    }
-    memcpy(b->s + b->n, p, n);
-    b->n += n;
-    b->s[b->n] = 0;
-}
+typedef qcd_sbuf csvbuf;
+#define csv_put qcd_sbuf_put
 
 static void csv_value(csvbuf *b, const json_t *v, int first)
 {
@@ -347,9 +324,5 @@ char *qc_pareto_csv(const json_t *doc)
         }
         csv_put(&b, "\r\n", 2);
     }
-    if (b.bad) {
-        free(b.s);
-        return NULL;
-    }
-    return b.s;
+    return qcd_sbuf_take(&b, NULL);
 }

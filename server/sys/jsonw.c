@@ -3,6 +3,7 @@
  * emit: results, job resources, problem documents, stored specs).
  */
 #include "jsonw.h"
+#include "sbuf.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -16,32 +17,8 @@
  * round-trip exactly, and keep a ".0" when integral so that they stay reals.
  * Keys keep jansson's insertion order, so equal values give equal bytes. */
 
-typedef struct sbuf {
-    char *s;
-    size_t n, cap;
-    int bad;
-} sbuf;
-
-static void sb_put(sbuf *b, const char *p, size_t n)
-{
-    if (b->bad)
-        return;
-    if (b->n + n + 1 > b->cap) {
-        size_t cap = b->cap ? b->cap : 4096;
-        while (cap < b->n + n + 1)
-            cap *= 2;
-        char *t = realloc(b->s, cap);
-        if (!t) {
-            b->bad = 1;
-            return;
-        }
-        b->s = t;
-        b->cap = cap;
-    }
-    memcpy(b->s + b->n, p, n);
-    b->n += n;
-    b->s[b->n] = 0;
-}
+typedef qcd_sbuf sbuf;
+#define sb_put qcd_sbuf_put
 
 static void sb_str(sbuf *b, const char *p, size_t n)
 {
@@ -187,11 +164,7 @@ char *qcd_json_dumpf(const json_t *v, int flags)
     sbuf b = {0};
     sb_value(&b, v, (flags & QCD_JSON_PRETTY) != 0, 0);
     sb_put(&b, "\n", 1);
-    if (b.bad) {
-        free(b.s);
-        return NULL;
-    }
-    return b.s;
+    return qcd_sbuf_take(&b, NULL);
 }
 
 json_t *qcd_json_real(double x)
