@@ -572,7 +572,7 @@ components:
             errors: {minItems: 1}
     Progress:
       type: object
-      required: [phase, fraction, simulations, budget]
+      required: [phase, fraction, simulations, budget, eta_seconds]
       additionalProperties: false
       properties:
         phase:
@@ -581,6 +581,13 @@ components:
         fraction: {type: number, minimum: 0, maximum: 1}
         simulations: {type: integer, minimum: 0}
         budget: {type: [integer, 'null'], minimum: 0}
+        eta_seconds:
+          type: [number, 'null']
+          minimum: 0
+          description: |
+            Seconds left at the rate so far, run_seconds x (1 - fraction) / fraction, while the
+            job runs and is at least 2 % done; null otherwise. The plan (budget) can still shrink
+            when the deterministic PSO stops on its tolerance, which shortens the run.
     JobError:
       type: object
       required: [code, message]

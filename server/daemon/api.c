@@ -249,6 +249,11 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     json_object_set_new(p, "simulations", json_integer(r->progress.simulations));
     json_object_set_new(p, "budget",
                         r->progress.budget >= 0 ? json_integer(r->progress.budget) : json_null());
+    double f = r->progress.fraction;
+    json_object_set_new(p, "eta_seconds",
+                        r->status == QCD_RUNNING && f >= 0.02 && f < 1 && r->run_seconds > 0
+                            ? qcd_json_real(r->run_seconds * (1 - f) / f)
+                            : json_null());
     json_object_set_new(j, "progress", p);
     json_object_set_new(j, "created_at", time_or_null(r->created_at));
     json_object_set_new(j, "started_at", time_or_null(r->started_at));

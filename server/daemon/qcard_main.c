@@ -85,7 +85,7 @@ static const option options[] = {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: qcard [options]\n\nqcar's HTTP/JSON service: jobs in a SQLite queue, "
+    fprintf(f, "usage: qcard [options]\n\nqcar's HTTP/JSON service: jobs in a database queue (SQLite or PostgreSQL), "
                "run by worker threads.\n\n");
     for (size_t i = 0; i < NOPTIONS; i++)
         fprintf(f, "  %-14s %-18s %s\n", options[i].flag, options[i].env, options[i].help);

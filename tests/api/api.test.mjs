@@ -362,7 +362,15 @@ describe('qcard', () => {
       running = await submit(c, LONG);
       await waitMidRun(c, running.id);
       queued = await submit(c, ZDT); // one worker: waits behind the long job
-      assert.equal((await c.get(`/api/v1/jobs/${queued.id}`)).body.status, 'queued');
+      const q = (await c.get(`/api/v1/jobs/${queued.id}`)).body;
+      assert.equal(q.status, 'queued');
+      assert.equal(q.progress.eta_seconds, null, 'no ETA before it runs');
+      // A running job past 2 % has an ETA at its rate so far.
+      const r0 = await waitFor(c, running.id, (x) => terminal(x) || (x.progress.fraction >= 0.05 && x.run_seconds > 0));
+      if (r0.status === 'running') {
+        const f = r0.progress.fraction;
+        assert.ok(Math.abs(r0.progress.eta_seconds - r0.run_seconds * (1 - f) / f) < 1e-9, JSON.stringify(r0.progress));
+      }
       const r = await c.get(`/api/v1/jobs/${queued.id}/result`);
       assert.equal(r.status, 409);
       assert.match(r.body.type, /job-not-finished/);
