@@ -700,7 +700,19 @@ components:
           $ref: 'job.schema.json'
         design: {$ref: '#/components/schemas/Design'}
         taylor: {type: boolean, default: true}
-        mc: {type: integer, minimum: 0, maximum: 2000, default: 0}
+        mc:
+          type: integer
+          minimum: 0
+          maximum: 2000
+          default: 0
+          description: Monte Carlo samples, 0 or 2..2000 (submit a job for more).
+        series:
+          type: boolean
+          default: false
+          description: |
+            Time histories at the mean parameters (weighted seat acceleration, working space,
+            tyre force, road; at most 2048 samples each) and the road's PSD against its ISO 8608
+            class band: the eval document's `series`.
     Evaluation:
       description: qc_eval_to_json (server/doc/result.h), the same document `qcar eval` prints.
       $ref: 'result.schema.json#/$defs/eval'

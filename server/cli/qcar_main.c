@@ -192,11 +192,13 @@ static int parse_design(const char *s, json_t *design)
 static int cmd_eval(int argc, char **argv)
 {
     const char *path = NULL, *design = NULL;
-    int taylor = 0, threads = 1;
+    int taylor = 0, series = 0, threads = 1;
     long long mc = 0;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "--taylor") == 0) {
             taylor = 1;
+        } else if (strcmp(argv[i], "--series") == 0) {
+            series = 1;
         } else if (strcmp(argv[i], "--design") == 0 && i + 1 < argc) {
             design = argv[++i];
         } else if (strcmp(argv[i], "--mc") == 0 && i + 1 < argc) {
@@ -244,8 +246,8 @@ static int cmd_eval(int argc, char **argv)
         json_decref(dv);
         return 1;
     }
-    json_t *req = json_pack("{s:o,s:o,s:b,s:I}", "job", jobdoc, "design", dv, "taylor", taylor,
-                            "mc", (json_int_t)mc);
+    json_t *req = json_pack("{s:o,s:o,s:b,s:I,s:b}", "job", jobdoc, "design", dv, "taylor",
+                            taylor, "mc", (json_int_t)mc, "series", series);
     qc_evalreq er;
     const qc_eval_limits lim = QC_EVAL_LIMITS_CLI;
     if (!req)
@@ -268,6 +270,12 @@ static int cmd_eval(int argc, char **argv)
         return 2;
     }
     json_t *doc = qc_eval_to_json(&er.job, &res, er.taylor, er.mc);
+    if (doc && er.series && qc_eval_add_series(doc, &er, &err) != QC_OK) {
+        fprintf(stderr, "qcar: %s\n", err.message);
+        json_decref(doc);
+        qc_evalreq_clear(&er);
+        return 2;
+    }
     print_json(doc);
     json_decref(doc);
     qc_evalreq_clear(&er);
@@ -375,11 +383,13 @@ static const command commands[] = {
      "with its value (defaults filled in) and the conventions in force. On errors print\n"
      "{\"errors\": [{path, message}]} on stdout, one line per error on stderr, exit 2.\n"},
     {"eval", cmd_eval,
-     "eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N] [--threads N]",
+     "eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N] [--series] [--threads N]",
      "Evaluate one design against the job's settings (road, model, deviations) and print\n"
      "its eval document: the deterministic a_w and ws_max at the mean parameters, with\n"
      "--taylor the first-order Taylor moments, with --mc N an N-sample Monte Carlo\n"
-     "(N = 0 or 2..1000000; the job's sampling and seed). Design names not given keep the\n"
+     "(N = 0 or 2..1000000; the job's sampling and seed), with --series the time histories\n"
+     "(weighted seat acceleration, working space, tyre force, road; at most 2048 samples\n"
+     "each) and the road's PSD against its ISO 8608 class. Design names not given keep the\n"
      "job's nominal value. The request is the one POST /api/v1/evaluate takes, so the same\n"
      "request prints the same bytes from both (the API caps mc at 2000).\n"},
     {"run", cmd_run, "run JOB.json [--threads N] [--quiet]",

@@ -819,6 +819,11 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
                                 err.message[0] ? err.message : qc_strerror(rc), e, NULL);
     }
     json_t *out = qc_eval_to_json(&req.job, &d, req.taylor, req.mc);
+    if (out && req.series && qc_eval_add_series(out, &req, &err) != QC_OK) {
+        json_decref(out);
+        qc_evalreq_clear(&req);
+        return qcd_http_problem(rq, 500, "internal", NULL, err.message, NULL, NULL);
+    }
     qc_evalreq_clear(&req);
     return qcd_http_send_json(rq, 200, out, NULL);
 }

@@ -8,6 +8,8 @@
 #include <string.h>
 
 #include "qc_limits.h"
+#include "result.h"
+#include "series.h"
 
 static const char *const design_names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 
@@ -43,10 +45,10 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
     json_object_foreach((json_t *)doc, key, v)
     {
         if (strcmp(key, "job") && strcmp(key, "design") && strcmp(key, "taylor") &&
-            strcmp(key, "mc")) {
+            strcmp(key, "mc") && strcmp(key, "series")) {
             char path[128];
             snprintf(path, sizeof path, "/%.100s", key);
-            qc_spec_errors_add(errs, path, "unknown field (job, design, taylor, mc)");
+            qc_spec_errors_add(errs, path, "unknown field (job, design, taylor, mc, series)");
         }
     }
     const json_t *jv = json_object_get(doc, "job");
@@ -92,6 +94,11 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
         qc_spec_errors_add(errs, "/taylor", "must be a boolean");
     else if (tv)
         out->taylor = json_is_true(tv);
+    const json_t *sv = json_object_get(doc, "series");
+    if (sv && !json_is_boolean(sv))
+        qc_spec_errors_add(errs, "/series", "must be a boolean");
+    else if (sv)
+        out->series = json_is_true(sv);
     const json_t *mv = json_object_get(doc, "mc");
     if (mv && !json_is_integer(mv)) {
         qc_spec_errors_add(errs, "/mc", "must be an integer");
@@ -105,7 +112,8 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
     }
     if (errs->n == 0) {
         double steps = (double)qc_job_steps(&out->job);
-        double work = steps * (1.0 + (out->taylor ? 15.0 : 0.0) + (double)out->mc);
+        double work = steps * (1.0 + (out->taylor ? 15.0 : 0.0) + (double)out->mc +
+                               (out->series ? 1.0 : 0.0));
         if (work > lim->max_work)
             qc_spec_errors_add(errs, "",
                                "too much work for evaluate: %.3g simulated time steps (limit "
@@ -124,4 +132,17 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
         return -1;
     }
     return 0;
+}
+
+int qc_eval_add_series(json_t *doc, const qc_evalreq *r, qc_error *err)
+{
+    qc_series s;
+    int rc = qc_series_compute(&r->job, r->design, QC_EVAL_SERIES_POINTS, &s, err);
+    if (rc != QC_OK)
+        return rc;
+    json_t *v = qc_series_to_json(&s);
+    qc_series_free(&s);
+    if (!v || json_object_set_new(doc, "series", v) != 0)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the series");
+    return QC_OK;
 }

@@ -6,12 +6,14 @@
  * document (schema/openapi.yaml, EvaluateRequest):
  *
  *   { "job": {…any job document…}, "design": {"css": V, "kss": V, "cs1": V,
- *     "ks1": V}, "taylor": true, "mc": 0 }
+ *     "ks1": V}, "taylor": true, "mc": 0, "series": false }
  *
  * Every field is optional: the job defaults to the paper's case, the design
  * to the job's nominal design (names not given keep their nominal value),
- * taylor to true, mc (Monte Carlo samples) to 0. `qcar eval JOB
- * [--design …] [--taylor] [--mc N]` builds the same document from its
+ * taylor to true, mc (Monte Carlo samples) to 0, series (time histories and
+ * the road spectrum at the mean parameters, at most QC_EVAL_SERIES_POINTS
+ * samples per signal; series.h) to false. `qcar eval JOB [--design …]
+ * [--taylor] [--mc N] [--series]` builds the same document from its
  * arguments (taylor false unless --taylor).
  *
  * The limits are the caller's, because the daemon evaluates on an HTTP
@@ -25,6 +27,7 @@
 
 #include "job.h"
 #include "jobspec.h"
+#include "qc_error.h"
 
 typedef struct qc_eval_limits {
     long max_mc;     /* Monte Carlo samples: 0, or 2..max_mc */
@@ -37,11 +40,16 @@ typedef struct qc_eval_limits {
 /* qcar eval: the job's own limits (qc_limits.h). */
 #define QC_EVAL_LIMITS_CLI ((qc_eval_limits){QC_MAX_MC_SAMPLES, INFINITY, INFINITY})
 
+/* Samples per signal of "series" (every k-th of the record): ~100 KB of
+ * JSON per signal at most. */
+#define QC_EVAL_SERIES_POINTS 2048
+
 typedef struct qc_evalreq {
     qc_job job; /* owns its arrays: qc_evalreq_clear */
     double design[QC_NDESIGN];
     int taylor;
     long mc;
+    int series;
 } qc_evalreq;
 
 /* Parse and validate doc (borrowed) under lim. Returns 0 and fills *out (free
@@ -52,5 +60,9 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
                          qc_spec_errors *errs);
 
 void qc_evalreq_clear(qc_evalreq *r);
+
+/* Compute the request's series and set it as "series" in the eval document
+ * doc. QC_OK, or the error of qc_series_compute in err. */
+int qc_eval_add_series(json_t *doc, const qc_evalreq *r, qc_error *err);
 
 #endif

@@ -326,3 +326,28 @@ char *qc_pareto_csv(const json_t *doc)
     }
     return qcd_sbuf_take(&b, NULL);
 }
+
+json_t *qc_series_to_json(const qc_series *s)
+{
+    jb b = jb_new();
+    jb_set(&b, "dt", qcd_json_real(s->dt));
+    jb_set(&b, "t", jreals(s->t, s->n));
+    jb_set(&b, "road", jreals(s->xi, s->n));
+    jb_set(&b, "aw_wk", jreals(s->aw, s->n));
+    jb_set(&b, "seat", jreals(s->seat, s->n));
+    jb_set(&b, "ws", jreals(s->ws, s->n));
+    jb_set(&b, "tyre_force", jreals(s->tyre, s->n));
+    jb_set(&b, "aw", qcd_json_real(s->aw_rms));
+    jb_set(&b, "ws_max", qcd_json_real(s->ws_max));
+    if (s->npsd) {
+        jb p = jb_new();
+        jb_set(&p, "n", jreals(s->n_psd, s->npsd));
+        jb_set(&p, "gd", jreals(s->gd, s->npsd));
+        jb_set(&p, "class_lower", jreals(s->gd_lo, s->npsd));
+        jb_set(&p, "class_upper", jreals(s->gd_hi, s->npsd));
+        jb_set(&b, "road_psd", jb_take(&p));
+    } else {
+        jb_set(&b, "road_psd", json_null());
+    }
+    return jb_take(&b);
+}

@@ -9,6 +9,7 @@
 
 #include "job.h"
 #include "pipeline.h"
+#include "series.h"
 
 typedef struct qc_cost {
     long simulations;
@@ -27,6 +28,11 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
  * "taylor" only when taylor != 0, "monte_carlo" only when mc > 0. New
  * reference, NULL when out of memory. */
 json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
+
+/* The "series" object of an eval document (series.h): {dt, t, road, aw_wk,
+ * seat, ws, tyre_force, aw, ws_max, road_psd: {n, gd, class_lower,
+ * class_upper} or null}. New reference, NULL when out of memory. */
+json_t *qc_series_to_json(const qc_series *s);
 
 /* The Pareto front of a result document (doc, borrowed) as CSV: a header
  * row with units, then one row per front point in the document's order.

@@ -436,6 +436,25 @@ describe('qcard', () => {
         { input: JSON.stringify(job) }).toString();
       assert.equal(r.text, out);
     });
+    it('series: time histories and the road PSD, bounded, consistent with the evaluation', async () => {
+      const job = { road: { duration: 3 } };
+      const r = await c.post('/api/v1/evaluate', { json: { job, taylor: false, series: true } });
+      assert.equal(r.status, 200, r.text.slice(0, 300));
+      const s = r.body.series;
+      assert.ok(s.t.length <= 2048 && s.t.length > 1000, `${s.t.length} samples`);
+      for (const k of ['road', 'aw_wk', 'seat', 'ws', 'tyre_force']) assert.equal(s[k].length, s.t.length, k);
+      assert.ok(Math.abs(s.aw - r.body.aw) <= 1e-9 * r.body.aw, 'series a_w = the evaluation\'s');
+      const wsKept = Math.max(...s.ws.map(Math.abs));
+      assert.ok(wsKept <= s.ws_max * (1 + 1e-12) && wsKept > 0.9 * s.ws_max, `${wsKept} vs ${s.ws_max}`);
+      assert.equal(s.road_psd.n.length, 200);
+      assert.ok(s.road_psd.gd.every((g, i) => s.road_psd.class_lower[i] < g && g < s.road_psd.class_upper[i]), 'class C inside its band');
+      const qcar = path.join(path.dirname(QCARD), 'qcar');
+      const out = execFileSync(qcar, ['eval', '-', '--series'], { input: JSON.stringify(job), maxBuffer: 1 << 26 }).toString();
+      assert.equal(out, (await c.post('/api/v1/evaluate', { json: { job, taylor: false, series: true } })).text, 'same bytes as qcar eval --series');
+      const bad = await c.post('/api/v1/evaluate', { json: { series: 'yes' } });
+      assert.equal(bad.status, 400);
+      assert.ok(bad.body.errors.some((e) => e.path === '/series'));
+    });
     it('caps the road actually built, explicit lines included (400 before any work)', async () => {
       // 20,000 explicit lines over 200 s would be 4e9 line-steps on an HTTP thread.
       const lines = Array.from({ length: 20000 }, (_, i) => ({ n: 0.011 + i * 1e-4, amplitude: 1e-4, phase: 0 }));
