@@ -47,7 +47,8 @@ static int road_psd(const qc_job *job, qc_series *s)
         double f;
         if (r->nlines) {
             f = r->lines[i].n;
-            double dn = i + 1 < n ? fabs(r->lines[i + 1].n - f) : (i ? fabs(f - r->lines[i - 1].n) : f);
+            double dn =
+                i + 1 < n ? fabs(r->lines[i + 1].n - f) : (i ? fabs(f - r->lines[i - 1].n) : f);
             s->gd[i] = dn > 0 ? r->lines[i].amplitude * r->lines[i].amplitude / (c * dn) : NAN;
         } else {
             f = r->psd.n_min * pow(r->psd.n_max / r->psd.n_min, (double)i / (double)(n - 1));
@@ -79,7 +80,10 @@ int qc_series_compute(const qc_job *job, const double design[QC_NDESIGN], size_t
         rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the series");
         goto done;
     }
-    qc_history hist = {.z1 = h, .zs = h + full, .zc = h + 2 * full, .zc_ddot = h + 3 * full,
+    qc_history hist = {.z1 = h,
+                       .zs = h + full,
+                       .zc = h + 2 * full,
+                       .zc_ddot = h + 3 * full,
                        .zc_ddot_wk = h + 4 * full};
     double mu[QC_NX], sd[QC_NX];
     qc_uq_mean_std(job, design, mu, sd);
@@ -114,7 +118,8 @@ int qc_series_compute(const qc_job *job, const double design[QC_NDESIGN], size_t
         out->aw[j] = hist.zc_ddot_wk[i];
         out->seat[j] = hist.zc_ddot[i];
         out->ws[j] = hist.zs[i] - hist.z1[i] - s;
-        out->tyre[j] = mu[QC_X_KP1] * (m.road.xi[i] - hist.z1[i]) + m.cp1 * (m.road.xidot[i] - z1dot);
+        out->tyre[j] =
+            mu[QC_X_KP1] * (m.road.xi[i] - hist.z1[i]) + m.cp1 * (m.road.xidot[i] - z1dot);
     }
     rc = road_psd(job, out);
     if (rc != QC_OK)

@@ -17,15 +17,15 @@
 #include "qc_error.h"
 
 typedef struct qc_series {
-    size_t n;      /* samples kept */
-    double dt;     /* spacing of the kept samples, s */
-    double *t;     /* s */
-    double *xi;    /* road elevation under the tyre, m */
-    double *aw;    /* W_k-weighted seat acceleration, m/s^2 (the signal whose RMS is a_w) */
-    double *seat;  /* seat acceleration, unweighted, m/s^2 */
-    double *ws;    /* working space, m, signed, about the job's ws_reference: the
-                      constraint is |ws| <= ws_crit, and max |ws| = ws_max */
-    double *tyre;  /* dynamic tyre force kp1 (xi - z1) + cp1 (xi' - z1'), N */
+    size_t n;              /* samples kept */
+    double dt;             /* spacing of the kept samples, s */
+    double *t;             /* s */
+    double *xi;            /* road elevation under the tyre, m */
+    double *aw;            /* W_k-weighted seat acceleration, m/s^2 (the signal whose RMS is a_w) */
+    double *seat;          /* seat acceleration, unweighted, m/s^2 */
+    double *ws;            /* working space, m, signed, about the job's ws_reference: the
+                              constraint is |ws| <= ws_crit, and max |ws| = ws_max */
+    double *tyre;          /* dynamic tyre force kp1 (xi - z1) + cp1 (xi' - z1'), N */
     double aw_rms, ws_max; /* of the whole record (not of the kept samples) */
 
     /* The road's displacement PSD: on a log grid of the job's band for a
@@ -36,8 +36,8 @@ typedef struct qc_series {
      * class's geometric mean / 2 and x 2 at n0 (its neighbours' means), with
      * the job's slopes. */
     size_t npsd;
-    double *n_psd;                 /* spatial frequency, cycles/m */
-    double *gd, *gd_lo, *gd_hi;    /* m^3 */
+    double *n_psd;              /* spatial frequency, cycles/m */
+    double *gd, *gd_lo, *gd_hi; /* m^3 */
 } qc_series;
 
 /* Simulate design (QC_NDESIGN values) on job's road; max_points >= 2. On

@@ -247,8 +247,15 @@ enum MHD_Result qcd_static_serve(const qcd_static *s, qcd_request *rq)
     make_etag(&stt, gz, etag);
     /* no-cache: the browser revalidates every time and gets 304 while the
      * file is unchanged (the page's files are not versioned by name). */
-    const char *hdr[] = {"Cache-Control", "no-cache", "ETag", etag, "Vary", "Accept-Encoding",
-                         gz ? "Content-Encoding" : NULL, "gzip", NULL};
+    const char *hdr[] = {"Cache-Control",
+                         "no-cache",
+                         "ETag",
+                         etag,
+                         "Vary",
+                         "Accept-Encoding",
+                         gz ? "Content-Encoding" : NULL,
+                         "gzip",
+                         NULL};
     if (etag_listed(qcd_http_header(rq, "If-None-Match"), etag)) {
         close(fd);
         return qcd_http_send(rq, 304, NULL, NULL, 0, hdr);
