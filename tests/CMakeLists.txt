@@ -41,6 +41,8 @@ foreach(t jobspec route)
   else()
     add_executable(fuzz_${t} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/driver.c)
   endif()
+  # Beside qcard, where tests/fuzz/run.sh looks for them.
+  set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   if(t STREQUAL "route")
     target_link_libraries(fuzz_${t} PRIVATE qcdaemon)
   else()
