@@ -39,11 +39,13 @@ void qc_job_defaults(qc_job *j)
     j->reliability = 0.90;
     j->ws_reference = QC_WS_UNLOADED;
     j->weighting = QC_WEIGHTING_FILTER;
+    j->evaluation = QC_EVALUATION_TIME;
     j->seed = 1;
 
     j->road.duration = 5.0;
     j->road.seed = 1;
     j->road.amplitude = QC_AMPLITUDE_PAPER;
+    j->road.realisations = 1;
     j->road.road_class = 'C';
     j->road.speed = 20.0;
     j->road.psd.gd_n0 = qc_road_class_gd('C');
@@ -64,6 +66,9 @@ void qc_job_defaults(qc_job *j)
     j->mc = (qc_normal_spec){75.0, 6.25};
     j->kp1 = (qc_normal_spec){175500.0, 1250.0};
     j->taylor_step = 1e-3;
+    j->uq.method = QC_UQ_TAYLOR;
+    j->uq.k = 1.0;
+    j->uq.kappa = 3.0 - QC_NX; /* offsets sqrt(3) sigma: the Gaussian's kurtosis per axis */
 
     j->robust = (qc_moqpso_spec){.particles = 40,
                                  .budget = 200460,

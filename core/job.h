@@ -53,6 +53,23 @@ typedef enum qc_weighting {
     QC_WEIGHTING_BANDS = 1   /* paper eq. 4: one-third-octave bands, Table 3 factors */
 } qc_weighting;
 
+/* How one design is evaluated (issue 11): the paper's time-domain Newmark
+ * simulation on the job's road(s), or the stationary random-vibration
+ * response computed line by line from the road's spectrum. */
+typedef enum qc_evaluation {
+    QC_EVALUATION_TIME = 0,    /* Newmark on road.realisations road(s) (the paper) */
+    QC_EVALUATION_SPECTRAL = 1 /* closed-form stationary response, peak-factor ws_max */
+} qc_evaluation;
+
+/* Moment estimate of a robust evaluation; every method simulates the same
+ * 15 points: the mean, then mu + h_i e_i, mu - h_i e_i for each variable
+ * (uq.h, qc_uq_offsets gives the h_i of each method). */
+typedef enum qc_uq_method {
+    QC_UQ_TAYLOR = 0,       /* first-order Taylor, h_i = step |mu_i| (the paper) */
+    QC_UQ_TAYLOR_SIGMA = 1, /* central differences over h_i = k sigma_i */
+    QC_UQ_UNSCENTED = 2     /* unscented transform, h_i = sqrt(n + kappa) sigma_i */
+} qc_uq_method;
+
 typedef enum qc_sampling {
     QC_SAMPLING_LHS = 0,   /* Latin hypercube */
     QC_SAMPLING_RANDOM = 1 /* plain independent draws */
@@ -68,8 +85,9 @@ typedef struct qc_road_spec {
     double duration; /* T, s */
     uint64_t seed;   /* phases of the synthesised road */
     qc_amplitude amplitude;
-    char road_class; /* 'A'..'H'; sets psd.gd_n0 unless psd.gd_n0_set */
-    double speed;    /* m/s */
+    int realisations; /* K road realisations (time domain); 1 = the paper's one road */
+    char road_class;  /* 'A'..'H'; sets psd.gd_n0 unless psd.gd_n0_set */
+    double speed;     /* m/s */
     struct {
         double gd_n0; /* m^3, class value when !gd_n0_set */
         int gd_n0_set;
@@ -121,6 +139,7 @@ typedef struct qc_job {
     double reliability;            /* required P(ws_max <= ws_crit) */
     qc_ws_reference ws_reference;
     qc_weighting weighting;
+    qc_evaluation evaluation;
     uint64_t seed; /* optimizers and Monte Carlo */
 
     qc_road_spec road;
@@ -133,7 +152,12 @@ typedef struct qc_job {
     } model;
 
     qc_normal_spec ms, mc, kp1; /* uncertain parameters */
-    double taylor_step;         /* relative central-difference step */
+    double taylor_step;         /* relative central-difference step (also uq.step) */
+    struct {
+        qc_uq_method method;
+        double k;     /* taylor_sigma: offsets k sigma_i */
+        double kappa; /* unscented: offsets sqrt(QC_NX + kappa) sigma_i */
+    } uq;
 
     double nominal[QC_NDESIGN]; /* reference design */
 
@@ -151,6 +175,13 @@ typedef struct qc_job {
      * on the raw objectives (as printed; reproduces Table 2), 1 = each
      * objective first scaled to [0, 1] over the front. */
     int utility_normalise;
+
+    /* Extra outputs of the result document (rendering only, opt-in so that
+     * the paper's document keeps its bytes). */
+    struct {
+        int response;     /* frequency responses and modes of the three designs */
+        int second_order; /* second-order means in every moment block */
+    } outputs;
 } qc_job;
 
 /* Fill *job with the paper's case (every default of ARCHITECTURE.md). */

@@ -19,6 +19,12 @@
 #define QC_MAX_ARCHIVE    1000     /* MOQPSO archive cap */
 #define QC_MAX_DIMENSIONS 100      /* decision variables of a benchmark problem */
 #define QC_MAX_NAME       200      /* bytes of a job name */
+#define QC_MAX_REALISATIONS 64     /* road realisations of a time-domain job */
+/* Road ensemble size: realisations x (steps + 1) samples kept in memory
+ * (4 arrays of doubles each, about 128 MiB at the cap), and realisations x
+ * lines x steps line-steps of synthesis (about 20 s at the cap). */
+#define QC_MAX_ROAD_SAMPLES 4000000
+#define QC_MAX_ROAD_WORK    2.0e10
 /* Whole-job work, in time steps simulated: (robust.budget + deterministic.budget
  * + 3 x (monte_carlo.samples + 15)) x round(duration/dt); for zdt problems the
  * steps factor is 1. server/doc/jobspec.c refuses a job past it. */

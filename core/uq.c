@@ -85,6 +85,27 @@ void qc_taylor_points(const double mu[QC_NX], double step, double *x)
     }
 }
 
+/* E[g] to second order from the same points: the diagonal second
+ * derivatives (g_i+ + g_i- - 2 g0) / h_i^2 times sigma_i^2 / 2. */
+static double mean_2nd(const double sd[QC_NX], const double h[QC_NX], const double *g)
+{
+    double m = g[0];
+    for (int i = 0; i < QC_NX; i++) {
+        if (!(h[i] > 0))
+            continue;
+        double b = (g[1 + 2 * i] + g[2 + 2 * i]) / 2 - g[0];
+        m += (sd[i] / h[i]) * (sd[i] / h[i]) * b;
+    }
+    return m;
+}
+
+static void second_order(const double sd[QC_NX], const double h[QC_NX], const double *aw,
+                         const double *ws, qc_moments *out)
+{
+    out->aw_mean_2nd = mean_2nd(sd, h, aw);
+    out->ws_mean_2nd = mean_2nd(sd, h, ws);
+}
+
 void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double step,
                        const double *aw, const double *ws, double ws_crit, qc_moments *out)
 {
@@ -102,10 +123,105 @@ void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double st
     out->aw_std = sqrt(va);
     out->ws_mean = ws[0];
     out->ws_std = sqrt(vw);
-    if (out->ws_std > 0)
-        out->p_fail = qc_normal_cdf((out->ws_mean - ws_crit) / out->ws_std);
-    else
-        out->p_fail = out->ws_mean > ws_crit ? 1.0 : 0.0;
+    out->p_fail = qc_moments_p_fail(out->ws_mean, out->ws_std, ws_crit);
+    double h[QC_NX];
+    for (int i = 0; i < QC_NX; i++)
+        h[i] = step * fabs(mu[i]);
+    second_order(sd, h, aw, ws, out);
+    out->ws_road_std = 0.0;
+}
+
+double qc_moments_p_fail(double ws_mean, double ws_std, double ws_crit)
+{
+    if (ws_std > 0)
+        return qc_normal_cdf((ws_mean - ws_crit) / ws_std);
+    return ws_mean > ws_crit ? 1.0 : 0.0;
+}
+
+void qc_uq_offsets(const qc_job *job, const double mu[QC_NX], const double sd[QC_NX],
+                   double h[QC_NX])
+{
+    for (int i = 0; i < QC_NX; i++) {
+        switch (job->uq.method) {
+        case QC_UQ_TAYLOR_SIGMA:
+            h[i] = job->uq.k * sd[i];
+            break;
+        case QC_UQ_UNSCENTED:
+            h[i] = sqrt(QC_NX + job->uq.kappa) * sd[i];
+            break;
+        case QC_UQ_TAYLOR:
+        default:
+            h[i] = job->taylor_step * fabs(mu[i]);
+            break;
+        }
+    }
+}
+
+void qc_uq_points(const double mu[QC_NX], const double h[QC_NX], double *x)
+{
+    for (int p = 0; p < QC_TAYLOR_POINTS; p++)
+        memcpy(x + p * QC_NX, mu, QC_NX * sizeof *mu);
+    for (int i = 0; i < QC_NX; i++) {
+        x[(1 + 2 * i) * QC_NX + i] = mu[i] + h[i];
+        x[(2 + 2 * i) * QC_NX + i] = mu[i] - h[i];
+    }
+}
+
+/* Secant moments over the offsets h: E = g(mu), Var = sum (sigma a / h)^2. */
+static void secant(const double sd[QC_NX], const double h[QC_NX], const double *g, double *mean,
+                   double *var)
+{
+    double v = 0;
+    for (int i = 0; i < QC_NX; i++) {
+        if (!(h[i] > 0))
+            continue;
+        double a = (g[1 + 2 * i] - g[2 + 2 * i]) / 2;
+        double t = sd[i] * a / h[i];
+        v += t * t;
+    }
+    *mean = g[0];
+    *var = v;
+}
+
+/* Unscented moments with lambda^2 = n + kappa (uq.h). */
+static void unscented(const double sd[QC_NX], const double h[QC_NX], double lam2, const double *g,
+                      double *mean, double *var)
+{
+    double m = g[0], v = 0;
+    for (int i = 0; i < QC_NX; i++) {
+        if (!(h[i] > 0) || !(sd[i] > 0))
+            continue;
+        double a = (g[1 + 2 * i] - g[2 + 2 * i]) / 2;
+        double b = (g[1 + 2 * i] + g[2 + 2 * i]) / 2 - g[0];
+        m += b / lam2;
+        v += a * a / lam2 + b * b * (lam2 - 1) / (lam2 * lam2);
+    }
+    *mean = m;
+    *var = v;
+}
+
+void qc_uq_moments(const qc_job *job, const double mu[QC_NX], const double sd[QC_NX],
+                   const double *aw, const double *ws, qc_moments *out)
+{
+    if (job->uq.method == QC_UQ_TAYLOR) {
+        qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, out);
+        return;
+    }
+    double h[QC_NX], va, vw;
+    qc_uq_offsets(job, mu, sd, h);
+    if (job->uq.method == QC_UQ_UNSCENTED) {
+        double lam2 = QC_NX + job->uq.kappa;
+        unscented(sd, h, lam2, aw, &out->aw_mean, &va);
+        unscented(sd, h, lam2, ws, &out->ws_mean, &vw);
+    } else {
+        secant(sd, h, aw, &out->aw_mean, &va);
+        secant(sd, h, ws, &out->ws_mean, &vw);
+    }
+    out->aw_std = sqrt(va);
+    out->ws_std = sqrt(vw);
+    out->p_fail = qc_moments_p_fail(out->ws_mean, out->ws_std, job->ws_crit);
+    second_order(sd, h, aw, ws, out);
+    out->ws_road_std = 0.0;
 }
 
 double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit)

@@ -11,13 +11,21 @@
 #include "qc_error.h"
 #include "rng.h"
 
-/* Points of a central-difference Taylor evaluation: the mean, then
- * mean +- h_i e_i for each of the QC_NX variables (+ first). */
+/* Points of a robust evaluation, for every uq method: the mean (point 0),
+ * then mu + h_i e_i (point 1 + 2i) and mu - h_i e_i (point 2 + 2i) for each
+ * of the QC_NX variables i. Only the offsets h_i depend on the method
+ * (qc_uq_offsets). */
 #define QC_TAYLOR_POINTS (1 + 2 * QC_NX)
 
 typedef struct qc_moments {
     double aw_mean, aw_std, ws_mean, ws_std;
     double p_fail; /* normal approximation of P(ws_max > ws_crit) */
+    /* Second-order means from the second differences of the same points:
+     * g(mu) + sum_i (sigma_i / h_i)^2 ((g_i+ + g_i-) / 2 - g(mu)). */
+    double aw_mean_2nd, ws_mean_2nd;
+    /* The road-to-road part of ws_std (0 with one road): ws_std^2 = the
+     * parameters' part + ws_road_std^2 (law of total variance). */
+    double ws_road_std;
 } qc_moments;
 
 typedef struct qc_mc_stats {
@@ -49,6 +57,39 @@ void qc_taylor_points(const double mu[QC_NX], double step, double *x);
  * assumption. */
 void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double step,
                        const double *aw, const double *ws, double ws_crit, qc_moments *out);
+
+/* The offsets h_i of the job's uq method at mu (sd from qc_uq_mean_std):
+ *   taylor        h_i = step |mu_i|          (step = job->taylor_step)
+ *   taylor_sigma  h_i = k sigma_i            (k = job->uq.k)
+ *   unscented     h_i = sqrt(QC_NX + kappa) sigma_i (kappa = job->uq.kappa)
+ * A variable with h_i = 0 (zero mean or zero spread) contributes nothing.
+ * dg/dx_i is estimated by (g(mu + h_i e_i) - g(mu - h_i e_i)) / (2 h_i) for
+ * every method (importance factors use it). */
+void qc_uq_offsets(const qc_job *job, const double mu[QC_NX], const double sd[QC_NX],
+                   double h[QC_NX]);
+
+/* The QC_TAYLOR_POINTS x QC_NX points mu, mu +- h_i e_i (layout above).
+ * With the taylor offsets it writes exactly what qc_taylor_points writes. */
+void qc_uq_points(const double mu[QC_NX], const double h[QC_NX], double *x);
+
+/* Moments of the job's uq method from the outputs at its points:
+ *   taylor, taylor_sigma: E = g(mu), Var = sum_i (sigma_i a_i / h_i)^2 with
+ *     a_i = (g_i+ - g_i-) / 2 (taylor: exactly qc_taylor_moments);
+ *   unscented: E = g(mu) + sum_i b_i / lambda^2, b_i = (g_i+ + g_i-) / 2 - g(mu),
+ *     lambda^2 = QC_NX + kappa (the weights W0 = kappa / (n + kappa),
+ *     W_i = 1 / (2 (n + kappa)) of the symmetric sigma-point set), and the
+ *     variance summed axis by axis, each axis' three points with the 1-D
+ *     weights 1 - 1/lambda^2, 1/(2 lambda^2):
+ *       Var = sum_i [a_i^2 / lambda^2 + b_i^2 (lambda^2 - 1) / lambda^4],
+ *     never negative (the textbook 2n+1 form can be with kappa < 0) and exact
+ *     for a separable quadratic of normal inputs at kappa = 3 - n.
+ * Every method also fills the second-order means; ws_road_std is 0.
+ * p_fail is the normal approximation at (ws_mean, ws_std). */
+void qc_uq_moments(const qc_job *job, const double mu[QC_NX], const double sd[QC_NX],
+                   const double *aw, const double *ws, qc_moments *out);
+
+/* p_fail = P(ws > ws_crit) of normal moments (0 or 1 when ws_std = 0). */
+double qc_moments_p_fail(double ws_mean, double ws_std, double ws_crit);
 
 /* Constraint violation of Taylor moments: max(0, mu_ws + z_R sigma_ws - ws_crit). */
 double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit);

@@ -3,7 +3,12 @@
  * quantile function, Taylor moments of a linear function (exact), Latin
  * hypercube marginals (Kolmogorov-Smirnov, and one sample per stratum),
  * the Wilson interval, histograms, and Taylor against a 10,000-sample Monte
- * Carlo at the paper's nominal design.
+ * Carlo at the paper's nominal design. The moment methods of uq.method:
+ * the point layout and offsets of each, taylor_sigma and unscented exact
+ * where they must be (linear; separable quadratic of normal inputs, against
+ * its closed-form mean and variance), the second-order means exact for a
+ * quadratic, and taylor_sigma's secant seeing a kink that Taylor's
+ * derivative misses (against the closed-form moments of max(0, X - c)).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -68,6 +73,104 @@ static void test_taylor_linear(void)
               1e-12, "violation = mu + z sigma - ws_crit");
     n.ws_mean = 0.25;
     check(qc_taylor_violation(&n, 1.28, 0.3) == 0.0, "feasible design has no violation");
+}
+
+static void eval_points(const double *x, const double c[QC_NX], const double d[QC_NX],
+                        const double mu[QC_NX], double *g)
+{
+    for (int p = 0; p < QC_TAYLOR_POINTS; p++) {
+        g[p] = 0.5;
+        for (int i = 0; i < QC_NX; i++) {
+            double t = x[p * QC_NX + i] - mu[i];
+            g[p] += c[i] * t + d[i] * t * t;
+        }
+    }
+}
+
+static void test_methods(void)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    double design[QC_NDESIGN] = {2500, 100000, 1250, 30000};
+    double mu[QC_NX], sd[QC_NX], h[QC_NX], x[QC_TAYLOR_POINTS * QC_NX],
+        xt[QC_TAYLOR_POINTS * QC_NX];
+    qc_uq_mean_std(&job, design, mu, sd);
+
+    /* taylor: the paper's points, bit for bit. */
+    qc_uq_offsets(&job, mu, sd, h);
+    qc_uq_points(mu, h, x);
+    qc_taylor_points(mu, job.taylor_step, xt);
+    check(memcmp(x, xt, sizeof x) == 0, "taylor offsets give qc_taylor_points bit for bit");
+    check(x[(1 + 2 * QC_X_KS1) * QC_NX + QC_X_KS1] == mu[QC_X_KS1] + h[QC_X_KS1] &&
+              x[(2 + 2 * QC_X_KS1) * QC_NX + QC_X_KS1] == mu[QC_X_KS1] - h[QC_X_KS1] &&
+              x[(1 + 2 * QC_X_KS1) * QC_NX + QC_X_MS] == mu[QC_X_MS],
+          "layout: mu, then mu + h_i e_i, mu - h_i e_i per variable");
+    job.uq.method = QC_UQ_TAYLOR_SIGMA;
+    job.uq.k = 1.5;
+    qc_uq_offsets(&job, mu, sd, h);
+    check_rel(h[QC_X_KS1], 1.5 * 1200, 1e-15, "taylor_sigma: h = k sigma");
+    job.uq.method = QC_UQ_UNSCENTED;
+    qc_uq_offsets(&job, mu, sd, h);
+    check_rel(h[QC_X_MS], sqrt(3.0) * 37.5, 1e-15, "unscented, kappa = 3 - n: h = sqrt(3) sigma");
+
+    /* A separable quadratic g = 0.5 + sum c_i t_i + d_i t_i^2, t = x - mu:
+     * E = 0.5 + sum d_i s_i^2, Var = sum c_i^2 s_i^2 + 2 d_i^2 s_i^4. */
+    double c[QC_NX], d[QC_NX], mean = 0.5, var = 0, lin = 0;
+    for (int i = 0; i < QC_NX; i++) {
+        c[i] = 0.01 * (i + 1) / sd[i];
+        d[i] = 0.004 * (i % 3 + 1) / (sd[i] * sd[i]) * (i % 2 ? -1 : 1);
+        mean += d[i] * sd[i] * sd[i];
+        var += c[i] * c[i] * sd[i] * sd[i] + 2 * d[i] * d[i] * pow(sd[i], 4);
+        lin += c[i] * c[i] * sd[i] * sd[i];
+    }
+    const qc_uq_method methods[3] = {QC_UQ_TAYLOR, QC_UQ_TAYLOR_SIGMA, QC_UQ_UNSCENTED};
+    for (int k = 0; k < 3; k++) {
+        job.uq.method = methods[k];
+        job.uq.k = 1.0;
+        double g[QC_TAYLOR_POINTS];
+        qc_uq_offsets(&job, mu, sd, h);
+        qc_uq_points(mu, h, x);
+        eval_points(x, c, d, mu, g);
+        qc_moments m;
+        qc_uq_moments(&job, mu, sd, g, g, &m);
+        check_rel(m.aw_mean_2nd, mean, 1e-9, "second-order mean of a quadratic exact");
+        if (methods[k] == QC_UQ_UNSCENTED) {
+            check_rel(m.aw_mean, mean, 1e-12, "unscented mean of a separable quadratic exact");
+            check_rel(m.aw_std, sqrt(var), 1e-12, "unscented std of a separable quadratic exact");
+        } else {
+            check_rel(m.aw_mean, 0.5, 1e-15, "first-order mean = g(mu)");
+            check_rel(m.aw_std, sqrt(lin), methods[k] == QC_UQ_TAYLOR ? 1e-6 : 1e-12,
+                      "first-order std = the linear part (odd differences cancel d)");
+        }
+        check_rel(m.p_fail, qc_normal_cdf((m.ws_mean - job.ws_crit) / m.ws_std), 1e-15,
+                  "p_fail under the normal assumption");
+        check(m.ws_road_std == 0, "one road: no road part");
+    }
+
+    /* A kink beyond the Taylor step: g = max(0, t - c) in ms, c = 0.5 sigma.
+     * Taylor's derivative at mu is 0; the secant over +-sigma sees the slope.
+     * Closed form: E[Y] = s phi(a) - c Q(a), E[Y^2] = (s^2 + c^2) Q(a) - c s
+     * phi(a), a = c / s, Q = 1 - Phi. */
+    double s0 = sd[QC_X_MS], cc = 0.5 * s0, a = cc / s0;
+    double phi = exp(-a * a / 2) / sqrt(2 * 3.14159265358979323846), Q = 1 - qc_normal_cdf(a);
+    double ey = s0 * phi - cc * Q, ey2 = (s0 * s0 + cc * cc) * Q - cc * s0 * phi;
+    double true_sd = sqrt(ey2 - ey * ey), got[3];
+    for (int k = 0; k < 3; k++) {
+        job.uq.method = methods[k];
+        double g[QC_TAYLOR_POINTS];
+        qc_uq_offsets(&job, mu, sd, h);
+        qc_uq_points(mu, h, x);
+        for (int p = 0; p < QC_TAYLOR_POINTS; p++)
+            g[p] = fmax(0.0, x[p * QC_NX + QC_X_MS] - mu[QC_X_MS] - cc);
+        qc_moments m;
+        qc_uq_moments(&job, mu, sd, g, g, &m);
+        got[k] = m.aw_std;
+    }
+    check(got[0] == 0, "Taylor misses a kink half a sigma away (std %g)", got[0]);
+    check(got[1] > 0.5 * true_sd && got[1] < 1.5 * true_sd,
+          "taylor_sigma sees it: std %.4g vs the exact %.4g", got[1], true_sd);
+    check(got[2] > 0.5 * true_sd && got[2] < 1.5 * true_sd,
+          "unscented sees it: std %.4g vs the exact %.4g", got[2], true_sd);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -189,6 +292,7 @@ int main(void)
 {
     test_normal();
     test_taylor_linear();
+    test_methods();
     test_sampling();
     test_stats();
     test_taylor_vs_mc();

@@ -36,7 +36,11 @@ static void fill_moments(qc_design_result *d, double base)
 {
     d->aw = base;
     d->ws_max = 0.28 + base / 100;
-    d->taylor = (qc_moments){base, base / 20, 0.281, 0.0151, 0.1055};
+    d->taylor = (qc_moments){.aw_mean = base,
+                             .aw_std = base / 20,
+                             .ws_mean = 0.281,
+                             .ws_std = 0.0151,
+                             .p_fail = 0.1055};
     d->mc = (qc_mc_stats){.aw_mean = base * 1.001,
                           .aw_std = base / 19,
                           .ws_mean = 0.282,
