@@ -1,10 +1,11 @@
 /*
  * evaluate.c - one design on a job's road, outside the optimisation.
  *
- * The deterministic response at the mean parameters, optionally the Taylor
- * moments and a Monte Carlo sample drawn from the same stream as the
- * pipeline's Monte Carlo phase (qc_rng_stream_seed), so that an evaluation
- * of design A reproduces the run's table for the same sample count.
+ * The deterministic response at the mean parameters, optionally the moments
+ * of the job's uq method and a Monte Carlo sample drawn from the same stream
+ * as the pipeline's Monte Carlo phase (qc_rng_stream_seed), so that an
+ * evaluation of design A reproduces the run's table for the same sample
+ * count. Every evaluation mode of the job applies (core/ensemble.h).
  */
 #include "evaluate.h"
 
@@ -12,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model.h"
+#include "ensemble.h"
 #include "qc_limits.h"
 #include "rng.h"
 #include "uq.h"
@@ -25,39 +26,42 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
     if (mc_samples < 0 || mc_samples > QC_MAX_MC_SAMPLES)
         return qc_fail(err, QC_ELIMIT, "/monte_carlo/samples", "samples must be 0..%d",
                        QC_MAX_MC_SAMPLES);
-    qc_model m;
-    int rc = qc_model_init(&m, job, err);
+    qc_ensemble e;
+    int rc = qc_ens_init(&e, job, err);
     if (rc != QC_OK)
         return rc;
+    size_t slots = qc_ens_slots(&e);
     size_t n = QC_TAYLOR_POINTS > (size_t)mc_samples ? QC_TAYLOR_POINTS : (size_t)mc_samples;
-    double *x = malloc(n * QC_NX * sizeof *x), *aw = malloc(n * sizeof *aw);
-    double *ws = malloc(n * sizeof *ws), *z = NULL;
-    if (!x || !aw || !ws) {
+    double *x = malloc(n * QC_NX * sizeof *x), *aw = malloc(n * slots * sizeof *aw);
+    double *ws = malloc(n * slots * sizeof *ws), *wsd = malloc(n * sizeof *wsd), *z = NULL;
+    if (!x || !aw || !ws || !wsd) {
         rc = qc_fail(err, QC_ENOMEM, NULL, "no memory for the evaluation");
         goto done;
     }
-    double mu[QC_NX], sd[QC_NX];
+    double mu[QC_NX], sd[QC_NX], h[QC_NX];
     qc_uq_mean_std(job, design, mu, sd);
-    qc_taylor_points(mu, job->taylor_step, x);
-    rc = qc_model_simulate(&m, exec, taylor ? QC_TAYLOR_POINTS : 1, x, aw, ws);
+    qc_uq_offsets(job, mu, sd, h);
+    qc_uq_points(mu, h, x);
+    size_t npts = taylor ? QC_TAYLOR_POINTS : 1;
+    rc = qc_ens_all(&e, exec, npts, x, aw, ws, wsd);
     if (rc != QC_OK) {
         rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
         goto done;
     }
-    if (!isfinite(aw[0]) || !isfinite(ws[0])) {
+    qc_ens_point(&e, npts, aw, ws, wsd, 0, &out->aw, &out->ws_max, &out->ws_max_std);
+    if (!isfinite(out->aw) || !isfinite(out->ws_max)) {
         rc = qc_fail(err, QC_ENUMERIC, "/design", "the design's simulation is not finite");
         goto done;
     }
-    out->aw = aw[0];
-    out->ws_max = ws[0];
     if (taylor) {
-        qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, &out->taylor);
+        qc_ens_moments(&e, job, mu, sd, npts, aw, ws, wsd, 0, &out->taylor);
         out->violation =
             qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
     }
     if (mc_samples > 0) {
-        /* The same stream as the pipeline's Monte Carlo phase, so that
-         * `eval --mc N` at a design matches the run's table. */
+        /* The same stream as the pipeline's Monte Carlo phase, and the same
+         * sample-to-road assignment, so that `eval --mc N` at a design
+         * matches the run's table. */
         qc_rng r;
         qc_rng_seed(&r, qc_rng_stream_seed(job->seed, QC_STREAM_MONTE_CARLO));
         z = malloc((size_t)mc_samples * QC_NX * sizeof *z);
@@ -68,7 +72,7 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         for (long i = 0; i < mc_samples; i++)
             for (int j = 0; j < QC_NX; j++)
                 x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
-        rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
+        rc = qc_ens_samples(&e, exec, 0, (size_t)mc_samples, x, aw, ws);
         if (rc != QC_OK) {
             rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
             goto done;
@@ -87,7 +91,8 @@ done:
     free(x);
     free(aw);
     free(ws);
+    free(wsd);
     free(z);
-    qc_model_free(&m);
+    qc_ens_free(&e);
     return rc;
 }

@@ -23,7 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model.h"
+#include "ensemble.h"
 #include "moqpso.h"
 #include "pareto.h"
 #include "pso.h"
@@ -32,7 +32,7 @@
 #include "zdt.h"
 
 #define CKPT_MAGIC   UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
-#define CKPT_VERSION 1
+#define CKPT_VERSION 2 /* 2: qc_moments grew (second-order means, road part) */
 #define MC_CHUNK     2048
 #define NAUX         2 /* ws mean, ws std carried with each robust point */
 
@@ -40,7 +40,7 @@ struct qc_pipeline {
     qc_job job; /* own copy */
     const qc_exec *exec;
     int zdt, dim;
-    qc_model model; /* suspension only */
+    qc_ensemble ens; /* how a point is evaluated (suspension only) */
     double z_r;
     uint64_t seed_mo, seed_pso, seed_mc;
 
@@ -51,8 +51,9 @@ struct qc_pipeline {
     qc_moqpso *mo;
     qc_pso *pso;
 
-    /* Evaluation buffers, sized for the larger swarm. */
-    double *x, *aw, *ws, *f, *viol, *aux;
+    /* Evaluation buffers, sized for the larger swarm; aw and ws hold one
+     * slot per road (qc_ens_slots), wsd the spectral road spread. */
+    double *x, *aw, *ws, *wsd, *f, *viol, *aux;
 
     /* History of the robust phase. */
     qc_history_row *hist;
@@ -152,6 +153,13 @@ static uint64_t job_hash(const qc_job *j)
         j->monte_carlo.bins};
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
         qc_buf_put_i64(&b, ints[i]);
+    /* The evaluation mode, the moment method and the extra outputs. */
+    const double uq[] = {j->uq.k, j->uq.kappa};
+    qc_buf_put_f64s(&b, uq, sizeof uq / sizeof uq[0]);
+    const int64_t modes[] = {j->evaluation, j->road.realisations, j->uq.method, j->outputs.response,
+                             j->outputs.second_order};
+    for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++)
+        qc_buf_put_i64(&b, modes[i]);
     qc_buf_put(&b, &j->robust, sizeof j->robust);
     qc_buf_put(&b, &j->deterministic, sizeof j->deterministic);
     if (j->road.lines)
@@ -173,6 +181,12 @@ static void *xcalloc(size_t n, size_t sz, int *fail)
     return p;
 }
 
+/* Simulations one evaluation of one point costs (the budgets' unit). */
+static long point_cost(const qc_pipeline *p)
+{
+    return p->zdt ? 1 : qc_ens_cost(&p->ens);
+}
+
 static qc_moqpso_params mo_params(const qc_pipeline *p, double *lo, double *hi)
 {
     if (p->zdt) {
@@ -185,7 +199,7 @@ static qc_moqpso_params mo_params(const qc_pipeline *p, double *lo, double *hi)
                            .lo = lo,
                            .hi = hi,
                            .spec = p->job.robust,
-                           .cost = p->zdt ? 1 : QC_TAYLOR_POINTS,
+                           .cost = p->zdt ? 1 : QC_TAYLOR_POINTS * point_cost(p),
                            .naux = p->zdt ? 0 : NAUX};
     return mp;
 }
@@ -196,7 +210,7 @@ static qc_pso_params pso_params(const qc_pipeline *p)
                         .lo = p->job.bounds_lo,
                         .hi = p->job.bounds_hi,
                         .spec = p->job.deterministic,
-                        .cost = 1};
+                        .cost = point_cost(p)};
     return pp;
 }
 
@@ -279,24 +293,68 @@ static void record_history(qc_pipeline *p)
     history_push(p, &row);
 }
 
+/* Simulate the uq points of n designs (n x 4) through the ensemble: the
+ * points of design i are points 15 i .. 15 i + 14 of p->x, their outputs in
+ * p->aw, p->ws, p->wsd (qc_ens_all layout over n x 15 points). */
+static int uq_simulate(qc_pipeline *p, const double *designs, size_t n, qc_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        double mu[QC_NX], sd[QC_NX], h[QC_NX];
+        qc_uq_mean_std(&p->job, designs + i * QC_NDESIGN, mu, sd);
+        qc_uq_offsets(&p->job, mu, sd, h);
+        qc_uq_points(mu, h, p->x + i * QC_TAYLOR_POINTS * QC_NX);
+    }
+    size_t ns = n * QC_TAYLOR_POINTS;
+    int rc = qc_ens_all(&p->ens, p->exec, ns, p->x, p->aw, p->ws, p->wsd);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    p->sims += (long)ns * point_cost(p);
+    return QC_OK;
+}
+
+/* The moments of design i of the last uq_simulate over n designs. */
+static void uq_moments(const qc_pipeline *p, const double design[QC_NDESIGN], size_t i, size_t n,
+                       qc_moments *m)
+{
+    double mu[QC_NX], sd[QC_NX];
+    qc_uq_mean_std(&p->job, design, mu, sd);
+    qc_ens_moments(&p->ens, &p->job, mu, sd, n * QC_TAYLOR_POINTS, p->aw, p->ws, p->wsd,
+                   i * QC_TAYLOR_POINTS, m);
+}
+
+/* One design's moments and its deterministic values at the mean
+ * parameters (the Monte Carlo phase's first step per design). */
+static int design_moments(qc_pipeline *p, const double design[QC_NDESIGN], qc_moments *m,
+                          qc_design_result *dr, qc_error *err)
+{
+    int rc = uq_simulate(p, design, 1, err);
+    if (rc != QC_OK)
+        return rc;
+    uq_moments(p, design, 0, 1, m);
+    qc_ens_point(&p->ens, QC_TAYLOR_POINTS, p->aw, p->ws, p->wsd, 0, &dr->aw, &dr->ws_max,
+                 &dr->ws_max_std);
+    return QC_OK;
+}
+
+/* Monte Carlo samples first .. first + cnt - 1 of a design at the points in
+ * p->x (sample i on road i mod K, or a spectral road-spread draw). */
+static int mc_simulate(qc_pipeline *p, long first, long cnt, double *aw, double *ws, qc_error *err)
+{
+    int rc = qc_ens_samples(&p->ens, p->exec, first, (size_t)cnt, p->x, aw, ws);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    return QC_OK;
+}
+
 /* Robust objectives of n designs (n x 4) -> f (n x 2), viol, aux. */
 static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error *err)
 {
-    for (size_t i = 0; i < n; i++) {
-        double mu[QC_NX], sd[QC_NX];
-        qc_uq_mean_std(&p->job, designs + i * QC_NDESIGN, mu, sd);
-        qc_taylor_points(mu, p->job.taylor_step, p->x + i * QC_TAYLOR_POINTS * QC_NX);
-    }
-    size_t ns = n * QC_TAYLOR_POINTS;
-    int rc = qc_model_simulate(&p->model, p->exec, ns, p->x, p->aw, p->ws);
+    int rc = uq_simulate(p, designs, n, err);
     if (rc != QC_OK)
-        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+        return rc;
     for (size_t i = 0; i < n; i++) {
-        double mu[QC_NX], sd[QC_NX];
         qc_moments m;
-        qc_uq_mean_std(&p->job, designs + i * QC_NDESIGN, mu, sd);
-        qc_taylor_moments(mu, sd, p->job.taylor_step, p->aw + i * QC_TAYLOR_POINTS,
-                          p->ws + i * QC_TAYLOR_POINTS, p->job.ws_crit, &m);
+        uq_moments(p, designs + i * QC_NDESIGN, i, n, &m);
         if (!isfinite(m.aw_mean) || !isfinite(m.aw_std) || !isfinite(m.ws_mean) ||
             !isfinite(m.ws_std))
             return qc_fail(err, QC_ENUMERIC, NULL,
@@ -309,7 +367,6 @@ static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error
         p->aux[NAUX * i] = m.ws_mean;
         p->aux[NAUX * i + 1] = m.ws_std;
     }
-    p->sims += (long)ns;
     return QC_OK;
 }
 
@@ -324,10 +381,11 @@ static int alloc_buffers(qc_pipeline *p)
     if (nsim < MC_CHUNK)
         nsim = MC_CHUNK;
     size_t nev = np > nd ? np : nd;
-    size_t dim = (size_t)p->dim;
+    size_t dim = (size_t)p->dim, slots = p->zdt ? 1 : qc_ens_slots(&p->ens);
     p->x = xcalloc(nsim * (QC_NX > dim ? QC_NX : dim), sizeof(double), &fail);
-    p->aw = xcalloc(nsim, sizeof(double), &fail);
-    p->ws = xcalloc(nsim, sizeof(double), &fail);
+    p->aw = xcalloc(nsim * slots, sizeof(double), &fail);
+    p->ws = xcalloc(nsim * slots, sizeof(double), &fail);
+    p->wsd = xcalloc(nsim, sizeof(double), &fail);
     p->f = xcalloc(nev * 2, sizeof(double), &fail);
     p->viol = xcalloc(nev, sizeof(double), &fail);
     p->aux = xcalloc(nev * NAUX, sizeof(double), &fail);
@@ -371,10 +429,11 @@ void qc_pipeline_free(qc_pipeline *p)
         return;
     qc_moqpso_free(p->mo);
     qc_pso_free(p->pso);
-    qc_model_free(&p->model);
+    qc_ens_free(&p->ens);
     free(p->x);
     free(p->aw);
     free(p->ws);
+    free(p->wsd);
     free(p->f);
     free(p->viol);
     free(p->aux);
@@ -425,7 +484,7 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
                            QC_MAX_MC_SAMPLES, QC_MAX_BINS);
         }
         p->z_r = qc_normal_ppf(job->reliability);
-        int rc = qc_model_init(&p->model, &p->job, err);
+        int rc = qc_ens_init(&p->ens, &p->job, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;
@@ -446,8 +505,9 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
  * plus the Taylor and Monte Carlo evaluations of the three designs. */
 static void plan_budget(qc_pipeline *p)
 {
-    long det_plan = p->job.deterministic.budget / p->job.deterministic.particles *
-                    p->job.deterministic.particles;
+    long cost = point_cost(p);
+    long det_plan = p->job.deterministic.budget / (p->job.deterministic.particles * cost) *
+                    p->job.deterministic.particles * cost;
     p->budget_total = p->mo ? qc_moqpso_budget_used_max(p->mo) : p->robust_sims;
     if (p->zdt)
         return;
@@ -455,7 +515,7 @@ static void plan_budget(qc_pipeline *p)
         p->budget_total += qc_pso_budget_used_max(p->pso);
     else
         p->budget_total += p->phase > QC_PHASE_DETERMINISTIC ? p->det_sims : det_plan;
-    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS + p->job.monte_carlo.samples);
+    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost + p->job.monte_carlo.samples);
 }
 
 int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
@@ -609,16 +669,20 @@ static int step_deterministic(qc_pipeline *p, qc_error *err)
         qc_uq_mean_std(&p->job, x + i * QC_NDESIGN, mu, sd);
         memcpy(p->x + i * QC_NX, mu, sizeof mu);
     }
-    int rc = qc_model_simulate(&p->model, p->exec, n, p->x, p->aw, p->ws);
+    int rc = qc_ens_all(&p->ens, p->exec, n, p->x, p->aw, p->ws, p->wsd);
     if (rc != QC_OK)
         return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
     for (size_t i = 0; i < n; i++) {
-        if (!isfinite(p->aw[i]) || !isfinite(p->ws[i]))
+        /* B: a_w and ws_max at the mean parameters, averaged over the roads
+         * (spectral: a_w and E[ws_max]); the constraint on that mean. */
+        double aw, ws, ws_sd;
+        qc_ens_point(&p->ens, n, p->aw, p->ws, p->wsd, i, &aw, &ws, &ws_sd);
+        if (!isfinite(aw) || !isfinite(ws))
             return qc_fail(err, QC_ENUMERIC, NULL, "a deterministic simulation is not finite");
-        p->f[i] = p->aw[i];
-        p->viol[i] = p->ws[i] > p->job.ws_crit ? p->ws[i] - p->job.ws_crit : 0.0;
+        p->f[i] = aw;
+        p->viol[i] = ws > p->job.ws_crit ? ws - p->job.ws_crit : 0.0;
     }
-    p->sims += (long)n;
+    p->sims += (long)n * point_cost(p);
     rc = qc_pso_tell(p->pso, p->f, p->viol, err);
     if (rc == QC_CONTINUE)
         return QC_CONTINUE;
@@ -650,15 +714,10 @@ static int step_mc(qc_pipeline *p, qc_error *err)
     double mu[QC_NX], sd[QC_NX];
     qc_uq_mean_std(&p->job, p->design[d], mu, sd);
     if (p->mc_done < 0) {
-        qc_taylor_points(mu, p->job.taylor_step, p->x);
-        int rc = qc_model_simulate(&p->model, p->exec, QC_TAYLOR_POINTS, p->x, p->aw, p->ws);
+        int rc = design_moments(p, p->design[d], &p->taylor[d], &p->res.designs[d], err);
         if (rc != QC_OK)
-            return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
-        qc_taylor_moments(mu, sd, p->job.taylor_step, p->aw, p->ws, p->job.ws_crit, &p->taylor[d]);
+            return rc;
         p->taylor_viol[d] = qc_taylor_violation(&p->taylor[d], p->z_r, p->job.ws_crit);
-        p->res.designs[d].aw = p->aw[0];
-        p->res.designs[d].ws_max = p->ws[0];
-        p->sims += QC_TAYLOR_POINTS;
         p->mc_done = 0;
         return QC_CONTINUE;
     }
@@ -669,10 +728,10 @@ static int step_mc(qc_pipeline *p, qc_error *err)
         for (int j = 0; j < QC_NX; j++)
             p->x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[j];
     }
-    int rc = qc_model_simulate(&p->model, p->exec, (size_t)cnt, p->x, p->mc_aw[d] + p->mc_done,
-                               p->mc_ws[d] + p->mc_done);
+    int rc =
+        mc_simulate(p, p->mc_done, cnt, p->mc_aw[d] + p->mc_done, p->mc_ws[d] + p->mc_done, err);
     if (rc != QC_OK)
-        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+        return rc;
     for (long i = 0; i < cnt; i++) {
         if (!isfinite(p->mc_aw[d][p->mc_done + i]) || !isfinite(p->mc_ws[d][p->mc_done + i]))
             return qc_fail(err, QC_ENUMERIC, "/monte_carlo",
@@ -875,6 +934,7 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         qc_buf_put_f64(b, p->taylor_viol[d]);
         qc_buf_put_f64(b, p->res.designs[d].aw);
         qc_buf_put_f64(b, p->res.designs[d].ws_max);
+        qc_buf_put_f64(b, p->res.designs[d].ws_max_std);
     }
     for (int d = 0; d < QC_NDESIGNS; d++) {
         long have = d < p->mc_design ? p->job.monte_carlo.samples
@@ -979,6 +1039,7 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
         p->taylor_viol[d] = qc_reader_f64(r);
         p->res.designs[d].aw = qc_reader_f64(r);
         p->res.designs[d].ws_max = qc_reader_f64(r);
+        p->res.designs[d].ws_max_std = qc_reader_f64(r);
     }
     int rc = alloc_mc(p);
     if (rc != QC_OK)

@@ -57,7 +57,9 @@ enum {
 
 typedef struct qc_design_result {
     double design[QC_NDESIGN];
-    double aw, ws_max; /* deterministic values at the mean parameters */
+    double aw, ws_max; /* deterministic values at the mean parameters (averaged over
+                          the roads; spectral: a_w and E[ws_max]) */
+    double ws_max_std; /* road-to-road std of ws_max there (0 with one road) */
     qc_moments taylor;
     qc_mc_stats mc;
     long *hist_aw, *hist_ws; /* bins counts each, on the result's shared edges */

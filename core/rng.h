@@ -39,7 +39,8 @@ typedef enum qc_stream {
     QC_STREAM_ROBUST = 0,        /* the multi-objective optimizer */
     QC_STREAM_DETERMINISTIC = 1, /* the single-objective PSO */
     QC_STREAM_MONTE_CARLO = 2,   /* the validation sample matrix */
-    QC_NSTREAMS = 3
+    QC_STREAM_ROAD_SPREAD = 3,   /* spectral Monte Carlo: the road-to-road draw of ws_max */
+    QC_NSTREAMS = 4
 } qc_stream;
 
 /* Seed of stream `which` derived from `seed`. */

@@ -44,6 +44,18 @@ void qc_road_synthesise(const qc_road_spec *s, qc_road_line *lines)
     }
 }
 
+uint64_t qc_road_seed(uint64_t road_seed, int k)
+{
+    if (k <= 0)
+        return road_seed;
+    qc_rng r;
+    qc_rng_seed(&r, road_seed ^ UINT64_C(0x524f414453454544)); /* "ROADSEED" */
+    uint64_t s = 0;
+    for (int i = 0; i < k; i++)
+        s = qc_rng_next(&r);
+    return s;
+}
+
 /* Lines are advanced in blocks of LB side by side, so that the inner loop
  * over a block is independent work the compiler can vectorise. */
 #define LB 8

@@ -7,6 +7,7 @@
 #define QC_ROAD_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "job.h"
 #include "qc_error.h"
@@ -26,6 +27,12 @@ double qc_road_psd(const qc_road_spec *spec, double n);
  * 2 pi U from a generator seeded with spec->seed, drawn in line order.
  * lines must hold spec->psd.lines entries. */
 void qc_road_synthesise(const qc_road_spec *spec, qc_road_line *lines);
+
+/* Seed of realisation k of a road ensemble (road.realisations): k = 0 is
+ * road.seed itself (so one realisation is exactly the paper's road); k >= 1
+ * the k-th output of a generator seeded with road.seed ^ "ROADSEED", so
+ * that K roads are K fixed, unrelated phase sets common to every design. */
+uint64_t qc_road_seed(uint64_t road_seed, int k);
 
 /* Build the time signals of the job's road (explicit profile, explicit lines
  * or synthesised lines, in that order of precedence). On success *road owns

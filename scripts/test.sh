@@ -10,6 +10,8 @@ echo "== build (RelWithDebInfo)"
 scripts/build.sh build
 echo "== ctest"
 (cd build && ctest --output-on-failure -j2)
+echo "== ctest, the slow tests (LABELS slow)"
+(cd build && ctest -L slow --output-on-failure)
 
 echo "== build (ASan + UBSan + LSan)"
 scripts/build.sh build-asan -DQCAR_SANITIZER=address

@@ -31,6 +31,10 @@ if(TARGET test_store_pg)
   set_target_properties(test_store_pg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   target_link_libraries(test_store_pg PRIVATE PkgConfig::LIBPQ)
 endif()
+# Slow tests (over ~5 s; scripts/test.sh also runs them with ctest -L slow):
+# the spectral evaluation against 2 x 16 time-domain roads of 100 s.
+set_tests_properties(core.test_fidelity PROPERTIES LABELS slow)
+
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)
