@@ -41,6 +41,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "jobspec.h"
+#include "spectral.h"
 #include "utf8.h"
 #include "uq.h"
 
@@ -193,6 +194,8 @@ typedef struct vctx {
     qc_job *job;
     char path[512]; /* pointer of the value being read */
     size_t len;
+    double uq_step; /* uq.step as given, checked against taylor.step at the end */
+    int uq_step_given;
 } vctx;
 
 static void errs_vadd(qc_spec_errors *errs, const char *path, const char *fmt, va_list ap)
@@ -328,6 +331,7 @@ typedef enum fkind {
     K_U64,    /* uint64_t, JSON integer in [ilo, ihi] */
     K_ENUM,   /* int-sized enum: names[value] */
     K_FIXED,  /* a string with one allowed value names[0], not stored */
+    K_BOOL,   /* int, JSON true/false */
     K_OBJ,    /* nested object described by sub, at off */
     K_CUSTOM, /* parse/emit functions */
 } fkind;
@@ -351,6 +355,10 @@ typedef struct fdesc {
     parse_fn parse;
     emit_fn emit;
     int required;
+    /* Rendered only when this returns 0 (fields added after the paper's
+     * document was fixed: a job that leaves them at their defaults renders
+     * exactly as before). base is the field's object. */
+    int (*omit)(const void *base);
 } fdesc;
 
 struct odesc {
@@ -397,6 +405,11 @@ struct odesc {
         .key = k, .kind = K_CUSTOM, .off = off_, .parse = p, .emit = e, .required = req            \
     }
 
+#define BOOLF(k, T, m)                                                                             \
+    {                                                                                              \
+        .key = k, .kind = K_BOOL, .off = offsetof(T, m)                                            \
+    }
+
 #define INF INFINITY
 
 static const char *const problem_names[] = {"suspension", "zdt1", "zdt2", "zdt3",
@@ -405,6 +418,8 @@ static const char *const amplitude_names[] = {"paper", "iso"};
 static const char *const ws_reference_names[] = {"unloaded", "equilibrium"};
 static const char *const weighting_names[] = {"filter", "bands"};
 static const char *const sampling_names[] = {"lhs", "random"};
+static const char *const evaluation_names[] = {"time", "spectral"};
+static const char *const uq_names[] = {"taylor", "taylor_sigma", "unscented"};
 static const char *const utility_names[] = {"none", "front"};
 static const char *const moqpso_names[] = {"moqpso"};
 static const char *const pso_names[] = {"pso"};
@@ -439,6 +454,34 @@ static void parse_weights(vctx *c, const json_t *v, void *base);
 static json_t *emit_weights(const void *base, const qc_job *job);
 static void parse_conventions(vctx *c, const json_t *v, void *base);
 static json_t *emit_conventions(const void *base, const qc_job *job);
+static void parse_uq_step(vctx *c, const json_t *v, void *base);
+static json_t *emit_uq_step(const void *base, const qc_job *job);
+
+/* Defaults of the later fields: omitted from the rendering when in force. */
+static int omit_evaluation(const void *base)
+{
+    return ((const qc_job *)base)->evaluation == QC_EVALUATION_TIME;
+}
+
+static int omit_realisations(const void *base)
+{
+    return ((const qc_road_spec *)base)->realisations == 1;
+}
+
+static int omit_uq(const void *base)
+{
+    const qc_job *j = base;
+    qc_job d;
+    qc_job_defaults(&d);
+    /* uq.step is taylor.step, rendered there already. */
+    return j->uq.method == d.uq.method && j->uq.k == d.uq.k && j->uq.kappa == d.uq.kappa;
+}
+
+static int omit_outputs(const void *base)
+{
+    const qc_job *j = base;
+    return !j->outputs.response && !j->outputs.second_order;
+}
 
 #define DOFF(i) ((i) * sizeof(double))
 
@@ -484,6 +527,12 @@ static const odesc profile_d = OD(profile_f);
 static const fdesc road_f[] = {
     REAL("duration", qc_road_spec, duration, 0, 1, 600, 0, "s"),
     INTF(K_U64, "seed", qc_road_spec, seed, 0, MAX_SEED),
+    {.key = "realisations",
+     .kind = K_INT,
+     .off = offsetof(qc_road_spec, realisations),
+     .ilo = 1,
+     .ihi = QC_MAX_REALISATIONS,
+     .omit = omit_realisations},
     ENUMF("amplitude", qc_road_spec, amplitude, amplitude_names),
     OBJ("psd", 0, &psd_d),
     CUSTOM("lines", 0, parse_lines, emit_lines, 0),
@@ -531,6 +580,20 @@ static const odesc uncertain_d = OD(uncertain_f);
 
 static const fdesc taylor_f[] = {REAL("step", qc_job, taylor_step, 0, 1, 0.1, 0, "relative")};
 static const odesc taylor_d = OD(taylor_f);
+
+static const fdesc uq_f[] = {
+    ENUMF("method", qc_job, uq.method, uq_names),
+    CUSTOM("step", 0, parse_uq_step, emit_uq_step, 0),
+    REAL("k", qc_job, uq.k, 0, 1, 4, 0, "sigma"),
+    REAL("kappa", qc_job, uq.kappa, -6, 0, 100, 0, NULL),
+};
+static const odesc uq_d = OD(uq_f);
+
+static const fdesc outputs_f[] = {
+    BOOLF("response", qc_job, outputs.response),
+    BOOLF("second_order", qc_job, outputs.second_order),
+};
+static const odesc outputs_d = OD(outputs_f);
 
 #define RB(k, m, lo_, lopen, hi_) REAL(k, qc_moqpso_spec, m, lo_, lopen, hi_, 0, NULL)
 static const fdesc robust_f[] = {
@@ -585,16 +648,24 @@ static const fdesc job_f[] = {
     REAL("reliability", qc_job, reliability, 0.5, 0, 0.999999, 0, NULL),
     ENUMF("ws_reference", qc_job, ws_reference, ws_reference_names),
     ENUMF("weighting", qc_job, weighting, weighting_names),
+    {.key = "evaluation",
+     .kind = K_ENUM,
+     .off = offsetof(qc_job, evaluation),
+     .names = evaluation_names,
+     .nnames = NELEM(evaluation_names),
+     .omit = omit_evaluation},
     INTF(K_U64, "seed", qc_job, seed, 0, MAX_SEED),
     OBJ("road", offsetof(qc_job, road), &road_d),
     OBJ("model", 0, &model_d),
     OBJ("uncertain", 0, &uncertain_d),
     OBJ("taylor", 0, &taylor_d),
+    {.key = "uq", .kind = K_OBJ, .off = 0, .sub = &uq_d, .omit = omit_uq},
     OBJ("robust", offsetof(qc_job, robust), &robust_d),
     OBJ("deterministic", offsetof(qc_job, deterministic), &deterministic_d),
     OBJ("monte_carlo", 0, &mc_run_d),
     CUSTOM("utility_weights", 0, parse_weights, emit_weights, 0),
     ENUMF("utility_normalisation", qc_job, utility_normalise, utility_names),
+    {.key = "outputs", .kind = K_OBJ, .off = 0, .sub = &outputs_d, .omit = omit_outputs},
     CUSTOM("conventions", 0, parse_conventions, emit_conventions, 0),
 };
 static const odesc job_d = OD(job_f);
@@ -732,6 +803,14 @@ static void parse_field(vctx *c, const json_t *v, const fdesc *f, void *base)
         break;
     case K_FIXED:
         get_enum(c, v, f->names, f->nnames, &e);
+        break;
+    case K_BOOL:
+        if (!json_is_boolean(v)) {
+            err(c, "must be true or false");
+        } else {
+            int k = json_is_true(v);
+            memcpy(p, &k, sizeof k);
+        }
         break;
     case K_OBJ:
         parse_obj(c, v, f->sub, p);
@@ -1023,6 +1102,24 @@ static json_t *emit_weights(const void *base, const qc_job *job)
     return pair_json(job->utility_weights[0], job->utility_weights[1]);
 }
 
+/* uq.step is the new name of taylor.step: one value, rendered in both
+ * places (taylor.step keeps the paper's document as it was). */
+static void parse_uq_step(vctx *c, const json_t *v, void *base)
+{
+    (void)base;
+    double x;
+    if (get_real(c, v, 0, 1, 0.1, 0, "relative", &x)) {
+        c->uq_step = x;
+        c->uq_step_given = 1;
+    }
+}
+
+static json_t *emit_uq_step(const void *base, const qc_job *job)
+{
+    (void)base;
+    return json_real(job->taylor_step);
+}
+
 static void parse_conventions(vctx *c, const json_t *v, void *base)
 {
     (void)base;
@@ -1121,12 +1218,61 @@ static void finish(vctx *c, qc_job *j)
         }
     }
 
+    /* uq.step and taylor.step are one value under two names. */
+    if (c->uq_step_given) {
+        const json_t *ts = given(c, "/taylor/step");
+        if (ts && !bad(c, "/taylor/step") && j->taylor_step != c->uq_step)
+            err_at(c, "/uq/step",
+                   "must equal taylor.step (%s): uq.step is the new name of taylor.step, give "
+                   "one or the same value in both",
+                   NUM(j->taylor_step));
+        else
+            j->taylor_step = c->uq_step;
+    }
+
+    /* The road ensemble and the spectral evaluation. */
+    int K = j->road.realisations;
+    int explicit_road = j->road.lines != NULL || j->road.profile.z != NULL;
+    if (!zdt && !bad(c, "/road/realisations") && K > 1) {
+        if (j->evaluation == QC_EVALUATION_SPECTRAL && !bad(c, "/evaluation"))
+            err_at(c, "/road/realisations",
+                   "must be 1 with evaluation \"spectral\" (the stationary response has no road "
+                   "realisation)");
+        else if (explicit_road)
+            err_at(c, "/road/realisations",
+                   "must be 1 with road.lines or road.profile (an explicit road has one "
+                   "realisation)");
+        else if (steps_ok && !bad(c, "/road/psd/lines")) {
+            double samples = (double)K * (double)(steps + 1);
+            double work = (double)K * (double)j->road.psd.lines * (double)steps;
+            if (samples > QC_MAX_ROAD_SAMPLES)
+                err_at(c, "/road/realisations",
+                       "realisations x (time steps + 1) = %d x %ld = %.4g road samples exceed "
+                       "the cap of %.4g (shorten road.duration or use fewer realisations)",
+                       K, steps + 1, samples, (double)QC_MAX_ROAD_SAMPLES);
+            else if (work > QC_MAX_ROAD_WORK)
+                err_at(c, "/road/realisations",
+                       "realisations x road.psd.lines x time steps = %.4g line-steps of road "
+                       "synthesis exceed the cap of %.4g",
+                       work, (double)QC_MAX_ROAD_WORK);
+        }
+    }
+    if (!zdt && j->evaluation == QC_EVALUATION_SPECTRAL && j->road.profile.z &&
+        !bad(c, "/evaluation"))
+        err_at(c, "/evaluation",
+               "\"spectral\" needs the road's spectral lines: a road.profile has none (use "
+               "\"time\", or give road.lines)");
+    /* Simulations one evaluation of one point costs: K roads. */
+    long cost = zdt || bad(c, "/road/realisations") || j->evaluation == QC_EVALUATION_SPECTRAL
+                    ? 1
+                    : (long)K;
+
     check_normal(c, "ms", &j->ms, "kg");
     check_normal(c, "mc", &j->mc, "kg");
     check_normal(c, "kp1", &j->kp1, "N/m");
 
     if (!bad(c, "/problem") && !bad(c, "/robust/particles") && !bad(c, "/robust/budget")) {
-        long per = zdt ? 1 : TAYLOR_SIMS;
+        long per = zdt ? 1 : TAYLOR_SIMS * cost;
         long min = 2L * j->robust.particles * per;
         if (j->robust.budget < min) {
             const char *at = blame(c, "/robust/budget", "/robust/particles");
@@ -1135,6 +1281,11 @@ static void finish(vctx *c, qc_job *j)
                        "robust.budget must be >= %ld: 2 swarm evaluations of %d particles "
                        "(budget is %ld)",
                        min, j->robust.particles, j->robust.budget);
+            else if (cost > 1)
+                err_at(c, at,
+                       "robust.budget must be >= %ld: 2 swarm evaluations of %d particles x %d "
+                       "simulations x %ld road realisations (budget is %ld)",
+                       min, j->robust.particles, TAYLOR_SIMS, cost, j->robust.budget);
             else
                 err_at(c, at,
                        "robust.budget must be >= %ld: 2 swarm evaluations of %d particles x %d "
@@ -1157,8 +1308,13 @@ static void finish(vctx *c, qc_job *j)
                NUM(j->robust.guide_prox), NUM(j->robust.extreme_guide));
     }
     if (!bad(c, "/deterministic/particles") && !bad(c, "/deterministic/budget")) {
-        long min = 2L * j->deterministic.particles;
-        if (j->deterministic.budget < min)
+        long min = 2L * j->deterministic.particles * (zdt ? 1 : cost);
+        if (j->deterministic.budget < min && cost > 1 && !zdt)
+            err_at(c, blame(c, "/deterministic/budget", "/deterministic/particles"),
+                   "deterministic.budget must be >= %ld: 2 swarm evaluations of %d particles "
+                   "x %ld road realisations (budget is %ld)",
+                   min, j->deterministic.particles, cost, j->deterministic.budget);
+        else if (j->deterministic.budget < min)
             err_at(c, blame(c, "/deterministic/budget", "/deterministic/particles"),
                    "deterministic.budget must be >= %ld: 2 swarm evaluations of %d particles "
                    "(budget is %ld)",
@@ -1168,13 +1324,14 @@ static void finish(vctx *c, qc_job *j)
     if (!bad(c, "/problem") && !bad(c, "/robust/budget") && !bad(c, "/deterministic/budget") &&
         !bad(c, "/monte_carlo/samples") && (zdt || steps_ok)) {
         double sims = (double)j->robust.budget + (double)j->deterministic.budget +
-                      3.0 * ((double)j->monte_carlo.samples + TAYLOR_SIMS);
+                      3.0 * ((double)j->monte_carlo.samples + (double)(TAYLOR_SIMS * cost));
         double work = sims * (zdt ? 1.0 : (double)steps);
         if (work > QC_MAX_WORK_PER_SIMS)
             err_at(c, "",
                    "total work (robust.budget + deterministic.budget + 3 x (monte_carlo.samples "
-                   "+ %d)) x time steps = %s x %ld = %.4g exceeds the cap of %.4g",
-                   TAYLOR_SIMS, NUM(sims), zdt ? 1L : steps, work, (double)QC_MAX_WORK_PER_SIMS);
+                   "+ %ld)) x time steps = %s x %ld = %.4g exceeds the cap of %.4g",
+                   TAYLOR_SIMS * cost, NUM(sims), zdt ? 1L : steps, work,
+                   (double)QC_MAX_WORK_PER_SIMS);
     }
 }
 
@@ -1293,6 +1450,8 @@ static json_t *emit_obj(const odesc *d, const void *base, const qc_job *job)
         const fdesc *f = &d->f[i];
         const char *p = (const char *)base + f->off;
         json_t *v = NULL;
+        if (f->omit && f->omit(base))
+            continue;
         double x;
         int k;
         long l;
@@ -1321,6 +1480,10 @@ static json_t *emit_obj(const odesc *d, const void *base, const qc_job *job)
             break;
         case K_FIXED:
             v = json_string(f->names[0]);
+            break;
+        case K_BOOL:
+            memcpy(&k, p, sizeof k);
+            v = json_boolean(k);
             break;
         case K_OBJ:
             v = emit_obj(f->sub, p, job);
@@ -1352,7 +1515,7 @@ static int conv(json_t *o, const char *key, json_t *value, const char *fmt, ...)
 
 static int conv(json_t *o, const char *key, json_t *value, const char *fmt, ...)
 {
-    char note[1024];
+    char note[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(note, sizeof note, fmt, ap);
@@ -1440,6 +1603,27 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    "Explicit spectral lines (road.lines: %zu lines), z(x) = sum A_i sin(2 pi n_i "
                    "x + phi_i); shared by every simulation of the job.%s",
                    j->road.nlines, unused);
+    else if (j->evaluation == QC_EVALUATION_SPECTRAL && !zdt)
+        rc |= conv(o, "road", json_string("synthesised"),
+                   "The ISO 8608 class %c spectrum as %d lines on [%.6g, %.6g] cycle/m; the "
+                   "spectral evaluation uses their frequencies and amplitudes only, so no phase "
+                   "and no road seed (road.seed = %llu is not used) enters the result.",
+                   j->road.road_class, j->road.psd.lines, j->road.psd.n_min, j->road.psd.n_max,
+                   (unsigned long long)j->road.seed);
+    else if (j->road.realisations > 1 && !zdt)
+        rc |= conv(o, "road", json_string("synthesised"),
+                   "%d fixed road realisations per job (road.realisations): ISO 8608 class %c, "
+                   "%d lines on [%.6g, %.6g] cycle/m; the first has the phases of road.seed = "
+                   "%llu, road k >= 1 those of the k-th output of a generator seeded with "
+                   "road.seed ^ \"ROADSEED\". Every design of the job is simulated on all %d "
+                   "roads (a point costs %d simulations). Robust moments: the uq method on each "
+                   "road, combined by the law of total variance (mean of the per-road means; "
+                   "mean of the per-road variances + the sample variance, K - 1, of the per-road "
+                   "means). Deterministic PSO: a_w and ws_max averaged over the roads, the "
+                   "constraint on that mean. Monte Carlo: sample i on road i mod %d.",
+                   j->road.realisations, j->road.road_class, j->road.psd.lines, j->road.psd.n_min,
+                   j->road.psd.n_max, (unsigned long long)j->road.seed, j->road.realisations,
+                   j->road.realisations, j->road.realisations);
     else
         rc |= conv(o, "road", json_string("synthesised"),
                    "One fixed road realisation per job: ISO 8608 class %c, %d lines on [%.6g, "
@@ -1449,7 +1633,11 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    j->road.road_class, j->road.psd.lines, j->road.psd.n_min, j->road.psd.n_max,
                    (unsigned long long)j->road.seed, unused);
 
-    if (j->weighting == QC_WEIGHTING_FILTER)
+    if (j->weighting == QC_WEIGHTING_FILTER && j->evaluation == QC_EVALUATION_SPECTRAL && !zdt)
+        rc |= conv(o, "weighting", json_string("filter"),
+                   "ISO 2631-1 Annex A Wk filter; the spectral evaluation uses its analogue "
+                   "magnitude at each line frequency (see evaluation).");
+    else if (j->weighting == QC_WEIGHTING_FILTER)
         rc |= conv(o, "weighting", json_string("filter"),
                    "ISO 2631-1 Annex A Wk filter, each section digitised by the bilinear "
                    "transform at fs = 1/dt = %.6g Hz without pre-warping, run from zero state; "
@@ -1461,11 +1649,69 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    "2631-1 Table 3 Wk factors, band RMS from the record's spectrum.%s",
                    unused);
 
-    rc |= conv(o, "taylor", json_string("first-order"),
-               "First-order Taylor moments: E[g] = g(mu), Var[g] = sum sigma_i^2 (dg/dx_i)^2, "
-               "derivatives by central differences with h_i = %.6g x |mu_i|: 1 + 2 x 7 = %d "
-               "simulations per robust evaluation.%s",
-               j->taylor_step, TAYLOR_SIMS, unused);
+    if (j->evaluation == QC_EVALUATION_SPECTRAL && !zdt) {
+        double gap = 0, fgap = 0, awgap = 0;
+        qc_spectral_wk_gap(j, &gap, &fgap, &awgap, NULL);
+        char wk[400];
+        if (j->weighting == QC_WEIGHTING_FILTER)
+            snprintf(wk, sizeof wk,
+                     "the analogue Annex A W_k (not the filter digitised at dt: on this road's "
+                     "lines the two differ by at most %.3g %% (at %.3g Hz), which moves a_w of "
+                     "the nominal design by %+.3g %%)",
+                     100 * gap, fgap, 100 * awgap);
+        else
+            snprintf(wk, sizeof wk,
+                     "the Table 3 factor of the line's one-third-octave band (0 outside "
+                     "0.5-80 Hz), the spectral form of eq. 4");
+        rc |= conv(o, "evaluation", json_string("spectral"),
+                   "Stationary random-vibration response, line by line: (K - w^2 M + j w C) Z = "
+                   "[kp1 + j w cp1, 0, 0] at w = 2 pi n_i v; a_w = sqrt(sum_i (A_i^2/2) |W(f_i)|^2 "
+                   "|w^2 Z_c|^2) with %s. ws_max over T = %.6g s: sigma, up-crossing rate and "
+                   "bandwidth delta of ws = Z_s - Z_1 from its spectral moments, each one-sided "
+                   "largest excursion by Der Kiureghian's bandwidth-corrected Davenport peak "
+                   "factor, taken as Gumbel and combined with the static offset of ws_reference; "
+                   "E[ws_max] is the working space and its road-to-road std is added to the "
+                   "parameters' spread in the reliability constraint. The stationary response "
+                   "leaves out the start-up transient of the time-domain simulation (which "
+                   "starts at rest), by design. The Monte Carlo draws each sample's ws_max from "
+                   "that road-to-road distribution.",
+                   wk, j->road.duration);
+    }
+
+    if (j->uq.method == QC_UQ_TAYLOR || zdt) {
+        rc |= conv(o, "taylor", json_string("first-order"),
+                   "First-order Taylor moments: E[g] = g(mu), Var[g] = sum sigma_i^2 (dg/dx_i)^2, "
+                   "derivatives by central differences with h_i = %.6g x |mu_i|: 1 + 2 x 7 = %d "
+                   "simulations per robust evaluation.%s",
+                   j->taylor_step, TAYLOR_SIMS, unused);
+    } else {
+        rc |= conv(o, "taylor", json_string("first-order"),
+                   "Not used: this job's moments come from uq.method = \"%s\" (see uq); "
+                   "taylor.step (= uq.step = %.6g) applies to the \"taylor\" method only.",
+                   uq_names[j->uq.method], j->taylor_step);
+        double lam = sqrt(QC_NX + j->uq.kappa);
+        if (j->uq.method == QC_UQ_TAYLOR_SIGMA)
+            rc |= conv(o, "uq", json_string("taylor_sigma"),
+                       "Statistical linearisation: central differences over h_i = k sigma_i "
+                       "(k = %.6g), E[g] = g(mu), Var[g] = sum_i ((g_i+ - g_i-) sigma_i / "
+                       "(2 h_i))^2: the secant over the actual spread, insensitive to kinks "
+                       "smaller than sigma. The same 1 + 2 x 7 = %d points as Taylor; the "
+                       "second differences give the second-order means aw_mean_2nd, "
+                       "ws_mean_2nd.",
+                       j->uq.k, TAYLOR_SIMS);
+        else
+            rc |= conv(o, "uq", json_string("unscented"),
+                       "Unscented transform with the 2n + 1 = %d symmetric sigma points mu and "
+                       "mu +- lambda sigma_i e_i, lambda = sqrt(n + kappa) = %.6g (kappa = "
+                       "%.6g). Mean with the weights W0 = kappa / (n + kappa), W_i = 1 / (2 (n "
+                       "+ kappa)): E[g] = g(mu) + sum_i b_i / lambda^2, b_i = (g_i+ + g_i-) / 2 - "
+                       "g(mu). Variance summed axis by axis, each axis' three points with the "
+                       "1-D weights 1 - 1/lambda^2 and 1/(2 lambda^2): Var = sum_i [a_i^2 / "
+                       "lambda^2 + b_i^2 (lambda^2 - 1) / lambda^4], a_i = (g_i+ - g_i-) / 2; "
+                       "never negative, exact for a separable quadratic of normal inputs at "
+                       "kappa = 3 - n.",
+                       TAYLOR_SIMS, lam, j->uq.kappa);
+    }
 
     double z = qc_normal_ppf(j->reliability);
     rc |= conv(o, "constraint",
@@ -1482,12 +1728,21 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    "Budgets count benchmark evaluations (one per particle and iteration); only "
                    "the robust (MOQPSO) budget is used.");
     else
-        rc |= conv(o, "budgets",
-                   json_pack("{s:I,s:I}", "robust", (json_int_t)j->robust.budget, "deterministic",
-                             (json_int_t)j->deterministic.budget),
-                   "Budgets count model simulations (the paper's function calls); a robust "
-                   "evaluation costs %d, so robust.budget = %ld allows %ld robust evaluations.",
-                   TAYLOR_SIMS, j->robust.budget, j->robust.budget / TAYLOR_SIMS);
+        rc |=
+            conv(o, "budgets",
+                 json_pack("{s:I,s:I}", "robust", (json_int_t)j->robust.budget, "deterministic",
+                           (json_int_t)j->deterministic.budget),
+                 "Budgets count model simulations (the paper's function calls); a robust "
+                 "evaluation costs %d, so robust.budget = %ld allows %ld robust evaluations.%s",
+                 TAYLOR_SIMS * (j->evaluation == QC_EVALUATION_SPECTRAL ? 1 : j->road.realisations),
+                 j->robust.budget,
+                 j->robust.budget /
+                     (TAYLOR_SIMS *
+                      (j->evaluation == QC_EVALUATION_SPECTRAL ? 1 : j->road.realisations)),
+                 j->evaluation == QC_EVALUATION_SPECTRAL
+                     ? " A spectral evaluation of one point counts as one simulation."
+                 : j->road.realisations > 1 ? " Each point is simulated on every road: 15 x K."
+                                            : "");
 
     double phi = j->deterministic.c1 + j->deterministic.c2;
     double chi = phi > 4 ? 2.0 / fabs(2.0 - phi - sqrt(phi * phi - 4.0 * phi)) : 1.0;

@@ -2,9 +2,12 @@
  * result.c - the result document (ARCHITECTURE.md) and the eval output.
  *
  * Rendering only: every number comes from the qc_result the pipeline made,
- * except two values derived for the reader, each documented where it is
- * computed: aw_std = sqrt(f2) on the front and the normal-approximation
- * reliability Phi((ws_crit - ws_mean) / ws_std) of each front point.
+ * except values derived for the reader, each documented where it is
+ * computed: aw_std = sqrt(f2) on the front, the normal-approximation
+ * reliability Phi((ws_crit - ws_mean) / ws_std) of each front point, and,
+ * with outputs.response, each design's frequency responses and modes
+ * (core/response.h: pure functions of the job and the design, nothing from
+ * the run, so computing them here keeps them out of the checkpoints).
  *
  * Key order is fixed (jansson keeps insertion order), non-finite doubles are
  * written as null (jansson cannot encode NaN or Inf), and qcd_json_dump uses
@@ -21,6 +24,7 @@
 #include <string.h>
 
 #include "jobspec.h"
+#include "response.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 
@@ -95,7 +99,20 @@ static json_t *design_json(const double d[QC_NDESIGN])
     return jb_take(&b);
 }
 
-static json_t *taylor_json(const qc_moments *m)
+static const char *const uq_method_names[] = {"taylor", "taylor_sigma", "unscented"};
+
+/* The job spreads ws_max over roads (K > 1 roads, or the spectral
+ * road-to-road model): then the documents say how much of ws_std that is. */
+static int road_spread(const qc_job *job)
+{
+    return job->evaluation == QC_EVALUATION_SPECTRAL || job->road.realisations > 1;
+}
+
+/* The moment block. The keys after p_fail appear only when the job asks for
+ * something the paper's document does not have (another uq method, the
+ * second-order means, several roads or the spectral evaluation), so that
+ * the paper's document keeps its bytes. */
+static json_t *taylor_json(const qc_job *job, const qc_moments *m)
 {
     jb b = jb_new();
     jb_set(&b, "aw_mean", jreal(m->aw_mean));
@@ -103,7 +120,47 @@ static json_t *taylor_json(const qc_moments *m)
     jb_set(&b, "ws_mean", jreal(m->ws_mean));
     jb_set(&b, "ws_std", jreal(m->ws_std));
     jb_set(&b, "p_fail", jreal(m->p_fail));
+    if (job->uq.method != QC_UQ_TAYLOR)
+        jb_set(&b, "method", json_string(uq_method_names[job->uq.method]));
+    if (job->uq.method != QC_UQ_TAYLOR || job->outputs.second_order) {
+        jb_set(&b, "aw_mean_2nd", jreal(m->aw_mean_2nd));
+        jb_set(&b, "ws_mean_2nd", jreal(m->ws_mean_2nd));
+    }
+    if (road_spread(job))
+        jb_set(&b, "ws_road_std", jreal(m->ws_road_std));
     return jb_take(&b);
+}
+
+/* outputs.response: the curves of response.h on its fixed grid. */
+static json_t *response_json(const qc_job *job, const double design[QC_NDESIGN])
+{
+    qc_response r;
+    qc_response_curves(job, design, &r);
+    jb b = jb_new();
+    jb_set(&b, "f", jreals(r.f, QC_RESPONSE_POINTS));
+    jb_set(&b, "seat", jreals(r.seat, QC_RESPONSE_POINTS));
+    jb_set(&b, "seat_wk", jreals(r.seat_wk, QC_RESPONSE_POINTS));
+    jb_set(&b, "ws", jreals(r.ws, QC_RESPONSE_POINTS));
+    jb_set(&b, "wk", jreals(r.wk, QC_RESPONSE_POINTS));
+    jb_set(&b, "road_psd", r.has_psd ? jreals(r.road_psd, QC_RESPONSE_POINTS) : json_null());
+    return jb_take(&b);
+}
+
+static json_t *modes_json(const qc_job *job, const double design[QC_NDESIGN])
+{
+    qc_mode m[3];
+    qc_response_modes(job, design, m);
+    json_t *a = json_array();
+    for (int i = 0; a && i < 3; i++) {
+        jb b = jb_new();
+        jb_set(&b, "f", jreal(m[i].f));
+        jb_set(&b, "zeta", jreal(m[i].zeta));
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
 }
 
 static json_t *mc_json(const qc_mc_stats *m)
@@ -131,10 +188,11 @@ static json_t *hist_json(const double *edges, const long *counts, int bins)
     return jb_take(&b);
 }
 
-/* D of the brief: design, [extras], aw, ws_max, taylor, monte_carlo,
- * histograms. which selects the extras (utility and front_index for the
- * robust design, iterations and converged for the deterministic one). */
-static json_t *design_result_json(const qc_result *r, int which)
+/* D of the brief: design, [extras], aw, ws_max, [ws_max_std], taylor,
+ * monte_carlo, histograms, [response, modes]. which selects the extras
+ * (utility and front_index for the robust design, iterations and converged
+ * for the deterministic one). */
+static json_t *design_result_json(const qc_job *job, const qc_result *r, int which)
 {
     const qc_design_result *d = &r->designs[which];
     jb b = jb_new();
@@ -149,12 +207,18 @@ static json_t *design_result_json(const qc_result *r, int which)
     }
     jb_set(&b, "aw", jreal(d->aw));
     jb_set(&b, "ws_max", jreal(d->ws_max));
-    jb_set(&b, "taylor", taylor_json(&d->taylor));
+    if (road_spread(job))
+        jb_set(&b, "ws_max_std", jreal(d->ws_max_std));
+    jb_set(&b, "taylor", taylor_json(job, &d->taylor));
     jb_set(&b, "monte_carlo", mc_json(&d->mc));
     jb hist = jb_new();
     jb_set(&hist, "aw", hist_json(r->edges_aw, d->hist_aw, r->bins));
     jb_set(&hist, "ws", hist_json(r->edges_ws, d->hist_ws, r->bins));
     jb_set(&b, "histograms", jb_take(&hist));
+    if (job->outputs.response) {
+        jb_set(&b, "response", response_json(job, d->design));
+        jb_set(&b, "modes", modes_json(job, d->design));
+    }
     return jb_take(&b);
 }
 
@@ -227,9 +291,9 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
     jb_set(&b, "pareto", pareto_json(job, res));
     if (susp && res->has_designs) {
         jb d = jb_new();
-        jb_set(&d, "reference", design_result_json(res, QC_DESIGN_REFERENCE));
-        jb_set(&d, "robust", design_result_json(res, QC_DESIGN_ROBUST));
-        jb_set(&d, "deterministic", design_result_json(res, QC_DESIGN_DETERMINISTIC));
+        jb_set(&d, "reference", design_result_json(job, res, QC_DESIGN_REFERENCE));
+        jb_set(&d, "robust", design_result_json(job, res, QC_DESIGN_ROBUST));
+        jb_set(&d, "deterministic", design_result_json(job, res, QC_DESIGN_DETERMINISTIC));
         jb_set(&b, "designs", jb_take(&d));
     } else if (susp) {
         jb_set(&b, "designs", json_null()); /* the key is always there for the suspension */
@@ -256,10 +320,16 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
     jb_set(&b, "design", design_json(d->design));
     jb_set(&b, "aw", jreal(d->aw));
     jb_set(&b, "ws_max", jreal(d->ws_max));
+    if (road_spread(job))
+        jb_set(&b, "ws_max_std", jreal(d->ws_max_std));
     if (taylor)
-        jb_set(&b, "taylor", taylor_json(&d->taylor));
+        jb_set(&b, "taylor", taylor_json(job, &d->taylor));
     if (mc > 0)
         jb_set(&b, "monte_carlo", mc_json(&d->mc));
+    if (job->outputs.response) {
+        jb_set(&b, "response", response_json(job, d->design));
+        jb_set(&b, "modes", modes_json(job, d->design));
+    }
     jb_set(&b, "conventions", qc_jobspec_conventions(job));
     return jb_take(&b);
 }

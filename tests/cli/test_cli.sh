@@ -69,5 +69,50 @@ ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/en.json" | head -1)
 [ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] && ok "eval --mc at nominal = run's reference Monte Carlo" ||
   ko "eval --mc at nominal = run's reference Monte Carlo: $ref_mc vs $ev_mc"
 
+# Evaluation modes and moment methods (issues 11, 12): eval and run accept
+# the same job fields, give the same bytes with 1 and 2 threads, and
+# `eval --mc N` at the nominal design reproduces the run's reference Monte
+# Carlo (same samples, same sample-to-road assignment, same road-spread draws).
+for mode in '"evaluation":"spectral"' '"road":{"duration":1,"realisations":3}' '"uq":{"method":"unscented"}' '"uq":{"method":"taylor_sigma","k":1.5}'; do
+  case $mode in
+    *realisations*) mjob="{$mode,\"robust\":{\"particles\":10,\"budget\":9000},\"deterministic\":{\"particles\":10,\"budget\":6000},\"monte_carlo\":{\"samples\":500}}" ;;
+    *) mjob="{$mode,\"road\":{\"duration\":1},\"robust\":{\"particles\":10,\"budget\":3000},\"deterministic\":{\"particles\":10,\"budget\":2000},\"monte_carlo\":{\"samples\":500}}" ;;
+  esac
+  "$QCAR" eval - --taylor --mc 500 --threads 1 <<<"$mjob" >"$tmp/m1.json" &&
+    "$QCAR" eval - --taylor --mc 500 --threads 2 <<<"$mjob" >"$tmp/m2.json" &&
+    cmp -s "$tmp/m1.json" "$tmp/m2.json" && ok "eval $mode: threads 1 and 2 identical" ||
+    ko "eval $mode: threads 1 and 2 identical"
+  "$QCAR" run - --threads 1 --quiet <<<"$mjob" >"$tmp/mr1.json" &&
+    "$QCAR" run - --threads 2 --quiet <<<"$mjob" >"$tmp/mr2.json" &&
+    [ "$(strip_cost "$tmp/mr1.json")" = "$(strip_cost "$tmp/mr2.json")" ] &&
+    ok "run $mode: threads 1 and 2 identical" || ko "run $mode: threads 1 and 2 identical"
+  ref_mc=$(grep -o '"reference":{.*' "$tmp/mr1.json" | grep -o '"monte_carlo":{[^}]*}' | head -1)
+  ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/m1.json" | head -1)
+  [ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] && ok "eval $mode --mc = run's reference Monte Carlo" ||
+    ko "eval $mode --mc = run's reference Monte Carlo: $ref_mc vs $ev_mc"
+  ref_t=$(grep -o '"reference":{.*' "$tmp/mr1.json" | grep -o '"taylor":{[^}]*}' | head -1)
+  ev_t=$(grep -o '"taylor":{[^}]*}' "$tmp/m1.json" | head -1)
+  [ -n "$ref_t" ] && [ "$ref_t" = "$ev_t" ] && ok "eval $mode --taylor = run's reference moments" ||
+    ko "eval $mode --taylor = run's reference moments: $ref_t vs $ev_t"
+done
+"$QCAR" eval - --taylor <<<'{"evaluation":"spectral"}' >"$tmp/sp.json" &&
+  grep -q '"ws_max_std"' "$tmp/sp.json" && grep -q '"ws_road_std"' "$tmp/sp.json" &&
+  grep -q '"evaluation":{"value":"spectral"' "$tmp/sp.json" &&
+  ok "spectral eval: road spread and its convention" || ko "spectral eval: $(head -c 300 "$tmp/sp.json")"
+"$QCAR" eval - --taylor <<<'{"uq":{"method":"unscented"}}' >"$tmp/un.json" &&
+  grep -q '"method":"unscented","aw_mean_2nd"' "$tmp/un.json" &&
+  ok "unscented eval: method and second-order means" || ko "unscented eval: $(head -c 300 "$tmp/un.json")"
+"$QCAR" eval - <<<'{"outputs":{"response":true}}' >"$tmp/resp.json" &&
+  grep -q '"response":{"f":\[0.5,' "$tmp/resp.json" && grep -q '"modes":\[{"f":' "$tmp/resp.json" &&
+  ok "eval with outputs.response: curves and modes" || ko "eval with outputs.response"
+"$QCAR" validate - <<<'{"evaluation":"spectral","road":{"realisations":2}}' >"$tmp/e5.json" 2>/dev/null
+[ $? -eq 2 ] && grep -q '"/road/realisations"' "$tmp/e5.json" &&
+  ok "realisations with spectral: exit 2 at /road/realisations" || ko "realisations with spectral"
+"$QCAR" validate - <<<'{"uq":{"method":"nope","kappa":-7}}' >"$tmp/e6.json" 2>/dev/null
+[ $? -eq 2 ] && grep -q '"/uq/method"' "$tmp/e6.json" && grep -q '"/uq/kappa"' "$tmp/e6.json" &&
+  ok "bad uq: both pointers named" || ko "bad uq: $(cat "$tmp/e6.json")"
+"$QCAR" validate - <<<'{}' >"$tmp/v0.json" && ! grep -q '"uq"\|"evaluation"\|"realisations"\|"outputs"' "$tmp/v0.json" &&
+  ok "{}: no new field in the normalised job" || ko "{}: no new field in the normalised job"
+
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -2,7 +2,10 @@
  * test_pipeline.c - the whole pipeline: results independent of the thread
  * count, checkpoints restored at every phase finish with identical result
  * bytes, a cancelled step changes nothing, the benchmark path runs, and the
- * paper's case {} shows the pattern of the paper's Table 2.
+ * paper's case {} shows the pattern of the paper's Table 2. The evaluation
+ * modes and moment methods (spectral, several roads, taylor_sigma,
+ * unscented) pass the same thread, repeat, checkpoint and cancel tests, and
+ * a spectral job gives the same front and designs whatever its road.seed.
  * Result documents are compared as rendered by server/doc/result.c with the
  * cost block zeroed (the only part allowed to differ between runs).
  */
@@ -204,6 +207,73 @@ static void test_checkpoints(const qc_job *job)
     qc_pool_free(pool);
 }
 
+/* The same small job in every evaluation mode and moment method. */
+static const char *const MODES[][2] = {
+    {"spectral", "{\"evaluation\":\"spectral\",\"road\":{\"duration\":1},"
+                 "\"robust\":{\"particles\":10,\"budget\":3000},"
+                 "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+                 "\"monte_carlo\":{\"samples\":3000},\"outputs\":{\"response\":true}}"},
+    {"3 roads", "{\"road\":{\"duration\":1,\"realisations\":3},"
+                "\"robust\":{\"particles\":10,\"budget\":9000},"
+                "\"deterministic\":{\"particles\":10,\"budget\":6000},"
+                "\"monte_carlo\":{\"samples\":3000}}"},
+    {"unscented", "{\"road\":{\"duration\":1},\"uq\":{\"method\":\"unscented\"},"
+                  "\"robust\":{\"particles\":10,\"budget\":3000},"
+                  "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+                  "\"monte_carlo\":{\"samples\":3000}}"},
+    {"taylor_sigma", "{\"road\":{\"duration\":1},\"uq\":{\"method\":\"taylor_sigma\"},"
+                     "\"robust\":{\"particles\":10,\"budget\":3000},"
+                     "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+                     "\"monte_carlo\":{\"samples\":3000},\"outputs\":{\"second_order\":true}}"},
+};
+
+/* The part of a result document after "job": the front and the designs. */
+static const char *after_job(const char *doc)
+{
+    const char *p = doc ? strstr(doc, "\"pareto\":") : NULL;
+    return p ? p : "";
+}
+
+static void test_modes(void)
+{
+    for (size_t i = 0; i < sizeof MODES / sizeof MODES[0]; i++) {
+        qc_job job;
+        if (parse(MODES[i][1], &job) != 0) {
+            check(0, "%s: job parses", MODES[i][0]);
+            continue;
+        }
+        test_threads_and_repeat(&job, MODES[i][0]);
+        test_checkpoints(&job);
+        qc_job_clear(&job);
+    }
+    /* Spectral: no road seed enters, so another road.seed changes only the
+     * echoed job. The time domain on one road does move. */
+    qc_job a, b;
+    parse(MODES[0][1], &a);
+    qc_job_copy(&b, &a);
+    b.road.seed = 7;
+    char *ra = run_job(&a, 2), *rb = run_job(&b, 2);
+    check(ra && rb && strcmp(ra, rb) != 0 && strcmp(after_job(ra), after_job(rb)) == 0,
+          "spectral: road.seed 1 and 7 give the same front, designs and statistics");
+    check(ra && strstr(ra, "\"response\":{\"f\":[") && strstr(ra, "\"modes\":[{\"f\":"),
+          "spectral job with outputs.response: response and modes in the designs");
+    free(ra);
+    free(rb);
+    qc_job_clear(&a);
+    qc_job_clear(&b);
+    parse(SMALL, &a);
+    qc_job_copy(&b, &a);
+    b.road.seed = 7;
+    ra = run_job(&a, 2);
+    rb = run_job(&b, 2);
+    check(ra && rb && strcmp(after_job(ra), after_job(rb)) != 0,
+          "time domain: road.seed 1 and 7 give different results (the check can fail)");
+    free(ra);
+    free(rb);
+    qc_job_clear(&a);
+    qc_job_clear(&b);
+}
+
 static void test_zdt(void)
 {
     qc_job job;
@@ -278,6 +348,7 @@ int main(void)
     test_threads_and_repeat(&job, "small suspension job");
     test_checkpoints(&job);
     qc_job_clear(&job);
+    test_modes();
     test_zdt();
     test_paper_case();
     return check_summary("pipeline");

@@ -8,7 +8,7 @@
  * segment of their $id), type, enum, const, properties, required,
  * additionalProperties, items, prefixItems, minItems, maxItems, maxLength,
  * minimum, maximum, exclusiveMinimum, exclusiveMaximum, anyOf, allOf, not,
- * if/then/else, boolean schemas; annotations are ignored.
+ * if/then/else, boolean schemas; annotations (and x-* keywords) are ignored.
  * "integer" means a JSON integer token (as the service reads it), which is
  * stricter than the specification's "number with a zero fraction".
  *
@@ -171,7 +171,8 @@ static int ms_valid(ms_ctx *c, json_t *root, json_t *schema, const json_t *v, co
     {
         if (!strcmp(kw, "description") || !strcmp(kw, "default") || !strcmp(kw, "title") ||
             !strcmp(kw, "$schema") || !strcmp(kw, "$id") || !strcmp(kw, "$defs") ||
-            !strcmp(kw, "$comment") || !strcmp(kw, "then") || !strcmp(kw, "else"))
+            !strcmp(kw, "$comment") || !strcmp(kw, "then") || !strcmp(kw, "else") ||
+            !strncmp(kw, "x-", 2)) /* x-*: our annotations */
             continue;
         if (!strcmp(kw, "$ref")) {
             json_t *nr = root;

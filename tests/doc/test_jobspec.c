@@ -528,6 +528,69 @@ static void test_unknown_fields(void)
     json_decref(s);
 }
 
+/* The evaluation modes and uq methods (issues 11 and 12). */
+static void test_evaluation_rules(void)
+{
+    EXPECT("realisations with spectral",
+           "{\"evaluation\": \"spectral\", \"road\": {\"realisations\": 2}}",
+           "/road/realisations\tmust be 1 with evaluation \"spectral\"");
+    EXPECT("realisations with lines",
+           "{\"road\": {\"realisations\": 2, \"lines\": [{\"n\": 0.1, \"amplitude\": 0.01, "
+           "\"phase\": 0}]}}",
+           "/road/realisations\tmust be 1 with road.lines or road.profile");
+    EXPECT("spectral with a profile",
+           "{\"evaluation\": \"spectral\", \"speed\": 1, \"road\": {\"duration\": 1, "
+           "\"profile\": {\"dx\": 0.5, \"z\": [0, 0, 0]}}}",
+           "/evaluation\t\"spectral\" needs the road's spectral lines");
+    EXPECT("realisations in memory", "{\"road\": {\"realisations\": 64, \"duration\": 100}}",
+           "/road/realisations\t6.4e+06 road samples exceed the cap of 4e+06");
+    EXPECT("realisations in synthesis",
+           "{\"road\": {\"realisations\": 39, \"duration\": 100, \"psd\": {\"lines\": 6000}}}",
+           "/road/realisations\tline-steps of road synthesis exceed the cap of 2e+10");
+    EXPECT("robust budget x realisations",
+           "{\"road\": {\"realisations\": 16}, \"robust\": "
+           "{\"budget\": 19199}}",
+           "/robust/budget\tmust be >= 19200: 2 swarm evaluations of 40 particles x 15 "
+           "simulations x 16 road realisations");
+    EXPECT("deterministic budget x realisations",
+           "{\"road\": {\"realisations\": 16}, \"deterministic\": {\"budget\": 3199}}",
+           "/deterministic/budget\tmust be >= 3200: 2 swarm evaluations of 100 particles x 16 "
+           "road realisations");
+    EXPECT("uq.step against taylor.step",
+           "{\"taylor\": {\"step\": 0.002}, \"uq\": {\"step\": 0.003}}",
+           "/uq/step\tmust equal taylor.step (0.002)");
+    EXPECT("bad method", "{\"uq\": {\"method\": \"sobol\"}}",
+           "/uq/method\tmust be one of \"taylor\", \"taylor_sigma\", \"unscented\"");
+    EXPECT("k range", "{\"uq\": {\"k\": 0}}", "/uq/k\tmust be > 0 and <= 4");
+    EXPECT("kappa range", "{\"uq\": {\"kappa\": -6.5}}", "/uq/kappa\tmust be >= -6 and <= 100");
+    EXPECT("boolean output", "{\"outputs\": {\"response\": 1}}",
+           "/outputs/response\tmust be true or false");
+    EXPECT("unknown output", "{\"outputs\": {\"plots\": true}}", "/outputs/plots\tunknown field");
+    EXPECT("realisations range", "{\"road\": {\"realisations\": 65}}",
+           "/road/realisations\tmust be >= 1 and <= 64");
+    qc_job j;
+    expect_ok("uq.step alone is taylor.step", "{\"uq\": {\"step\": 0.004}}", &j);
+    check(j.taylor_step == 0.004, "uq.step sets taylor.step (%g)", j.taylor_step);
+    qc_job_clear(&j);
+    expect_ok("both names, one value", "{\"taylor\": {\"step\": 0.002}, \"uq\": {\"step\": 0.002}}",
+              &j);
+    qc_job_clear(&j);
+    expect_ok("the whole set",
+              "{\"evaluation\": \"spectral\", \"uq\": {\"method\": "
+              "\"taylor_sigma\", \"k\": 1.5}, \"outputs\": {\"response\": true, "
+              "\"second_order\": true}}",
+              &j);
+    check(j.evaluation == QC_EVALUATION_SPECTRAL && j.uq.method == QC_UQ_TAYLOR_SIGMA &&
+              j.uq.k == 1.5 && j.outputs.response && j.outputs.second_order,
+          "every new field lands in the job");
+    round_trip("spectral, taylor_sigma, outputs", &j);
+    qc_job_clear(&j);
+    expect_ok("16 roads", "{\"road\": {\"realisations\": 16}}", &j);
+    check(j.road.realisations == 16, "realisations lands in the job");
+    round_trip("16 roads", &j);
+    qc_job_clear(&j);
+}
+
 static void test_cross_rules(void)
 {
     EXPECT("inverted bounds", "{\"bounds\": {\"ks1\": [40000, 10000]}}",
@@ -1022,17 +1085,32 @@ static void schema_vs_defaults(json_t *s, json_t *v, const char *path, int *nche
         check(0, "schema %s: the rendered value is not an object", path);
         return;
     }
-    check(json_object_size(props) == json_object_size(v),
-          "schema %s: %zu properties, rendered %zu keys", path[0] ? path : "(root)",
-          json_object_size(props), json_object_size(v));
+    /* Fields added after the paper's document was fixed are left out of the
+     * rendering while they hold their defaults (x-omitted-when-default);
+     * test_omitted checks that their schema defaults are the parser's. */
+    size_t omitted = 0;
     const char *k;
     json_t *p;
+    json_object_foreach(props, k, p)
+    {
+        if (json_is_true(json_object_get(p, "x-omitted-when-default")) && !json_object_get(v, k))
+            omitted++;
+    }
+    check(json_object_size(props) == json_object_size(v) + omitted,
+          "schema %s: %zu properties, rendered %zu keys (+ %zu omitted at their defaults)",
+          path[0] ? path : "(root)", json_object_size(props), json_object_size(v), omitted);
     void *vi = json_object_iter(v);
     json_object_foreach(props, k, p)
     {
         char sub[256];
         ms_join(sub, sizeof sub, path, "/", k);
         json_t *val = json_object_get(v, k);
+        if (!val && json_is_true(json_object_get(p, "x-omitted-when-default"))) {
+            const char *desc = json_string_value(json_object_get(p, "description"));
+            check(desc && strstr(desc, "Omitted from the normalised document"),
+                  "schema property %s says when it is omitted", sub);
+            continue;
+        }
         check(val != NULL, "schema property %s is rendered", sub);
         check(vi && strcmp(json_object_iter_key(vi), k) == 0,
               "schema property %s is in the rendered order", sub);
@@ -1053,6 +1131,77 @@ static void schema_vs_defaults(json_t *s, json_t *v, const char *path, int *nche
         if (val && strcmp(k, "conventions"))
             schema_vs_defaults(p, val, sub, nchecked);
     }
+}
+
+/* The value the schema gives an omitted field: its default, or for an
+ * object the object of its properties' defaults. New reference. */
+static json_t *schema_default(json_t *p)
+{
+    json_t *def = json_object_get(p, "default");
+    if (def)
+        return json_copy(def);
+    json_t *props = json_object_get(p, "properties");
+    if (!props)
+        return NULL;
+    json_t *o = json_object();
+    const char *k;
+    json_t *q;
+    json_object_foreach(props, k, q)
+    {
+        json_t *d = schema_default(q);
+        if (d)
+            json_object_set_new(o, k, d);
+    }
+    return o;
+}
+
+/* Every x-omitted-when-default field: the job with its schema default given
+ * renders exactly as {} (so the schema's default is the parser's), and a
+ * non-default value makes it appear. */
+static void test_omitted(json_t *s, const char *path, int *n)
+{
+    json_t *props = json_object_get(s, "properties");
+    const char *k;
+    json_t *p;
+    qc_job d;
+    qc_job_defaults(&d);
+    json_t *dj = qc_jobspec_to_json(&d);
+    char *want = json_dumps(dj, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(dj);
+    json_object_foreach(props, k, p)
+    {
+        char sub[256];
+        ms_join(sub, sizeof sub, path, "/", k);
+        if (json_is_true(json_object_get(p, "x-omitted-when-default"))) {
+            json_t *def = schema_default(p);
+            /* Build the document {"a": {"b": default}} along the path. */
+            json_t *doc = def;
+            char buf[256];
+            snprintf(buf, sizeof buf, "%s", sub);
+            for (char *slash = strrchr(buf, '/'); slash; slash = strrchr(buf, '/')) {
+                json_t *o = json_object();
+                json_object_set_new(o, slash + 1, doc);
+                doc = o;
+                *slash = '\0';
+            }
+            char *text = json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17));
+            qc_job j;
+            int ok = parse(text, &j, NULL) == 0;
+            json_t *r = ok ? qc_jobspec_to_json(&j) : NULL;
+            char *got = r ? json_dumps(r, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+            check(ok && got && !strcmp(got, want),
+                  "%s at its schema default %s renders exactly as {}", sub, text);
+            (*n)++;
+            free(got);
+            json_decref(r);
+            free(text);
+            json_decref(doc);
+            qc_job_clear(&j);
+        } else if (json_object_get(p, "properties")) {
+            test_omitted(p, sub, n);
+        }
+    }
+    free(want);
 }
 
 /* Build {"k0": {"k1": ... leaf}} (leaf stolen). */
@@ -1230,6 +1379,31 @@ static void test_schema(ms_ctx *ms, json_t *schema)
     check(nd >= 70, "schema defaults compared: %d", nd);
     json_decref(v);
 
+    int nomit = 0;
+    test_omitted(schema, "", &nomit);
+    check(nomit == 4, "omitted-when-default fields checked: %d", nomit);
+    const char *shown[][2] = {
+        {"{\"evaluation\": \"spectral\"}", "\"evaluation\":\"spectral\""},
+        {"{\"road\": {\"realisations\": 3}}", "\"realisations\":3"},
+        {"{\"uq\": {\"method\": \"unscented\"}}",
+         "\"uq\":{\"method\":\"unscented\",\"step\":0.001,\"k\":1.0,\"kappa\":-4.0}"},
+        {"{\"uq\": {\"k\": 2}}", "\"uq\":{\"method\":\"taylor\",\"step\":0.001,\"k\":2.0"},
+        {"{\"outputs\": {\"response\": true}}",
+         "\"outputs\":{\"response\":true,\"second_order\":false}"},
+    };
+    for (size_t i = 0; i < sizeof shown / sizeof shown[0]; i++) {
+        qc_job j;
+        int ok = parse(shown[i][0], &j, NULL) == 0;
+        json_t *r = ok ? qc_jobspec_to_json(&j) : NULL;
+        char *got = r ? json_dumps(r, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+        check(got && strstr(got, shown[i][1]), "%s renders %s", shown[i][0], shown[i][1]);
+        check(r && ms_validate(ms, schema, schema, r), "%s normalised fits the schema %s",
+              shown[i][0], ms->where);
+        free(got);
+        json_decref(r);
+        qc_job_clear(&j);
+    }
+
     json_t *empty = json_object();
     check(ms_validate(ms, schema, schema, empty), "{} fits the schema");
     json_decref(empty);
@@ -1284,6 +1458,7 @@ int main(void)
     test_ranges();
     test_unknown_fields();
     test_cross_rules();
+    test_evaluation_rules();
     test_syntax();
     test_many_errors();
     test_fields();

@@ -36,11 +36,8 @@ static void fill_moments(qc_design_result *d, double base)
 {
     d->aw = base;
     d->ws_max = 0.28 + base / 100;
-    d->taylor = (qc_moments){.aw_mean = base,
-                             .aw_std = base / 20,
-                             .ws_mean = 0.281,
-                             .ws_std = 0.0151,
-                             .p_fail = 0.1055};
+    d->taylor = (qc_moments){
+        .aw_mean = base, .aw_std = base / 20, .ws_mean = 0.281, .ws_std = 0.0151, .p_fail = 0.1055};
     d->mc = (qc_mc_stats){.aw_mean = base * 1.001,
                           .aw_std = base / 19,
                           .ws_mean = 0.282,
@@ -450,6 +447,69 @@ static void test_eval(ms_ctx *ms, json_t *rs)
     free(b);
 }
 
+/* The opt-in keys (issues 11 and 12): absent for the paper's job, present
+ * and schema-valid when the job asks for them. */
+static void test_extras(ms_ctx *ms, json_t *rs)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    fixture f;
+    make_suspension(&f);
+    json_t *eval = json_object_get(json_object_get(rs, "$defs"), "eval");
+    qc_design_result *d = &f.r.designs[QC_DESIGN_REFERENCE];
+    d->ws_max_std = 0.004;
+    d->taylor.aw_mean_2nd = 0.3912;
+    d->taylor.ws_mean_2nd = 0.2831;
+    d->taylor.ws_road_std = 0.003;
+    json_t *v = qc_result_to_json(&job, &f.r, NULL);
+    json_t *ref = json_object_get(json_object_get(v, "designs"), "reference");
+    check(KEYS(ref, "design", "aw", "ws_max", "taylor", "monte_carlo", "histograms"),
+          "paper's job: no opt-in key in a design");
+    check(KEYS(json_object_get(ref, "taylor"), "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail"),
+          "paper's job: the moment block as before");
+    json_decref(v);
+
+    job.evaluation = QC_EVALUATION_SPECTRAL;
+    job.uq.method = QC_UQ_UNSCENTED;
+    job.outputs.response = 1;
+    v = qc_result_to_json(&job, &f.r, NULL);
+    check(ms_validate(ms, rs, rs, v), "spectral + unscented + response fits result.schema.json %s",
+          ms->where);
+    ref = json_object_get(json_object_get(v, "designs"), "reference");
+    check(KEYS(ref, "design", "aw", "ws_max", "ws_max_std", "taylor", "monte_carlo", "histograms",
+               "response", "modes"),
+          "design keys with every extra, in order");
+    json_t *t = json_object_get(ref, "taylor");
+    check(KEYS(t, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "method", "aw_mean_2nd",
+               "ws_mean_2nd", "ws_road_std"),
+          "moment block with the method, second-order means and road part");
+    check(num(t, "aw_mean_2nd") == 0.3912 && num(ref, "ws_max_std") == 0.004, "extras' values");
+    json_t *resp = json_object_get(ref, "response");
+    check(KEYS(resp, "f", "seat", "seat_wk", "ws", "wk", "road_psd") &&
+              json_array_size(json_object_get(resp, "f")) == 100,
+          "response: six curves of 100 points");
+    json_t *modes = json_object_get(ref, "modes");
+    check(json_array_size(modes) == 3 &&
+              num(json_array_get(modes, 0), "f") < num(json_array_get(modes, 1), "f"),
+          "three modes sorted by f");
+    json_decref(v);
+
+    v = qc_eval_to_json(&job, d, 1, 1000);
+    check(KEYS(v, "design", "aw", "ws_max", "ws_max_std", "taylor", "monte_carlo", "response",
+               "modes", "conventions"),
+          "eval keys with every extra");
+    check(ms_validate(ms, rs, eval, v), "eval with extras fits #/$defs/eval %s", ms->where);
+    json_decref(v);
+
+    qc_job_defaults(&job);
+    job.outputs.second_order = 1;
+    v = qc_eval_to_json(&job, d, 1, 0);
+    check(KEYS(json_object_get(v, "taylor"), "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail",
+               "aw_mean_2nd", "ws_mean_2nd"),
+          "outputs.second_order alone adds the second-order means");
+    json_decref(v);
+}
+
 static void test_dump(void)
 {
     check(qcd_json_dump(NULL) == NULL, "dump(NULL) = NULL");
@@ -490,24 +550,44 @@ static void test_dump(void)
 }
 
 /* Every key the result schema names for the conventions is what the
- * renderer gives, in order. */
-static void test_conventions_schema(json_t *rs)
+ * renderer gives, in order: the required ones for the paper's case, all of
+ * them for a job that uses every mode with a convention of its own. */
+static int conventions_match(json_t *props, json_t *required, json_t *c, int all)
 {
-    json_t *cs = json_object_get(json_object_get(rs, "$defs"), "conventions");
-    json_t *props = json_object_get(cs, "properties");
-    qc_job job;
-    qc_job_defaults(&job);
-    json_t *c = qc_jobspec_conventions(&job);
-    int ok = json_object_size(props) == json_object_size(c);
+    int ok = 1;
     void *it = json_object_iter(c);
     const char *k;
     json_t *p;
+    size_t n = 0;
     json_object_foreach(props, k, p)
     {
+        int req = 0;
+        for (size_t i = 0; i < json_array_size(required); i++)
+            req |= !strcmp(json_string_value(json_array_get(required, i)), k);
+        if (!req && !all)
+            continue;
         ok &= it && strcmp(json_object_iter_key(it), k) == 0;
         it = it ? json_object_iter_next(c, it) : NULL;
+        n++;
     }
-    check(ok, "conventions keys = result.schema.json $defs/conventions, in order");
+    return ok && n == json_object_size(c);
+}
+
+static void test_conventions_schema(json_t *rs)
+{
+    json_t *cs = json_object_get(json_object_get(rs, "$defs"), "conventions");
+    json_t *props = json_object_get(cs, "properties"), *req = json_object_get(cs, "required");
+    qc_job job;
+    qc_job_defaults(&job);
+    json_t *c = qc_jobspec_conventions(&job);
+    check(conventions_match(props, req, c, 0),
+          "conventions keys = result.schema.json $defs/conventions (required), in order");
+    json_decref(c);
+    job.evaluation = QC_EVALUATION_SPECTRAL;
+    job.uq.method = QC_UQ_UNSCENTED;
+    c = qc_jobspec_conventions(&job);
+    check(conventions_match(props, req, c, 1),
+          "spectral + unscented: every conventions key of the schema, in order");
     json_decref(c);
 }
 
@@ -524,6 +604,7 @@ int main(void)
     test_suspension(&ms, rs);
     test_zdt(&ms, rs);
     test_eval(&ms, rs);
+    test_extras(&ms, rs);
     test_dump();
     test_conventions_schema(rs);
     json_decref(js);
