@@ -243,9 +243,12 @@ paths:
       summary: One design on a job's road, synchronously, with small budgets only.
       description: |
         Runs on the request thread, one evaluation at a time (503 + Retry-After while another
-        runs). Caps: `mc` at most 2000 samples; (1 + 15 if `taylor` + `mc`) simulations times
-        the job's time steps at most 1.2e7 (the default 5 s road at dt 1 ms allows the full
-        2000 samples); spectral lines times time steps at most 2e7. Past a cap: 400.
+        runs). Every field of the job applies (evaluation, road.realisations, uq, outputs).
+        Caps: `mc` at most 2000 samples; (K (1 + 15 if `taylor`) + `mc`) simulations times
+        the job's time steps at most 1.2e7, K = road.realisations (the default 5 s road at dt
+        1 ms allows the full 2000 samples); K x spectral lines x time steps at most 2e7. With
+        evaluation "spectral" a point counts its road's lines instead of time steps, and no
+        road is synthesised. Past a cap: 400.
       security: [{}, {bearer: []}]
       requestBody:
         required: true

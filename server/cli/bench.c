@@ -2,6 +2,8 @@
  * bench.c - what `qcar bench` measures, all on the paper's settings (class C
  * road at 20 m/s, T = 5 s, dt = 1 ms):
  *   simulation_us_per_core    the batched kernel on one thread
+ *   spectral_us_per_design    the spectral kernel (evaluation "spectral": 1000
+ *                             lines, peak factor included) on one thread
  *   reference_us              the textbook Newmark loop (the test oracle)
  *   simulations_per_second    qc_model_simulate through a pool of 1 and 2 threads
  *   mc10000_seconds           a 10,000-sample LHS Monte Carlo at the nominal design,
@@ -23,6 +25,7 @@
 #include "evaluate.h"
 #include "pipeline.h"
 #include "pool.h"
+#include "spectral.h"
 
 static double now_s(void)
 {
@@ -50,6 +53,23 @@ static double kernel_us(const qc_model *m)
         for (int r = 0; r < 10; r++)
             qc_model_simulate_batch(m, QC_MODEL_BATCH, x, aw, ws, NULL);
         double t = (now_s() - t0) / (10.0 * QC_MODEL_BATCH);
+        if (t < best)
+            best = t;
+    }
+    return best * 1e6;
+}
+
+static double spectral_us(const qc_spectral *s)
+{
+    double x[QC_SPECTRAL_BATCH * QC_NX], aw[QC_SPECTRAL_BATCH], ws[QC_SPECTRAL_BATCH];
+    double sd[QC_SPECTRAL_BATCH];
+    designs(x, QC_SPECTRAL_BATCH);
+    double best = 1e30, t_end = now_s() + 1.0;
+    while (now_s() < t_end) {
+        double t0 = now_s();
+        for (int r = 0; r < 50; r++)
+            qc_spectral_batch(s, QC_SPECTRAL_BATCH, x, aw, ws, sd, NULL);
+        double t = (now_s() - t0) / (50.0 * QC_SPECTRAL_BATCH);
         if (t < best)
             best = t;
     }
@@ -144,6 +164,12 @@ int qc_bench_main(int argc, char **argv)
         return 1;
     }
     double kus = kernel_us(&m), rus = reference_us(&m);
+    qc_spectral sp;
+    double sus = -1;
+    if (qc_spectral_init(&sp, &job, &err) == QC_OK) {
+        sus = spectral_us(&sp);
+        qc_spectral_free(&sp);
+    }
     double r1 = sims_per_second(&m, 1), rt = sims_per_second(&m, threads);
     qc_model_free(&m);
     double mc = mc_seconds(&job);
@@ -153,10 +179,11 @@ int qc_bench_main(int argc, char **argv)
     getrusage(RUSAGE_SELF, &ru);
     if (json) {
         printf("{\"settings\":{\"road_class\":\"C\",\"speed\":20,\"duration\":5,\"dt\":0.001},"
-               "\"simulation_us_per_core\":%.3f,\"reference_us\":%.2f,"
+               "\"simulation_us_per_core\":%.3f,\"spectral_us_per_design\":%.3f,"
+               "\"reference_us\":%.2f,"
                "\"simulations_per_second\":{\"1\":%.0f,\"%d\":%.0f},"
                "\"scaling\":%.3f,\"mc10000_seconds\":%.4f,",
-               kus, rus, r1, threads, rt, rt / r1, mc);
+               kus, sus, rus, r1, threads, rt, rt / r1, mc);
         if (paper >= 0)
             printf("\"paper_case_seconds\":%.3f,\"paper_case_simulations\":%ld,"
                    "\"paper_case_simulations_per_second\":%.0f,",
@@ -165,6 +192,8 @@ int qc_bench_main(int argc, char **argv)
     } else {
         printf("paper settings: class C road, 20 m/s, T = 5 s, dt = 1 ms (5000 steps)\n");
         printf("batched kernel, 1 thread      %8.3f us per simulation\n", kus);
+        printf("spectral kernel, 1 thread     %8.3f us per design (%.1fx faster)\n", sus,
+               kus / sus);
         printf("reference Newmark loop        %8.2f us per simulation\n", rus);
         printf("simulations/s, 1 thread       %8.0f\n", r1);
         printf("simulations/s, %d threads      %8.0f  (x%.2f)\n", threads, rt, rt / r1);

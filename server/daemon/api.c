@@ -833,22 +833,29 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
         }
     }
     if (json_array_size(errors) == 0) {
-        double steps = (double)qc_job_steps(&job);
-        double work = steps * (1.0 + (taylor ? 15.0 : 0.0) + (double)mc);
+        /* Time domain: each point of the mean and the Taylor points runs on
+         * every one of the K roads, each Monte Carlo sample on one road.
+         * Spectral: no time steps; a point costs its road's lines, counted
+         * against the same cap. */
+        int spectral = job.evaluation == QC_EVALUATION_SPECTRAL;
+        double lines = job.road.nlines ? (double)job.road.nlines : (double)job.road.psd.lines;
+        double steps = spectral ? lines : (double)qc_job_steps(&job);
+        double roads = spectral ? 1.0 : (double)job.road.realisations;
+        double work = steps * (roads * (1.0 + (taylor ? 15.0 : 0.0)) + (double)mc);
         if (work > QCD_EVAL_MAX_WORK) {
             char msg[200];
             snprintf(msg, sizeof msg,
                      "too much work for evaluate: %.3g simulated time steps (limit %.3g); "
-                     "shorten road.duration or mc, or submit a job",
+                     "shorten road.duration or mc, use fewer road.realisations, or submit a job",
                      work, QCD_EVAL_MAX_WORK);
             add_error(errors, "", msg);
         }
-        if (!job.road.nlines && !job.road.profile.n &&
-            (double)job.road.psd.lines * steps > QCD_EVAL_MAX_ROAD) {
+        if (!spectral && !job.road.nlines && !job.road.profile.n &&
+            roads * (double)job.road.psd.lines * steps > QCD_EVAL_MAX_ROAD) {
             char msg[200];
             snprintf(msg, sizeof msg,
                      "the road is too long to synthesise here: %.3g line-steps (limit %.3g)",
-                     (double)job.road.psd.lines * steps, QCD_EVAL_MAX_ROAD);
+                     roads * (double)job.road.psd.lines * steps, QCD_EVAL_MAX_ROAD);
             add_error(errors, "/job/road", msg);
         }
     }

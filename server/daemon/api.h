@@ -22,8 +22,8 @@
 #define QCD_LIST_DEFAULT  50
 #define QCD_LIST_MAX      500
 #define QCD_EVAL_MAX_MC   2000  /* Monte Carlo samples of one evaluate */
-#define QCD_EVAL_MAX_WORK 1.2e7 /* (1 + 15 Taylor + mc) simulations x time steps */
-#define QCD_EVAL_MAX_ROAD 2.0e7 /* spectral lines x time steps of the road */
+#define QCD_EVAL_MAX_WORK 1.2e7 /* (K (1 + 15 Taylor) + mc) simulations x time steps */
+#define QCD_EVAL_MAX_ROAD 2.0e7 /* K roads x spectral lines x time steps */
 
 typedef struct qcd_api_config {
     const char *db_path;
