@@ -32,7 +32,7 @@
 #include "qctest.h"
 #include "spectral.h"
 
-enum { K = 16, ND = 6 };
+enum { KMAX = 64, ND = 6 };
 
 static const double designs[ND][QC_NDESIGN] = {
     {2500, 100000, 1250, 30000}, /* nominal */
@@ -45,12 +45,19 @@ static const double designs[ND][QC_NDESIGN] = {
 
 static void compare(char cls, double speed, qc_ws_reference ref, int bar)
 {
+    /* FID_ROADS and FID_DURATION change the ensemble for the README's
+     * numbers (the bar is checked only on the default 16 roads of 100 s). */
+    int K = getenv("FID_ROADS") ? atoi(getenv("FID_ROADS")) : 16;
+    double T = getenv("FID_DURATION") ? atof(getenv("FID_DURATION")) : 100;
+    if (K < 2 || K > KMAX)
+        K = 16;
+    bar = bar && K == 16 && T == 100;
     qc_job job;
     qc_job_defaults(&job);
     job.road.road_class = cls;
     job.road.psd.gd_n0 = qc_road_class_gd(cls);
     job.road.speed = speed;
-    job.road.duration = 100;
+    job.road.duration = T;
     job.road.realisations = K;
     if (getenv("FID_LINES"))
         job.road.psd.lines = atoi(getenv("FID_LINES"));
@@ -70,7 +77,7 @@ static void compare(char cls, double speed, qc_ws_reference ref, int bar)
         qc_ens_free(&time);
         return;
     }
-    double x[ND * QC_NX], aw[K * ND], ws[K * ND], sa[ND], sw[ND], ssd[ND];
+    double x[ND * QC_NX], aw[KMAX * ND], ws[KMAX * ND], sa[ND], sw[ND], ssd[ND];
     for (int d = 0; d < ND; d++) {
         double mu[QC_NX], sd[QC_NX];
         qc_uq_mean_std(&job, designs[d], mu, sd);
@@ -78,8 +85,8 @@ static void compare(char cls, double speed, qc_ws_reference ref, int bar)
     }
     check(qc_ens_all(&time, NULL, ND, x, aw, ws, NULL) == QC_OK, "time-domain roads run");
     check(qc_ens_all(&spec, NULL, ND, x, sa, sw, ssd) == QC_OK, "spectral runs");
-    printf("class %c, %g m/s, ws_reference %s, %d roads of 100 s:\n", cls, speed,
-           ref == QC_WS_UNLOADED ? "unloaded" : "equilibrium", K);
+    printf("class %c, %g m/s, ws_reference %s, %d roads of %g s, %d lines:\n", cls, speed,
+           ref == QC_WS_UNLOADED ? "unloaded" : "equilibrium", K, T, job.road.psd.lines);
     printf("  design                          aw: spectral  roads (se)        ws_max: spectral"
            "  roads (se)      std: spectral roads\n");
     for (int d = 0; d < ND; d++) {
