@@ -26,8 +26,9 @@
 #define QC_MAX_ROAD_SAMPLES 4000000
 #define QC_MAX_ROAD_WORK    2.0e10
 /* Whole-job work, in time steps simulated: (robust.budget + deterministic.budget
- * + 3 x (monte_carlo.samples + 15)) x round(duration/dt); for zdt problems the
- * steps factor is 1. server/doc/jobspec.c refuses a job past it. */
+ * + 3 x (monte_carlo.samples + 15 K)) x round(duration/dt), K = road.realisations;
+ * for zdt problems the steps factor is 1, for evaluation "spectral" the road's
+ * lines. server/doc/jobspec.c refuses a job past it. */
 #define QC_MAX_WORK_PER_SIMS 1.0e11
 
 #endif

@@ -1325,13 +1325,18 @@ static void finish(vctx *c, qc_job *j)
         !bad(c, "/monte_carlo/samples") && (zdt || steps_ok)) {
         double sims = (double)j->robust.budget + (double)j->deterministic.budget +
                       3.0 * ((double)j->monte_carlo.samples + (double)(TAYLOR_SIMS * cost));
-        double work = sims * (zdt ? 1.0 : (double)steps);
+        /* A spectral evaluation costs its road's lines instead of time steps. */
+        int spectral = !zdt && j->evaluation == QC_EVALUATION_SPECTRAL;
+        long unit = zdt        ? 1L
+                    : spectral ? (long)(j->road.lines ? j->road.nlines : (size_t)j->road.psd.lines)
+                               : steps;
+        double work = sims * (double)unit;
         if (work > QC_MAX_WORK_PER_SIMS)
             err_at(c, "",
                    "total work (robust.budget + deterministic.budget + 3 x (monte_carlo.samples "
-                   "+ %ld)) x time steps = %s x %ld = %.4g exceeds the cap of %.4g",
-                   TAYLOR_SIMS * cost, NUM(sims), zdt ? 1L : steps, work,
-                   (double)QC_MAX_WORK_PER_SIMS);
+                   "+ %ld)) x %s = %s x %ld = %.4g exceeds the cap of %.4g",
+                   TAYLOR_SIMS * cost, spectral ? "road lines" : "time steps", NUM(sims), unit,
+                   work, (double)QC_MAX_WORK_PER_SIMS);
     }
 }
 

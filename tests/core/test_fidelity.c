@@ -15,7 +15,7 @@
  * evaluation leaves out; over 100 s that is well under 1 % of the record.
  * The roads have the job's default 1000 lines, as the issue's measurement:
  * their envelope repeats every 1 / (v dn) (17.7 s at 20 m/s), which lowers
- * the time-domain ws_max a little; FID_LINES=5700 runs roads that do not
+ * the time-domain ws_max a little; FID_LINES=6000 runs roads that do not
  * repeat within 100 s (about 6x the time), and FID_EQUILIBRIUM=1 adds the
  * equilibrium reference (the dynamic part alone, which the bar does not
  * cover); the README reports both.
