@@ -83,7 +83,7 @@ def main():
         print("| %d | %.0f, %.0f, %.0f, %.0f | %.4f, %.4f, %.1f %% | %s |" % (
             r["seed"], a["css"], a["kss"], a["cs1"], a["ks1"], mc["ws_std"], mc["aw_std"],
             100 * mc["p_fail"], " | ".join(cells)))
-    cells = ["|sigma(ws)| <= %.0f %%, |sigma(a_w)| <= %.0f %%, |Pf| <= %.1f points%s" % (
+    cells = ["errors up to: sigma(ws) %.0f %%, sigma(a_w) %.0f %%, Pf %.1f points%s" % (
         100 * worst[m][0], 100 * worst[m][1], worst[m][2],
         " (bar met)" if worst[m][0] <= 0.10 and worst[m][2] <= 2.0 else "") for m in METHODS]
     print("| worst | | | %s |" % " | ".join(cells))
