@@ -18,11 +18,10 @@ endfunction()
 qc_add_tests(core qccore)
 qc_add_tests(doc qcdoc)
 qc_add_tests(store qcstore)
-# The store's contract suite: ctest runs it on SQLite (and on PostgreSQL too
-# when QCAR_TEST_PG_URL is set); tests/pg/run.sh runs `test_store pg` on its
-# throwaway cluster, so it is built beside qcard. It reaches the databases only
-# through the store and the sqlite3/psql command-line clients.
-set_target_properties(test_store PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# Slow tests (over ~5 s; scripts/test.sh runs them apart with ctest -L slow):
+# the spectral evaluation against 2 x 16 time-domain roads of 100 s.
+set_tests_properties(core.test_fidelity PROPERTIES LABELS slow)
+
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)

@@ -111,15 +111,25 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
             out->mc = (long)m;
     }
     if (errs->n == 0) {
-        double steps = (double)qc_job_steps(&out->job);
-        double work = steps * (1.0 + (out->taylor ? 15.0 : 0.0) + (double)out->mc +
+        /* Time domain: each point of the mean and the Taylor points runs on
+         * every one of the K roads, each Monte Carlo sample on one road.
+         * Spectral: no time steps; a point costs its road's lines, counted
+         * against the same cap. */
+        const qc_job *j = &out->job;
+        int spectral = j->evaluation == QC_EVALUATION_SPECTRAL;
+        double steps = spectral ? road_lines(j) : (double)qc_job_steps(j);
+        double roads = spectral ? 1.0 : (double)j->road.realisations;
+        double work = steps * (roads * (1.0 + (out->taylor ? 15.0 : 0.0)) + (double)out->mc +
                                (out->series ? 1.0 : 0.0));
         if (work > lim->max_work)
             qc_spec_errors_add(errs, "",
                                "too much work for evaluate: %.3g simulated time steps (limit "
-                               "%.3g); shorten road.duration or mc, or submit a job",
+                               "%.3g); shorten road.duration or mc, use fewer road.realisations, "
+                               "or submit a job",
                                work, lim->max_work);
-        double road = road_lines(&out->job) * steps;
+        /* Building the road: every line at every time step of every
+         * realisation (explicit lines included; a profile only interpolates). */
+        double road = spectral ? 0 : roads * road_lines(j) * (double)qc_job_steps(j);
         if (road > lim->max_road)
             qc_spec_errors_add(errs, "/job/road",
                                "the road is too long to build here: %.3g line-steps (limit "

@@ -31,8 +31,9 @@
 
 typedef struct qc_eval_limits {
     long max_mc;     /* Monte Carlo samples: 0, or 2..max_mc */
-    double max_work; /* simulated time steps: steps x (1 + 15 if taylor + mc) */
-    double max_road; /* road synthesis: spectral lines (synthesised or given) x time steps */
+    double max_work; /* simulated time steps: steps x (K (1 + 15 if taylor) + mc + series);
+                        spectral evaluation: lines instead of steps, K = 1 */
+    double max_road; /* road synthesis: K x spectral lines (synthesised or given) x steps */
 } qc_eval_limits;
 
 /* POST /api/v1/evaluate: about 25 ms of computation at most on this machine. */
