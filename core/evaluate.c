@@ -4,7 +4,9 @@
  * The deterministic response at the mean parameters, optionally the Taylor
  * moments and a Monte Carlo sample drawn from the same stream as the
  * pipeline's Monte Carlo phase (qc_rng_stream_seed), so that an evaluation
- * of design A reproduces the run's table for the same sample count.
+ * of design A reproduces the run's table for the same sample count (with
+ * monte_carlo.roads = "fresh" on the same pool of fresh roads), and the
+ * importance factors of both.
  */
 #include "evaluate.h"
 
@@ -12,10 +14,30 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "importance.h"
 #include "model.h"
 #include "qc_limits.h"
 #include "rng.h"
+#include "roadpool.h"
 #include "uq.h"
+
+/* The Monte Carlo samples on the pipeline's fresh roads (same stream, same
+ * sample-to-road mapping). */
+static int simulate_fresh(const qc_job *job, const qc_exec *exec, size_t n, const double *x,
+                          double *aw, double *ws, qc_error *err)
+{
+    qc_roadpool *pool;
+    int rc = qc_roadpool_create(job, job->monte_carlo.road_pool,
+                                qc_rng_stream_seed(job->seed, QC_STREAM_FRESH_ROADS), exec, &pool,
+                                err);
+    if (rc != QC_OK)
+        return rc;
+    rc = qc_roadpool_simulate(pool, exec, 0, n, x, aw, ws);
+    qc_roadpool_free(pool);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    return QC_OK;
+}
 
 int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
                        int taylor, long mc_samples, qc_design_result *out, qc_error *err)
@@ -54,6 +76,9 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         qc_taylor_moments(mu, sd, job->taylor_step, aw, ws, job->ws_crit, &out->taylor);
         out->violation =
             qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
+        double h[QC_NX];
+        qc_taylor_offsets(mu, job->taylor_step, h);
+        qc_importance_first_order(sd, h, aw, ws, &out->importance);
     }
     if (mc_samples > 0) {
         /* The same stream as the pipeline's Monte Carlo phase, so that
@@ -68,10 +93,17 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         for (long i = 0; i < mc_samples; i++)
             for (int j = 0; j < QC_NX; j++)
                 x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
-        rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
-        if (rc != QC_OK) {
-            rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
-            goto done;
+        if (job->monte_carlo.roads == QC_ROADS_FRESH) {
+            rc = simulate_fresh(job, exec, (size_t)mc_samples, x, aw, ws, err);
+            if (rc != QC_OK)
+                goto done;
+        } else {
+            rc = qc_model_simulate(&m, exec, (size_t)mc_samples, x, aw, ws);
+            if (rc != QC_OK) {
+                rc = qc_fail(err, rc, NULL, "%s",
+                             rc == QC_ECANCELLED ? "cancelled" : "simulation");
+                goto done;
+            }
         }
         for (long i = 0; i < mc_samples; i++)
             if (!isfinite(aw[i]) || !isfinite(ws[i])) {
@@ -81,7 +113,9 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
                 goto done;
             }
         qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
+        qc_importance_src(z, sd, (size_t)mc_samples, aw, ws, &out->mc_importance, out->mc_r2);
     }
+    out->has_importance = taylor || mc_samples > 0;
     rc = QC_OK;
 done:
     free(x);

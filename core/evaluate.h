@@ -11,8 +11,10 @@
 #include "qc_error.h"
 
 /* One design on the job's road: the deterministic aw/ws_max at the mean
- * parameters, and when asked the Taylor moments and an mc_samples-sample Monte
- * Carlo (sampling and seed from the job; no histograms). *out owns nothing. */
+ * parameters, and when asked the Taylor moments (with the first-order
+ * importance factors) and an mc_samples-sample Monte Carlo (sampling, seed
+ * and monte_carlo.roads from the job; with its importance factors; no
+ * histograms). *out owns nothing. */
 int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
                        int taylor, long mc_samples, qc_design_result *out, qc_error *err);
 

@@ -88,6 +88,10 @@ void qc_job_defaults(qc_job *j)
     j->monte_carlo.samples = 10000;
     j->monte_carlo.sampling = QC_SAMPLING_LHS;
     j->monte_carlo.bins = 40;
+    j->monte_carlo.roads = QC_ROADS_JOB;
+    j->monte_carlo.road_pool = 256;
+    j->verify.candidates = 0;
+    j->verify.samples = 5000;
     j->utility_weights[0] = 0.5;
     j->utility_weights[1] = 0.5;
 }

@@ -58,6 +58,13 @@ typedef enum qc_sampling {
     QC_SAMPLING_RANDOM = 1 /* plain independent draws */
 } qc_sampling;
 
+/* Which roads the Monte Carlo samples (validation and verification) run on. */
+typedef enum qc_mc_roads {
+    QC_ROADS_JOB = 0,  /* every sample on the job's road, the one the optimizers saw */
+    QC_ROADS_FRESH = 1 /* each sample on a road from a pool of realisations never used
+                          by the optimizers (core/roadpool.h) */
+} qc_mc_roads;
+
 typedef struct qc_road_line {
     double n;         /* spatial frequency, cycle/m */
     double amplitude; /* m */
@@ -144,7 +151,18 @@ typedef struct qc_job {
         long samples;
         qc_sampling sampling;
         int bins;
+        qc_mc_roads roads;
+        int road_pool; /* realisations in the fresh-road pool */
     } monte_carlo;
+
+    /* Verification of design A before it is chosen (robust.verify): the
+     * `candidates` best-utility feasible front designs each get a
+     * `samples`-sample Monte Carlo, and A is the best one that keeps its
+     * target. candidates = 0: off (the paper's case). */
+    struct {
+        int candidates;
+        long samples;
+    } verify;
 
     double utility_weights[2];
     /* How design A is chosen from the front: 0 = the paper's UF = w1 f1 + w2 f2

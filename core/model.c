@@ -56,6 +56,11 @@ void qc_model_free(qc_model *m)
     m->S = m->D = NULL;
 }
 
+void qc_model_drop_signal(qc_model *m)
+{
+    qc_road_free(&m->road); /* the kernel reads m->nsteps, S and D only */
+}
+
 double qc_model_static_offset(const qc_model *m, const double *x)
 {
     if (m->ws_reference == QC_WS_EQUILIBRIUM)

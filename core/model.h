@@ -52,6 +52,12 @@ typedef struct qc_history {
 int qc_model_init(qc_model *m, const qc_job *job, qc_error *err);
 void qc_model_free(qc_model *m);
 
+/* Release the road's time signals (road.xi, road.xidot), keeping what
+ * qc_model_simulate needs (the input sums S, D): for models kept by the
+ * hundred (core/roadpool.c). qc_model_reference is unusable afterwards;
+ * qc_model_free still releases the rest. */
+void qc_model_drop_signal(qc_model *m);
+
 /* Static offset s of the working space for x (0 for "equilibrium"). */
 double qc_model_static_offset(const qc_model *m, const double *x);
 

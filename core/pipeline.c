@@ -12,10 +12,19 @@
  *
  * Checkpoint layout (native byte order, see buf.h): magic, version, the
  * job's hash, phase, counters, stream generator states, history, then the
- * phase's own state: the MOQPSO blob (robust), or the front and design A
- * plus the PSO blob (deterministic), or the front, A, B, the Taylor moments
- * and the Monte Carlo outputs done so far (monte_carlo). The Monte Carlo
- * sample matrix is not stored: it is redrawn from its stream seed.
+ * phase's own state: the MOQPSO blob (robust), or the front, design A and
+ * the verification's outcome, then the verification blob (verify), or the
+ * PSO blob (deterministic), or B, the Taylor moments and points and the
+ * Monte Carlo outputs done so far (monte_carlo). The Monte Carlo sample
+ * matrix and the fresh-road pool are not stored: they are redrawn from
+ * their stream seeds.
+ *
+ * Verification (robust.verify, core/verify.c) runs between the robust and
+ * the deterministic phase and may replace the Taylor choice of A; the
+ * validation (step_mc) then runs on its own samples and, with
+ * monte_carlo.roads = "fresh", on its own pool of fresh roads
+ * (core/roadpool.c), and finish() adds the importance factors and the
+ * verdict (feasible, warnings).
  */
 #include "pipeline.h"
 
@@ -28,11 +37,15 @@
 #include "pareto.h"
 #include "pso.h"
 #include "rng.h"
+#include "roadpool.h"
 #include "uq.h"
 #include "zdt.h"
 
+#include <stdarg.h>
+#include <stdio.h>
+
 #define CKPT_MAGIC   UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
-#define CKPT_VERSION 1
+#define CKPT_VERSION 2
 #define MC_CHUNK     2048
 #define NAUX         2 /* ws mean, ws std carried with each robust point */
 
@@ -46,7 +59,9 @@ struct qc_pipeline {
 
     qc_phase phase;
     long sims, budget_total;
-    long robust_sims, det_sims; /* simulations each optimizer used, once finished */
+    /* Simulations used before the deterministic phase (the robust phase, and
+     * the verification once it is done) and by the PSO, once finished. */
+    long robust_sims, det_sims;
 
     qc_moqpso *mo;
     qc_pso *pso;
@@ -69,7 +84,15 @@ struct qc_pipeline {
     long pso_iterations;
     int pso_converged;
 
+    /* Verification (robust.verify): in progress, then its outcome. */
+    qc_verify *verify;
+    int has_verify;
+    long taylor_index; /* the Taylor choice of A, before verification */
+    qc_verify_result verify_res;
+
     /* Monte Carlo. */
+    qc_roadpool *mc_pool; /* monte_carlo.roads = "fresh" */
+    double taylor_aw[QC_NDESIGNS][QC_TAYLOR_POINTS], taylor_ws[QC_NDESIGNS][QC_TAYLOR_POINTS];
     qc_moments taylor[QC_NDESIGNS];
     double taylor_viol[QC_NDESIGNS];
     int mc_design; /* design in progress */
@@ -92,6 +115,8 @@ const char *qc_phase_name(qc_phase ph)
         return "monte_carlo";
     case QC_PHASE_DONE:
         return "done";
+    case QC_PHASE_VERIFY:
+        return "verify";
     }
     return "unknown";
 }
@@ -146,10 +171,19 @@ static uint64_t job_hash(const qc_job *j)
                          j->utility_weights[1],
                          (double)j->utility_normalise};
     qc_buf_put_f64s(&b, sc, sizeof sc / sizeof sc[0]);
-    const int64_t ints[] = {
-        j->ws_reference,    j->weighting,      (int64_t)j->seed,       (int64_t)j->road.seed,
-        j->road.amplitude,  j->road.psd.lines, j->monte_carlo.samples, j->monte_carlo.sampling,
-        j->monte_carlo.bins};
+    const int64_t ints[] = {j->ws_reference,
+                            j->weighting,
+                            (int64_t)j->seed,
+                            (int64_t)j->road.seed,
+                            j->road.amplitude,
+                            j->road.psd.lines,
+                            j->monte_carlo.samples,
+                            j->monte_carlo.sampling,
+                            j->monte_carlo.bins,
+                            j->monte_carlo.roads,
+                            j->monte_carlo.road_pool,
+                            j->verify.candidates,
+                            j->verify.samples};
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
         qc_buf_put_i64(&b, ints[i]);
     qc_buf_put(&b, &j->robust, sizeof j->robust);
@@ -388,9 +422,38 @@ void qc_pipeline_free(qc_pipeline *p)
         free(p->mc_aw[d]);
         free(p->mc_ws[d]);
     }
+    qc_verify_free(p->verify);
+    qc_roadpool_free(p->mc_pool);
     result_free(&p->res);
     qc_job_clear(&p->job);
     free(p);
+}
+
+/* The validation and verification settings, checked before any work (the
+ * job spec checks them too, with the same limits), so that a job that cannot
+ * finish fails at once rather than after its optimizers. */
+static int check_validation(const qc_job *job, qc_error *err)
+{
+    if (job->verify.candidates < 0 || job->verify.candidates > QC_MAX_CANDIDATES)
+        return qc_fail(err, QC_ELIMIT, "/robust/verify/candidates", "candidates must be 1..%d",
+                       QC_MAX_CANDIDATES);
+    if (job->verify.candidates > 0 &&
+        (job->verify.samples < 2 || job->verify.samples > QC_MAX_MC_SAMPLES))
+        return qc_fail(err, QC_ELIMIT, "/robust/verify/samples", "samples must be 2..%d",
+                       QC_MAX_MC_SAMPLES);
+    if (job->monte_carlo.roads != QC_ROADS_FRESH)
+        return QC_OK;
+    if (job->road.profile.z)
+        return qc_fail(err, QC_EINVAL, "/monte_carlo/roads",
+                       "fresh roads need a synthesised road or road.lines: a sampled "
+                       "road.profile has no spectrum to draw new realisations from");
+    if (job->monte_carlo.road_pool < QC_MIN_ROAD_POOL ||
+        job->monte_carlo.road_pool > QC_MAX_ROAD_POOL ||
+        qc_roadpool_bytes(job, job->monte_carlo.road_pool) > QC_MAX_POOL_BYTES)
+        return qc_fail(err, QC_ELIMIT, "/monte_carlo/road_pool",
+                       "road_pool must be %d..%d and take at most %.0f MB", QC_MIN_ROAD_POOL,
+                       QC_MAX_ROAD_POOL, QC_MAX_POOL_BYTES / 1e6);
+    return QC_OK;
 }
 
 /* Everything but the optimizer objects; shared by create and load. */
@@ -425,7 +488,9 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
                            QC_MAX_MC_SAMPLES, QC_MAX_BINS);
         }
         p->z_r = qc_normal_ppf(job->reliability);
-        int rc = qc_model_init(&p->model, &p->job, err);
+        int rc = check_validation(job, err);
+        if (rc == QC_OK)
+            rc = qc_model_init(&p->model, &p->job, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;
@@ -443,18 +508,25 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
 }
 
 /* The planned total: what each optimizer will use (exact once it is done),
- * plus the Taylor and Monte Carlo evaluations of the three designs. */
+ * the verification's samples (at most candidates x samples before it
+ * starts, exact once it runs), plus the Taylor and Monte Carlo evaluations
+ * of the three designs. */
 static void plan_budget(qc_pipeline *p)
 {
     long det_plan = p->job.deterministic.budget / p->job.deterministic.particles *
                     p->job.deterministic.particles;
+    int det_done = p->phase == QC_PHASE_MONTE_CARLO || p->phase == QC_PHASE_DONE;
     p->budget_total = p->mo ? qc_moqpso_budget_used_max(p->mo) : p->robust_sims;
     if (p->zdt)
         return;
+    if (p->phase == QC_PHASE_ROBUST)
+        p->budget_total += (long)p->job.verify.candidates * p->job.verify.samples;
+    else if (p->phase == QC_PHASE_VERIFY && p->verify)
+        p->budget_total = p->sims + qc_verify_remaining(p->verify);
     if (p->pso)
         p->budget_total += qc_pso_budget_used_max(p->pso);
     else
-        p->budget_total += p->phase > QC_PHASE_DETERMINISTIC ? p->det_sims : det_plan;
+        p->budget_total += det_done ? p->det_sims : det_plan;
     p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS + p->job.monte_carlo.samples);
 }
 
@@ -478,6 +550,27 @@ int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out
 }
 
 /* ---- phases --------------------------------------------------------------- */
+
+/* The utility of each front member (lower is better): w1 f1 + w2 f2 on the
+ * raw objectives (the paper's UF) or with each objective scaled to [0, 1]
+ * over the feasible front; INFINITY for an infeasible member. *any: some
+ * member is feasible. */
+static void front_utilities(const qc_pipeline *p, double *u, int *any)
+{
+    size_t k = p->nfront;
+    double lo[2] = {0, 0}, sc[2] = {1, 1};
+    if (p->job.utility_normalise) {
+        feasible_range(p->front_f, p->front_viol, k, lo, sc, any);
+    } else {
+        double l2[2], s2[2];
+        feasible_range(p->front_f, p->front_viol, k, l2, s2, any);
+    }
+    for (size_t i = 0; i < k; i++)
+        u[i] = p->front_viol[i] > 0
+                   ? INFINITY
+                   : p->job.utility_weights[0] * (p->front_f[2 * i] - lo[0]) / sc[0] +
+                         p->job.utility_weights[1] * (p->front_f[2 * i + 1] - lo[1]) / sc[1];
+}
 
 /* Copy the archive out as the front, sorted by f1, and choose A. */
 static int keep_front(qc_pipeline *p, qc_error *err)
@@ -522,40 +615,31 @@ static int keep_front(qc_pipeline *p, qc_error *err)
 
     if (p->zdt || k == 0)
         return QC_OK;
-    /* A = argmin of the utility w1 f1 + w2 f2 over the feasible front, on the
-     * raw objectives (the paper's UF) or scaled to [0, 1] over the front;
-     * with no feasible point, the least violating one. */
-    double lo[2] = {0, 0}, sc[2] = {1, 1};
+    /* A = argmin of the utility over the feasible front; with no feasible
+     * point, the least violating one (and the result says so: finish()). */
+    double *ut = xcalloc(k, sizeof(double), &fail);
+    if (fail)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the front");
     int any;
-    if (p->job.utility_normalise) {
-        feasible_range(p->front_f, p->front_viol, k, lo, sc, &any);
-    } else {
-        double l2[2], s2[2];
-        feasible_range(p->front_f, p->front_viol, k, l2, s2, &any);
-    }
+    front_utilities(p, ut, &any);
     long best = -1;
     double bu = INFINITY;
     for (size_t i = 0; i < k; i++) {
-        double u;
-        if (any) {
-            if (p->front_viol[i] > 0)
-                continue;
-            u = p->job.utility_weights[0] * (p->front_f[2 * i] - lo[0]) / sc[0] +
-                p->job.utility_weights[1] * (p->front_f[2 * i + 1] - lo[1]) / sc[1];
-        } else {
-            u = p->front_viol[i];
-        }
+        double u = any ? ut[i] : p->front_viol[i];
         if (u < bu) {
             bu = u;
             best = (long)i;
         }
     }
+    free(ut);
     p->a_index = best;
     memcpy(p->design[QC_DESIGN_ROBUST], p->front_x + (size_t)best * dim,
            QC_NDESIGN * sizeof(double));
     p->res.designs[QC_DESIGN_ROBUST].utility = bu;
     return QC_OK;
 }
+
+static int start_verify(qc_pipeline *p, qc_error *err);
 
 static int step_robust(qc_pipeline *p, qc_error *err)
 {
@@ -591,13 +675,81 @@ static int step_robust(qc_pipeline *p, qc_error *err)
         p->phase = QC_PHASE_DONE;
         return QC_OK;
     }
+    return start_verify(p, err);
+}
+
+static int start_deterministic(qc_pipeline *p, qc_error *err)
+{
     qc_pso_params pp = pso_params(p);
-    rc = qc_pso_create(&pp, p->seed_pso, &p->pso, err);
+    int rc = qc_pso_create(&pp, p->seed_pso, &p->pso, err);
     if (rc != QC_OK)
         return rc;
     p->phase = QC_PHASE_DETERMINISTIC;
     plan_budget(p);
     return QC_CONTINUE;
+}
+
+/* After the front: verification when the job asks for it and the front has
+ * feasible members, else straight to the deterministic phase. */
+static int start_verify(qc_pipeline *p, qc_error *err)
+{
+    p->taylor_index = p->a_index;
+    if (p->job.verify.candidates <= 0)
+        return start_deterministic(p, err);
+    p->has_verify = 1;
+    memset(&p->verify_res, 0, sizeof p->verify_res);
+    p->verify_res.chosen = -1;
+    p->verify_res.samples = p->job.verify.samples;
+    p->verify_res.target = 1.0 - p->job.reliability;
+    size_t k = p->nfront;
+    int fail = 0, any;
+    double *ut = xcalloc(k, sizeof(double), &fail);
+    long *idx = xcalloc(k, sizeof(long), &fail);
+    qc_verify_candidate *cand = xcalloc(QC_MAX_CANDIDATES, sizeof *cand, &fail);
+    if (fail) {
+        free(ut);
+        free(idx);
+        free(cand);
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the verification");
+    }
+    front_utilities(p, ut, &any);
+    size_t n = qc_verify_pick(ut, p->front_viol, k, (size_t)p->job.verify.candidates, idx);
+    for (size_t i = 0; i < n; i++) {
+        size_t f = (size_t)idx[i];
+        double wm = p->front_aux[NAUX * f], wsd = p->front_aux[NAUX * f + 1];
+        cand[i].front_index = idx[i];
+        memcpy(cand[i].design, p->front_x + f * QC_NDESIGN, sizeof cand[i].design);
+        cand[i].utility = ut[f];
+        cand[i].taylor_p_fail =
+            wsd > 0 ? qc_normal_cdf((wm - p->job.ws_crit) / wsd) : (wm > p->job.ws_crit);
+    }
+    int rc = n ? qc_verify_create(&p->job, &p->model, cand, n, &p->verify, err) : QC_OK;
+    free(ut);
+    free(idx);
+    free(cand);
+    if (rc != QC_OK)
+        return rc;
+    if (n == 0) /* no feasible candidate: nothing to verify (finish() warns) */
+        return start_deterministic(p, err);
+    p->phase = QC_PHASE_VERIFY;
+    plan_budget(p);
+    return QC_CONTINUE;
+}
+
+static int step_verify(qc_pipeline *p, qc_error *err)
+{
+    int rc = qc_verify_step(p->verify, p->exec, &p->sims, err);
+    if (rc != QC_OK)
+        return rc;
+    p->verify_res = *qc_verify_result_of(p->verify);
+    const qc_verify_candidate *c = &p->verify_res.cand[p->verify_res.chosen];
+    p->a_index = c->front_index;
+    memcpy(p->design[QC_DESIGN_ROBUST], c->design, sizeof c->design);
+    p->res.designs[QC_DESIGN_ROBUST].utility = c->utility;
+    qc_verify_free(p->verify);
+    p->verify = NULL;
+    p->robust_sims = p->sims; /* from here on: robust + verification */
+    return start_deterministic(p, err);
 }
 
 static int step_deterministic(qc_pipeline *p, qc_error *err)
@@ -656,11 +808,24 @@ static int step_mc(qc_pipeline *p, qc_error *err)
             return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
         qc_taylor_moments(mu, sd, p->job.taylor_step, p->aw, p->ws, p->job.ws_crit, &p->taylor[d]);
         p->taylor_viol[d] = qc_taylor_violation(&p->taylor[d], p->z_r, p->job.ws_crit);
+        memcpy(p->taylor_aw[d], p->aw, sizeof p->taylor_aw[d]); /* for the importance factors */
+        memcpy(p->taylor_ws[d], p->ws, sizeof p->taylor_ws[d]);
         p->res.designs[d].aw = p->aw[0];
         p->res.designs[d].ws_max = p->ws[0];
         p->sims += QC_TAYLOR_POINTS;
         p->mc_done = 0;
         return QC_CONTINUE;
+    }
+    int fresh = p->job.monte_carlo.roads == QC_ROADS_FRESH;
+    if (fresh && !p->mc_pool) {
+        /* Fresh roads: the pool is built once (a step of its own, about a
+         * second for 256 roads), from a stream no optimizer draws from, and
+         * shared by the three designs: sample i runs on the same road for
+         * each (qc_roadpool_road_of), as it takes the same parameters. */
+        int rc = qc_roadpool_create(&p->job, p->job.monte_carlo.road_pool,
+                                    qc_rng_stream_seed(p->job.seed, QC_STREAM_FRESH_ROADS),
+                                    p->exec, &p->mc_pool, err);
+        return rc == QC_OK ? QC_CONTINUE : rc;
     }
     long n = p->job.monte_carlo.samples;
     long cnt = n - p->mc_done < MC_CHUNK ? n - p->mc_done : MC_CHUNK;
@@ -669,8 +834,10 @@ static int step_mc(qc_pipeline *p, qc_error *err)
         for (int j = 0; j < QC_NX; j++)
             p->x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[j];
     }
-    int rc = qc_model_simulate(&p->model, p->exec, (size_t)cnt, p->x, p->mc_aw[d] + p->mc_done,
-                               p->mc_ws[d] + p->mc_done);
+    int rc = fresh ? qc_roadpool_simulate(p->mc_pool, p->exec, (size_t)p->mc_done, (size_t)cnt,
+                                          p->x, p->mc_aw[d] + p->mc_done, p->mc_ws[d] + p->mc_done)
+                   : qc_model_simulate(&p->model, p->exec, (size_t)cnt, p->x,
+                                       p->mc_aw[d] + p->mc_done, p->mc_ws[d] + p->mc_done);
     if (rc != QC_OK)
         return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
     for (long i = 0; i < cnt; i++) {
@@ -690,7 +857,100 @@ static int step_mc(qc_pipeline *p, qc_error *err)
     p->mc_done = -1;
     if (p->mc_design < QC_NDESIGNS)
         return QC_CONTINUE;
+    qc_roadpool_free(p->mc_pool); /* done with it: the memory goes before the result */
+    p->mc_pool = NULL;
     return finish(p, err);
+}
+
+static void add_warning(qc_result *r, const char *code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void add_warning(qc_result *r, const char *code, const char *fmt, ...)
+{
+    if (r->nwarnings >= QC_MAX_WARNINGS)
+        return;
+    qc_warning *w = &r->warnings[r->nwarnings++];
+    snprintf(w->code, sizeof w->code, "%s", code);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(w->message, sizeof w->message, fmt, ap);
+    va_end(ap);
+}
+
+/* The importance factors of design d: first-order from its Taylor points,
+ * and from its Monte Carlo samples. */
+static void importance_of(const qc_pipeline *p, int d, qc_design_result *dr)
+{
+    double mu[QC_NX], sd[QC_NX], h[QC_NX];
+    qc_uq_mean_std(&p->job, p->design[d], mu, sd);
+    qc_taylor_offsets(mu, p->job.taylor_step, h);
+    qc_importance_first_order(sd, h, p->taylor_aw[d], p->taylor_ws[d], &dr->importance);
+    qc_importance_src(p->mc_z, sd, (size_t)p->job.monte_carlo.samples, p->mc_aw[d], p->mc_ws[d],
+                      &dr->mc_importance, dr->mc_r2);
+    dr->has_importance = 1;
+}
+
+/* The verdict on the run, in plain words. The job succeeded either way; a
+ * design that is not what it claims is flagged here:
+ *   no-feasible-design          no front member meets the constraint (the
+ *                               Taylor reliability): A is the least violating;
+ *   robust-design-misses-target A's Monte Carlo failure probability is
+ *                               significantly above 1 - reliability: the lower
+ *                               end of its 95 % Wilson interval is above it
+ *                               (a point estimate just above, within the
+ *                               sampling error, is not flagged);
+ *   verification-failed         robust.verify ran and no candidate kept its
+ *                               target: A is the one with the lowest Pf;
+ *   deterministic-design-infeasible  the PSO found no design with ws_max <=
+ *                               ws_crit at the mean parameters: B is the
+ *                               least violating.
+ * feasible = neither of the first two. */
+static void verdict(const qc_pipeline *p, qc_result *r)
+{
+    const char *roads = p->job.monte_carlo.roads == QC_ROADS_FRESH ? " on fresh roads" : "";
+    double target = 1.0 - p->job.reliability;
+    int any = 0;
+    for (size_t i = 0; i < p->nfront; i++)
+        any |= p->front_viol[i] == 0;
+    r->feasible = 1;
+    if (!any) {
+        r->feasible = 0;
+        add_warning(r, "no-feasible-design",
+                    "no design on the robust front meets the reliability constraint "
+                    "(P(ws_max <= %.4g m) >= %.4g under the Taylor approximation); design A is "
+                    "the least violating one (by %.4g m)%s. Widen the bounds, or relax ws_crit "
+                    "or reliability.",
+                    p->job.ws_crit, p->job.reliability,
+                    p->a_index >= 0 ? p->front_viol[p->a_index] : NAN,
+                    p->has_verify ? "; verification had no feasible candidate to check" : "");
+    }
+    const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
+    if (A->mc.p_fail_lo > target) {
+        r->feasible = 0;
+        add_warning(r, "robust-design-misses-target",
+                    "design A fails in %.2f %% of the Monte Carlo samples%s (95 %% interval "
+                    "%.2f-%.2f %%, %ld samples) against a target of at most %.2f %%; the Taylor "
+                    "approximation it was chosen by promised %.2f %%.%s",
+                    100 * A->mc.p_fail, roads, 100 * A->mc.p_fail_lo, 100 * A->mc.p_fail_hi,
+                    A->mc.samples, 100 * target, 100 * A->taylor.p_fail,
+                    p->has_verify || !any
+                        ? ""
+                        : " Turn on robust.verify to check the best front designs by Monte "
+                          "Carlo before A is chosen.");
+    }
+    if (p->has_verify && p->verify_res.ncand > 0 && !p->verify_res.any_passed) {
+        const qc_verify_candidate *c = &p->verify_res.cand[p->verify_res.chosen];
+        add_warning(r, "verification-failed",
+                    "none of the %zu verified front designs kept a Monte Carlo failure "
+                    "probability of at most %.2f %% (%ld samples each%s); design A is the one "
+                    "with the lowest, %.2f %% (95 %% interval %.2f-%.2f %%).",
+                    p->verify_res.ncand, 100 * target, p->verify_res.samples, roads,
+                    100 * c->mc.p_fail, 100 * c->mc.p_fail_lo, 100 * c->mc.p_fail_hi);
+    }
+    if (p->pso_viol > 0)
+        add_warning(r, "deterministic-design-infeasible",
+                    "the deterministic optimizer found no design with ws_max <= %.4g m at the "
+                    "mean parameters; design B is the least violating one (ws_max %.4g m).",
+                    p->job.ws_crit, r->designs[QC_DESIGN_DETERMINISTIC].ws_max);
 }
 
 /* Assemble the result document's numbers. */
@@ -769,7 +1029,16 @@ static int finish(qc_pipeline *p, qc_error *err)
         for (int d = 0; d < QC_NDESIGNS; d++) {
             qc_hist_count(p->mc_aw[d], n, r->edges_aw, bins, r->designs[d].hist_aw);
             qc_hist_count(p->mc_ws[d], n, r->edges_ws, bins, r->designs[d].hist_ws);
+            importance_of(p, d, &r->designs[d]);
         }
+        r->has_verify = p->has_verify;
+        r->taylor_index = p->taylor_index;
+        r->verify = p->verify_res;
+        r->nwarnings = 0;
+        verdict(p, r);
+    } else {
+        r->feasible = 1;
+        r->nwarnings = 0;
     }
     p->phase = QC_PHASE_DONE;
     p->have_result = 1;
@@ -785,6 +1054,8 @@ int qc_pipeline_step(qc_pipeline *p, qc_error *err)
             return finish(p, err);
         return rc;
     }
+    case QC_PHASE_VERIFY:
+        return step_verify(p, err);
     case QC_PHASE_DETERMINISTIC:
         return step_deterministic(p, err);
     case QC_PHASE_MONTE_CARLO:
@@ -817,6 +1088,41 @@ static void put_blob(qc_buf *b, const qc_buf *blob)
 {
     qc_buf_put_u64(b, blob->len);
     qc_buf_put(b, blob->data, blob->len);
+}
+
+/* What verification decided (or that it did not run), kept from the end of
+ * the robust phase on. */
+static void save_verify_outcome(const qc_pipeline *p, qc_buf *b)
+{
+    qc_buf_put_i64(b, p->has_verify);
+    qc_buf_put_i64(b, p->taylor_index);
+    const qc_verify_result *v = &p->verify_res;
+    qc_buf_put_u64(b, v->ncand);
+    qc_buf_put(b, v->cand, v->ncand * sizeof v->cand[0]);
+    qc_buf_put_i64(b, v->chosen);
+    qc_buf_put_i64(b, v->any_passed);
+    qc_buf_put_i64(b, v->samples);
+    qc_buf_put_f64(b, v->target);
+}
+
+static int load_verify_outcome(qc_pipeline *p, qc_reader *r)
+{
+    p->has_verify = (int)qc_reader_i64(r);
+    p->taylor_index = qc_reader_i64(r);
+    qc_verify_result *v = &p->verify_res;
+    uint64_t n = qc_reader_u64(r);
+    if (r->failed || n > QC_MAX_CANDIDATES)
+        return -1;
+    v->ncand = (size_t)n;
+    qc_reader_get(r, v->cand, v->ncand * sizeof v->cand[0]);
+    v->chosen = qc_reader_i64(r);
+    v->any_passed = (int)qc_reader_i64(r);
+    v->samples = qc_reader_i64(r);
+    v->target = qc_reader_f64(r);
+    if (r->failed || v->chosen < -1 || v->chosen >= (long)(n ? n : 1) ||
+        p->taylor_index >= (long)p->nfront)
+        return -1;
+    return 0;
 }
 
 int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
@@ -854,6 +1160,13 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
     qc_buf_put_f64(b, p->res.designs[QC_DESIGN_ROBUST].utility);
     if (p->zdt)
         return b->failed ? QC_ENOMEM : QC_OK;
+    save_verify_outcome(p, b);
+    if (p->phase == QC_PHASE_VERIFY) {
+        int rc = qc_verify_save(p->verify, b);
+        if (rc != QC_OK)
+            return rc;
+        return b->failed ? QC_ENOMEM : QC_OK;
+    }
     if (p->phase == QC_PHASE_DETERMINISTIC) {
         qc_buf blob;
         qc_buf_init(&blob);
@@ -875,6 +1188,8 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         qc_buf_put_f64(b, p->taylor_viol[d]);
         qc_buf_put_f64(b, p->res.designs[d].aw);
         qc_buf_put_f64(b, p->res.designs[d].ws_max);
+        qc_buf_put_f64s(b, p->taylor_aw[d], QC_TAYLOR_POINTS);
+        qc_buf_put_f64s(b, p->taylor_ws[d], QC_TAYLOR_POINTS);
     }
     for (int d = 0; d < QC_NDESIGNS; d++) {
         long have = d < p->mc_design ? p->job.monte_carlo.samples
@@ -905,7 +1220,7 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
         qc_reader_u64(r) != job_hash(&p->job))
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
     int64_t phase = qc_reader_i64(r);
-    if (phase < QC_PHASE_ROBUST || phase > QC_PHASE_DONE)
+    if (phase < QC_PHASE_ROBUST || phase > QC_PHASE_VERIFY)
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
     p->phase = (qc_phase)phase;
     p->sims = qc_reader_i64(r);
@@ -957,6 +1272,10 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     if (p->zdt)
         return p->phase == QC_PHASE_DONE ? finish(p, err)
                                          : qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (load_verify_outcome(p, r) != 0)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->phase == QC_PHASE_VERIFY)
+        return qc_verify_load(&p->job, &p->model, r, &p->verify, err);
     if (p->phase == QC_PHASE_DETERMINISTIC) {
         qc_pso_params pp = pso_params(p);
         qc_reader blob;
@@ -979,6 +1298,8 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
         p->taylor_viol[d] = qc_reader_f64(r);
         p->res.designs[d].aw = qc_reader_f64(r);
         p->res.designs[d].ws_max = qc_reader_f64(r);
+        qc_reader_f64s(r, p->taylor_aw[d], QC_TAYLOR_POINTS);
+        qc_reader_f64s(r, p->taylor_ws[d], QC_TAYLOR_POINTS);
     }
     int rc = alloc_mc(p);
     if (rc != QC_OK)

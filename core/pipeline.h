@@ -4,9 +4,13 @@
  * Phases, in order (suspension problem):
  *   robust        MOQPSO on Taylor moments: f1 = mean a_w, f2 = Var a_w,
  *                 constraint mu_ws + z_R sigma_ws <= ws_crit  -> Pareto front, A
+ *   verify        only with robust.verify: Monte Carlo of the best feasible
+ *                 front designs, A = the best that keeps its target (verify.h)
  *   deterministic PSO on a_w at the mean parameters, ws_max <= ws_crit  -> B
  *   monte_carlo   Taylor and Monte Carlo at the reference design, A and B,
- *                 in chunks, then histograms on shared edges
+ *                 in chunks (on the job's road or on fresh roads,
+ *                 monte_carlo.roads), then histograms on shared edges,
+ *                 importance factors, and the feasibility verdict
  *   done
  * Benchmark problems (zdt*) run the robust phase on plain objectives only.
  *
@@ -28,17 +32,22 @@
 #include "buf.h"
 #include "exec.h"
 #include "job.h"
+#include "importance.h"
 #include "qc_error.h"
 #include "uq.h"
+#include "verify.h"
 
+/* Numbers are appended, not the run order: verify runs between robust and
+ * deterministic. */
 typedef enum qc_phase {
     QC_PHASE_ROBUST = 0,
     QC_PHASE_DETERMINISTIC = 1,
     QC_PHASE_MONTE_CARLO = 2,
-    QC_PHASE_DONE = 3
+    QC_PHASE_DONE = 3,
+    QC_PHASE_VERIFY = 4
 } qc_phase;
 
-/* "robust", "deterministic", "monte_carlo", "done". */
+/* "robust", "verify", "deterministic", "monte_carlo", "done". */
 const char *qc_phase_name(qc_phase ph);
 
 typedef struct qc_progress {
@@ -63,7 +72,19 @@ typedef struct qc_design_result {
     long *hist_aw, *hist_ws; /* bins counts each, on the result's shared edges */
     double utility;          /* robust design only: its utility value */
     double violation;        /* Taylor constraint violation (0 = feasible) */
+    int has_importance;      /* importance and mc_importance are set */
+    qc_importance importance;    /* first-order shares (from the Taylor points) */
+    qc_importance mc_importance; /* Monte Carlo shares (QC_IMPORTANCE_MC_METHOD) */
+    double mc_r2[2];             /* R^2 of the linear fits behind mc_importance: aw, ws */
 } qc_design_result;
+
+/* Something the reader of a result must know: the run succeeded, but a
+ * design is not what it claims to be (codes in pipeline.c, finish()). */
+#define QC_MAX_WARNINGS 8
+typedef struct qc_warning {
+    char code[48];
+    char message[400];
+} qc_warning;
 
 typedef struct qc_history_row {
     long iteration;
@@ -91,6 +112,17 @@ typedef struct qc_result {
     double *edges_aw, *edges_ws; /* bins + 1 each, shared by the three designs */
     long pso_iterations;
     int pso_converged;
+
+    /* The verdict: 0 when no front member met the constraint or design A
+     * missed its target in the Monte Carlo check (warnings say which). */
+    int feasible;
+    int nwarnings;
+    qc_warning warnings[QC_MAX_WARNINGS];
+    /* robust.verify: the candidates and the choice (has_verify = 1 when the
+     * job asked for it; verify.ncand = 0 when no front member was feasible). */
+    int has_verify;
+    long taylor_index; /* front index of the Taylor choice of A */
+    qc_verify_result verify;
 
     /* Indicators. */
     double hypervolume; /* suspension: normalised front, reference (1.1, 1.1);

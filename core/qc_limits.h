@@ -19,6 +19,25 @@
 #define QC_MAX_ARCHIVE    1000     /* MOQPSO archive cap */
 #define QC_MAX_DIMENSIONS 100      /* decision variables of a benchmark problem */
 #define QC_MAX_NAME       200      /* bytes of a job name */
+#define QC_MAX_CANDIDATES 100      /* robust.verify.candidates */
+#define QC_MIN_ROAD_POOL  16       /* monte_carlo.road_pool */
+#define QC_MAX_ROAD_POOL  4096
+/* Memory of one fresh-road pool: road_pool x round(duration/dt) x 16 bytes
+ * (two doubles per step: the Newmark input sums S and D). 256 roads of 5 s
+ * at dt = 1e-3 take 20.5 MB; the cap allows 256 roads up to 32768 steps. */
+#define QC_MAX_POOL_BYTES (128.0 * 1024 * 1024)
+/* Synthesis work of one pool: road_pool x lines x steps line-steps
+ * (about 1.4 ns each on one core: 2e10 is about 30 s). */
+#define QC_MAX_POOL_LINE_STEPS 2.0e10
+/* Every standard-normal draw of the Monte Carlo samples is censored to
+ * [-QC_SAMPLE_Z_MAX, QC_SAMPLE_Z_MAX]. With every relative deviation at most
+ * 0.2 (cv, uncertain.*.std; checked by the job spec) a sample is then at
+ * least (1 - 0.2 x 4.99) = 0.002 of its mean: always positive, at any sample
+ * count. P(|Z| > 4.99) = 6.0e-7: the bound binds only in the outermost strata
+ * of a Latin hypercube of more than ~10^5 samples (the paper's case, 10^4
+ * samples, reaches 4.95 and is not changed by it). */
+#define QC_SAMPLE_Z_MAX 4.99
+#define QC_MAX_REL_STD  0.2
 /* Whole-job work, in time steps simulated: (robust.budget + deterministic.budget
  * + 3 x (monte_carlo.samples + 15)) x round(duration/dt); for zdt problems the
  * steps factor is 1. server/doc/jobspec.c refuses a job past it. */

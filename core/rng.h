@@ -39,7 +39,10 @@ typedef enum qc_stream {
     QC_STREAM_ROBUST = 0,        /* the multi-objective optimizer */
     QC_STREAM_DETERMINISTIC = 1, /* the single-objective PSO */
     QC_STREAM_MONTE_CARLO = 2,   /* the validation sample matrix */
-    QC_NSTREAMS = 3
+    QC_STREAM_FRESH_ROADS = 3,   /* road seeds of the validation's fresh-road pool */
+    QC_STREAM_VERIFY = 4,        /* the verification sample matrix (robust.verify) */
+    QC_STREAM_VERIFY_ROADS = 5,  /* road seeds of the verification's fresh-road pool */
+    QC_NSTREAMS = 6
 } qc_stream;
 
 /* Seed of stream `which` derived from `seed`. */

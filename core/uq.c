@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "qc_limits.h"
 #include "qcx.h"
 
 double qc_normal_cdf(double x)
@@ -85,6 +86,12 @@ void qc_taylor_points(const double mu[QC_NX], double step, double *x)
     }
 }
 
+void qc_taylor_offsets(const double mu[QC_NX], double step, double h[QC_NX])
+{
+    for (int i = 0; i < QC_NX; i++)
+        h[i] = step * fabs(mu[i]);
+}
+
 void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double step,
                        const double *aw, const double *ws, double ws_crit, qc_moments *out)
 {
@@ -114,12 +121,19 @@ double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit)
     return v > 0 ? v : 0.0;
 }
 
+/* A standard normal draw censored to [-QC_SAMPLE_Z_MAX, QC_SAMPLE_Z_MAX]
+ * (qc_limits.h: why the bound, and why it leaves the paper's case alone). */
+static double censored(double z)
+{
+    return z < -QC_SAMPLE_Z_MAX ? -QC_SAMPLE_Z_MAX : (z > QC_SAMPLE_Z_MAX ? QC_SAMPLE_Z_MAX : z);
+}
+
 int qc_uq_sample(qc_rng *rng, qc_sampling how, size_t n, int d, double *z)
 {
     if (how == QC_SAMPLING_RANDOM) {
         for (int j = 0; j < d; j++)
             for (size_t i = 0; i < n; i++)
-                z[i * (size_t)d + (size_t)j] = qc_normal_ppf(qc_rng_uniform_pos(rng));
+                z[i * (size_t)d + (size_t)j] = censored(qc_normal_ppf(qc_rng_uniform_pos(rng)));
         return QC_OK;
     }
     size_t *perm = malloc(n * sizeof *perm);
@@ -136,7 +150,7 @@ int qc_uq_sample(qc_rng *rng, qc_sampling how, size_t n, int d, double *z)
         }
         for (size_t i = 0; i < n; i++) {
             double u = ((double)perm[i] + qc_rng_uniform_pos(rng)) / (double)n;
-            z[i * (size_t)d + (size_t)j] = qc_normal_ppf(u);
+            z[i * (size_t)d + (size_t)j] = censored(qc_normal_ppf(u));
         }
     }
     free(perm);

@@ -50,13 +50,18 @@ void qc_taylor_points(const double mu[QC_NX], double step, double *x);
 void qc_taylor_moments(const double mu[QC_NX], const double sd[QC_NX], double step,
                        const double *aw, const double *ws, double ws_crit, qc_moments *out);
 
+/* The central-difference offsets of qc_taylor_points: h_i = step |mu_i|.
+ * Point 1 + 2i is mu + h_i e_i, point 2 + 2i is mu - h_i e_i. */
+void qc_taylor_offsets(const double mu[QC_NX], double step, double h[QC_NX]);
+
 /* Constraint violation of Taylor moments: max(0, mu_ws + z_R sigma_ws - ws_crit). */
 double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit);
 
 /* n x d standard normal samples into z (row-major), by Latin hypercube
  * (one stratum per sample and variable, a random permutation per variable,
  * a uniform point in each stratum) or by independent draws. Draws, in order:
- * for each variable the permutation, then the n in-stratum points.
+ * for each variable the permutation, then the n in-stratum points. Every
+ * value is censored to [-QC_SAMPLE_Z_MAX, QC_SAMPLE_Z_MAX] (qc_limits.h).
  * Returns QC_OK or QC_ENOMEM. */
 int qc_uq_sample(qc_rng *rng, qc_sampling how, size_t n, int d, double *z);
 

@@ -9,12 +9,14 @@ scripts/deps.sh build test
 echo "== build (RelWithDebInfo)"
 scripts/build.sh build
 echo "== ctest"
-(cd build && ctest --output-on-failure -j2)
+(cd build && ctest --output-on-failure -j2 -LE slow)
+echo "== ctest, slow tests (paper-sized runs)"
+(cd build && ctest -L slow --output-on-failure)
 
 echo "== build (ASan + UBSan + LSan)"
 scripts/build.sh build-asan -DQCAR_SANITIZER=address
 echo "== ctest under ASan + UBSan"
-(cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j2)
+(cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j2 -LE slow)
 echo "== API tests"
 tests/api/run.sh build/qcard
 echo "== browser tests"; tests/web/run.sh build/qcard

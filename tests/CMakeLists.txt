@@ -34,6 +34,13 @@ endif()
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)
+# The road pool is built and simulated on the thread pool too.
+target_link_libraries(test_roadpool PRIVATE qcsys)
+
+# Slow tests (paper-sized runs, several seconds each): label "slow", run by
+# scripts/test.sh as `ctest -L slow` on the plain build only.
+qc_add_tests(slow qcdoc qcsys)
+set_tests_properties(slow.test_verdict PROPERTIES LABELS slow)
 
 # CLI: the real qcar binary driven by a shell script.
 add_test(NAME cli.qcar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:qcar>)

@@ -28,6 +28,13 @@
  * the pointer of the offending key or value by re-reading the text up to the
  * byte jansson stopped at (pointer_at), so those errors name their field too.
  *
+ * Opt-in fields (monte_carlo.roads and road_pool, robust.verify) are
+ * rendered only when they differ from their defaults (a field descriptor's
+ * `present`), so that a job that does not use them, the paper's case above
+ * all, keeps the normalised document (and the result bytes) it had before
+ * they existed. Parsing an absent field gives its default, so the round
+ * trip stays exact.
+ *
  * Normalisation decided here (so that the round trip is exact):
  *   - road.psd.gd_n0: when absent it is the class value; gd_n0_set is 1 only
  *     when the given value differs from the class value (a given value equal
@@ -41,6 +48,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "jobspec.h"
+#include "roadpool.h"
 #include "utf8.h"
 #include "uq.h"
 
@@ -57,6 +65,7 @@ _Static_assert(sizeof(qc_amplitude) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(qc_ws_reference) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(qc_weighting) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(qc_sampling) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(qc_mc_roads) == sizeof(int), "enums are stored as int");
 
 #define MAX_SEED    9007199254740991LL /* 2^53 - 1: exact in a double, so in JSON */
 #define TAYLOR_SIMS 15                 /* simulations per robust evaluation: 1 + 2 x 7 */
@@ -351,6 +360,7 @@ typedef struct fdesc {
     parse_fn parse;
     emit_fn emit;
     int required;
+    int (*present)(const qc_job *job); /* rendered only when this says so (NULL: always) */
 } fdesc;
 
 struct odesc {
@@ -406,6 +416,7 @@ static const char *const ws_reference_names[] = {"unloaded", "equilibrium"};
 static const char *const weighting_names[] = {"filter", "bands"};
 static const char *const sampling_names[] = {"lhs", "random"};
 static const char *const utility_names[] = {"none", "front"};
+static const char *const roads_names[] = {"job", "fresh"};
 static const char *const moqpso_names[] = {"moqpso"};
 static const char *const pso_names[] = {"pso"};
 static const char *const design_names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
@@ -439,6 +450,23 @@ static void parse_weights(vctx *c, const json_t *v, void *base);
 static json_t *emit_weights(const void *base, const qc_job *job);
 static void parse_conventions(vctx *c, const json_t *v, void *base);
 static json_t *emit_conventions(const void *base, const qc_job *job);
+static void parse_verify(vctx *c, const json_t *v, void *base);
+static json_t *emit_verify(const void *base, const qc_job *job);
+static json_t *emit_obj(const odesc *d, const void *base, const qc_job *job);
+
+/* Opt-in fields: rendered only away from their defaults. */
+static int roads_present(const qc_job *j)
+{
+    return j->monte_carlo.roads != QC_ROADS_JOB;
+}
+static int pool_present(const qc_job *j)
+{
+    return j->monte_carlo.roads != QC_ROADS_JOB || j->monte_carlo.road_pool != 256;
+}
+static int verify_present(const qc_job *j)
+{
+    return j->verify.candidates > 0;
+}
 
 #define DOFF(i) ((i) * sizeof(double))
 
@@ -545,8 +573,16 @@ static const fdesc robust_f[] = {
     RB("mutation", mutation, 0, 0, 1),
     RB("cluster_tol", cluster_tol, 0, 0, 0.5),
     INTF(K_INT, "archive", qc_moqpso_spec, archive, 2, QC_MAX_ARCHIVE),
+    {.key = "verify", .kind = K_CUSTOM, .parse = parse_verify, .emit = emit_verify,
+     .present = verify_present},
 };
 static const odesc robust_d = OD(robust_f);
+
+static const fdesc verify_f[] = {
+    INTF(K_INT, "candidates", qc_job, verify.candidates, 1, QC_MAX_CANDIDATES),
+    INTF(K_LONG, "samples", qc_job, verify.samples, 2, QC_MAX_MC_SAMPLES),
+};
+static const odesc verify_d = OD(verify_f);
 
 #define DB(k, m, lo_, lopen, hi_, hopen) REAL(k, qc_pso_spec, m, lo_, lopen, hi_, hopen, NULL)
 static const fdesc deterministic_f[] = {
@@ -568,6 +604,10 @@ static const fdesc mc_run_f[] = {
     INTF(K_LONG, "samples", qc_job, monte_carlo.samples, 2, QC_MAX_MC_SAMPLES),
     ENUMF("sampling", qc_job, monte_carlo.sampling, sampling_names),
     INTF(K_INT, "bins", qc_job, monte_carlo.bins, 1, QC_MAX_BINS),
+    {.key = "roads", .kind = K_ENUM, .off = offsetof(qc_job, monte_carlo.roads),
+     .names = roads_names, .nnames = NELEM(roads_names), .present = roads_present},
+    {.key = "road_pool", .kind = K_INT, .off = offsetof(qc_job, monte_carlo.road_pool),
+     .ilo = QC_MIN_ROAD_POOL, .ihi = QC_MAX_ROAD_POOL, .present = pool_present},
 };
 static const odesc mc_run_d = OD(mc_run_f);
 
@@ -1038,6 +1078,26 @@ static json_t *emit_conventions(const void *base, const qc_job *job)
     return qc_jobspec_conventions(job);
 }
 
+/* robust.verify: an object turns verification on, its fields over the
+ * defaults (8 candidates, 5000 samples); absent, it is off. */
+static void parse_verify(vctx *c, const json_t *v, void *base)
+{
+    (void)base;
+    if (!json_is_object(v)) {
+        err(c, "must be an object {candidates, samples} (leave it out for no verification)");
+        return;
+    }
+    qc_job *j = c->job;
+    j->verify.candidates = 8;
+    parse_obj(c, v, &verify_d, j);
+}
+
+static json_t *emit_verify(const void *base, const qc_job *job)
+{
+    (void)base;
+    return emit_obj(&verify_d, job, job);
+}
+
 /* ------------------------------------------------------------------------ */
 /* Rules between fields                                                      */
 
@@ -1049,10 +1109,11 @@ static void check_normal(vctx *c, const char *name, const qc_normal_spec *s, con
     snprintf(ps, sizeof ps, "/uncertain/%s/std", name);
     if (bad(c, po))
         return;
-    /* 0.2: a Latin hypercube of 10^6 samples reaches 4.9 sigma, so every
-     * sampled value stays positive. 1e-12: a std written as exactly 0.2 x
-     * mean must pass despite rounding. */
-    if (s->std <= 0.2 * s->mean * (1 + 1e-12))
+    /* 0.2 (QC_MAX_REL_STD): samples are censored at QC_SAMPLE_Z_MAX = 4.99
+     * sigma, so every sampled value stays >= 0.002 x mean > 0, at any sample
+     * count. 1e-12: a std written as exactly 0.2 x mean must pass despite
+     * rounding. */
+    if (s->std <= QC_MAX_REL_STD * s->mean * (1 + 1e-12))
         return;
     const char *at = blame(c, ps, pm);
     if (at == pm)
@@ -1061,6 +1122,69 @@ static void check_normal(vctx *c, const char *name, const qc_normal_spec *s, con
     else
         err_at(c, at, "must be <= 0.2 x mean = %s (%s), mean is %s", NUM(0.2 * s->mean), unit,
                NUM(s->mean));
+}
+
+/* uncertain.<design var>.std, an absolute sigma, must keep every sample of
+ * the variable positive wherever the design may be: at most 0.2 x the lowest
+ * value it can take (the lower bound, or the nominal value when lower), the
+ * limit cv has (samples are censored at 4.99 sigma: QC_SAMPLE_Z_MAX). A std
+ * past it would let the optimizers spend their budget and the Monte Carlo
+ * then fail on a negative stiffness. */
+static void check_design_std(vctx *c, const qc_job *j, int zdt)
+{
+    static const char *const units[QC_NDESIGN] = {"N s/m", "N/m", "N s/m", "N/m"};
+    if (zdt)
+        return;
+    for (int i = 0; i < QC_NDESIGN; i++) {
+        char ps[64], pb[64], pn[64];
+        snprintf(ps, sizeof ps, "/uncertain/%s/std", design_names[i]);
+        snprintf(pb, sizeof pb, "/bounds/%s", design_names[i]);
+        snprintf(pn, sizeof pn, "/nominal/%s", design_names[i]);
+        double sd = j->design_std[i];
+        if (!(sd > 0) || bad(c, ps) || bad(c, pb) || bad(c, pn))
+            continue;
+        double low = fmin(j->bounds_lo[i], j->nominal[i]);
+        if (sd <= QC_MAX_REL_STD * low * (1 + 1e-12))
+            continue;
+        err_at(c, ps,
+               "must be <= 0.2 x %s = %s (%s) so that every Monte Carlo sample of %s stays "
+               "positive (samples reach 4.99 sigma); std is %s",
+               j->nominal[i] < j->bounds_lo[i] ? "the nominal value" : "the lower bound",
+               NUM(QC_MAX_REL_STD * low), units[i], design_names[i], NUM(sd));
+    }
+}
+
+/* monte_carlo.roads = "fresh": a road with a spectrum, and a pool that fits
+ * the memory and synthesis limits (qc_limits.h). */
+static void check_validation(vctx *c, const qc_job *j, int zdt, int steps_ok)
+{
+    if (zdt || j->monte_carlo.roads != QC_ROADS_FRESH || bad(c, "/monte_carlo"))
+        return;
+    if (j->road.profile.z) {
+        err_at(c, "/monte_carlo/roads",
+               "\"fresh\" needs a synthesised road or road.lines: a sampled road.profile has "
+               "no spectrum to draw new realisations from");
+        return;
+    }
+    if (!steps_ok || bad(c, "/road"))
+        return;
+    int pool = j->monte_carlo.road_pool;
+    double bytes = qc_roadpool_bytes(j, pool);
+    double lines = j->road.lines ? (double)j->road.nlines : (double)j->road.psd.lines;
+    double lsteps = (double)pool * lines * (double)(qc_job_steps(j) + 1);
+    const char *at = blame(c, "/monte_carlo/road_pool", "/model/dt");
+    if (bytes > QC_MAX_POOL_BYTES) {
+        long most = (long)(QC_MAX_POOL_BYTES / (bytes / pool));
+        err_at(c, at,
+               "a pool of %d fresh roads of %ld time steps takes %.1f MB, past the limit of "
+               "%.0f MB: at most %ld roads for this road (or a shorter road, a larger dt)",
+               pool, qc_job_steps(j), bytes / 1e6, QC_MAX_POOL_BYTES / 1e6, most);
+    } else if (lsteps > QC_MAX_POOL_LINE_STEPS) {
+        err_at(c, at,
+               "synthesising %d fresh roads of %.0f lines and %ld time steps is %.3g "
+               "line-steps, past the limit of %.3g",
+               pool, lines, qc_job_steps(j), lsteps, QC_MAX_POOL_LINE_STEPS);
+    }
 }
 
 static void finish(vctx *c, qc_job *j)
@@ -1124,6 +1248,8 @@ static void finish(vctx *c, qc_job *j)
     check_normal(c, "ms", &j->ms, "kg");
     check_normal(c, "mc", &j->mc, "kg");
     check_normal(c, "kp1", &j->kp1, "N/m");
+    check_design_std(c, j, zdt);
+    check_validation(c, j, zdt, steps_ok);
 
     if (!bad(c, "/problem") && !bad(c, "/robust/particles") && !bad(c, "/robust/budget")) {
         long per = zdt ? 1 : TAYLOR_SIMS;
@@ -1166,14 +1292,16 @@ static void finish(vctx *c, qc_job *j)
     }
 
     if (!bad(c, "/problem") && !bad(c, "/robust/budget") && !bad(c, "/deterministic/budget") &&
-        !bad(c, "/monte_carlo/samples") && (zdt || steps_ok)) {
+        !bad(c, "/monte_carlo/samples") && !bad(c, "/robust/verify") && (zdt || steps_ok)) {
+        double verify = zdt ? 0.0 : (double)j->verify.candidates * (double)j->verify.samples;
         double sims = (double)j->robust.budget + (double)j->deterministic.budget +
-                      3.0 * ((double)j->monte_carlo.samples + TAYLOR_SIMS);
+                      3.0 * ((double)j->monte_carlo.samples + TAYLOR_SIMS) + verify;
         double work = sims * (zdt ? 1.0 : (double)steps);
         if (work > QC_MAX_WORK_PER_SIMS)
             err_at(c, "",
                    "total work (robust.budget + deterministic.budget + 3 x (monte_carlo.samples "
-                   "+ %d)) x time steps = %s x %ld = %.4g exceeds the cap of %.4g",
+                   "+ %d) + robust.verify candidates x samples) x time steps = %s x %ld = %.4g "
+                   "exceeds the cap of %.4g",
                    TAYLOR_SIMS, NUM(sims), zdt ? 1L : steps, work, (double)QC_MAX_WORK_PER_SIMS);
     }
 }
@@ -1291,6 +1419,8 @@ static json_t *emit_obj(const odesc *d, const void *base, const qc_job *job)
     json_t *o = json_object();
     for (size_t i = 0; o && i < d->n; i++) {
         const fdesc *f = &d->f[i];
+        if (f->present && !f->present(job))
+            continue;
         const char *p = (const char *)base + f->off;
         json_t *v = NULL;
         double x;
@@ -1440,6 +1570,14 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    "Explicit spectral lines (road.lines: %zu lines), z(x) = sum A_i sin(2 pi n_i "
                    "x + phi_i); shared by every simulation of the job.%s",
                    j->road.nlines, unused);
+    else if (j->monte_carlo.roads == QC_ROADS_FRESH)
+        rc |= conv(o, "road", json_string("synthesised"),
+                   "One fixed road realisation for the optimizers: ISO 8608 class %c, %d lines "
+                   "on [%.6g, %.6g] cycle/m, phases from road.seed = %llu, shared by every "
+                   "robust and deterministic evaluation; the Monte Carlo samples run on fresh "
+                   "roads instead (monte_carlo_roads).%s",
+                   j->road.road_class, j->road.psd.lines, j->road.psd.n_min, j->road.psd.n_max,
+                   (unsigned long long)j->road.seed, unused);
     else
         rc |= conv(o, "road", json_string("synthesised"),
                    "One fixed road realisation per job: ISO 8608 class %c, %d lines on [%.6g, "
@@ -1448,6 +1586,34 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    "requires.%s",
                    j->road.road_class, j->road.psd.lines, j->road.psd.n_min, j->road.psd.n_max,
                    (unsigned long long)j->road.seed, unused);
+    /* Opt-in conventions: only for the jobs that use them (the paper's case
+     * keeps its document). */
+    if (!zdt && j->monte_carlo.roads == QC_ROADS_FRESH)
+        rc |= conv(o, "monte_carlo_roads",
+                   json_pack("{s:s,s:i}", "roads", "fresh", "pool", j->monte_carlo.road_pool),
+                   "Each Monte Carlo sample runs on a fresh road: a pool of %d realisations of "
+                   "the job's road spectrum (new phases; seeds from the job seed's fresh-road "
+                   "stream, none equal to road.seed), never seen by the optimizers; samples go "
+                   "in blocks of 16, block b on realisation b mod %d, the same for the three "
+                   "designs (common random numbers). The failure probability then includes the "
+                   "road's variation: it is the design's reliability on the next road, not on "
+                   "the one it was optimised on.",
+                   j->monte_carlo.road_pool, j->monte_carlo.road_pool);
+    if (!zdt && j->verify.candidates > 0)
+        rc |= conv(o, "verification",
+                   json_pack("{s:i,s:I}", "candidates", j->verify.candidates, "samples",
+                             (json_int_t)j->verify.samples),
+                   "Design A is verified before it is chosen: the %d feasible front designs with "
+                   "the best utility each get a %ld-sample Monte Carlo (its own Latin "
+                   "hypercube%s), and A is the best-utility one whose Monte Carlo failure "
+                   "probability is at most 1 - reliability = %.4g; if none is, A is the one with "
+                   "the lowest (and the result warns). The validation then runs on samples%s of "
+                   "its own.",
+                   j->verify.candidates, j->verify.samples,
+                   j->monte_carlo.roads == QC_ROADS_FRESH ? " and its own pool of fresh roads"
+                                                          : ", on the job's road",
+                   1.0 - j->reliability,
+                   j->monte_carlo.roads == QC_ROADS_FRESH ? " and fresh roads" : "");
 
     if (j->weighting == QC_WEIGHTING_FILTER)
         rc |= conv(o, "weighting", json_string("filter"),

@@ -23,6 +23,7 @@
 #include "jobspec.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
+static const char *const x_keys[QC_NX] = {"ms", "mc", "kp1", "css", "kss", "cs1", "ks1"};
 
 /* Builder: each set_* steals v; the first failure (v NULL or jansson out of
  * memory) marks the object bad and later calls do nothing. */
@@ -106,7 +107,28 @@ static json_t *taylor_json(const qc_moments *m)
     return jb_take(&b);
 }
 
-static json_t *mc_json(const qc_mc_stats *m)
+static json_t *shares_json(const double v[QC_NX])
+{
+    jb b = jb_new();
+    for (int i = 0; i < QC_NX; i++)
+        jb_set(&b, x_keys[i], jreal(v[i]));
+    return jb_take(&b);
+}
+
+/* {"aw": {var: share}, "ws": {var: share}}, after "method" when given. */
+static json_t *importance_json(const char *method, const qc_importance *imp)
+{
+    jb b = jb_new();
+    if (method)
+        jb_set(&b, "method", json_string(method));
+    jb_set(&b, "aw", shares_json(imp->aw));
+    jb_set(&b, "ws", shares_json(imp->ws));
+    return jb_take(&b);
+}
+
+/* The Monte Carlo block; with d, also its importance factors and the R^2
+ * of the fits behind them. */
+static json_t *mc_json(const qc_mc_stats *m, const qc_design_result *d)
 {
     double ci[2] = {m->p_fail_lo, m->p_fail_hi};
     jb b = jb_new();
@@ -118,6 +140,13 @@ static json_t *mc_json(const qc_mc_stats *m)
     jb_set(&b, "p_fail_ci", jreals(ci, 2));
     jb_set(&b, "samples", json_integer(m->samples));
     jb_set(&b, "failures", json_integer(m->failures));
+    if (d) {
+        jb_set(&b, "importance", importance_json(QC_IMPORTANCE_MC_METHOD, &d->mc_importance));
+        jb r2 = jb_new();
+        jb_set(&r2, "aw", jreal(d->mc_r2[0]));
+        jb_set(&r2, "ws", jreal(d->mc_r2[1]));
+        jb_set(&b, "importance_r2", jb_take(&r2));
+    }
     return jb_take(&b);
 }
 
@@ -150,7 +179,8 @@ static json_t *design_result_json(const qc_result *r, int which)
     jb_set(&b, "aw", jreal(d->aw));
     jb_set(&b, "ws_max", jreal(d->ws_max));
     jb_set(&b, "taylor", taylor_json(&d->taylor));
-    jb_set(&b, "monte_carlo", mc_json(&d->mc));
+    jb_set(&b, "importance", importance_json(NULL, &d->importance));
+    jb_set(&b, "monte_carlo", mc_json(&d->mc, d));
     jb hist = jb_new();
     jb_set(&hist, "aw", hist_json(r->edges_aw, d->hist_aw, r->bins));
     jb_set(&hist, "ws", hist_json(r->edges_ws, d->hist_ws, r->bins));
@@ -219,6 +249,59 @@ static json_t *history_json(const qc_result *r)
     return a;
 }
 
+static json_t *warnings_json(const qc_result *r)
+{
+    json_t *a = json_array();
+    for (int i = 0; a && i < r->nwarnings; i++) {
+        jb b = jb_new();
+        jb_set(&b, "code", json_string(r->warnings[i].code));
+        jb_set(&b, "message", json_string(r->warnings[i].message));
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+/* robust.verify: the candidates with their Monte Carlo numbers, the Taylor
+ * choice and the verified one. */
+static json_t *verification_json(const qc_job *job, const qc_result *r)
+{
+    const qc_verify_result *v = &r->verify;
+    json_t *cands = json_array();
+    for (size_t i = 0; cands && i < v->ncand; i++) {
+        const qc_verify_candidate *c = &v->cand[i];
+        jb b = jb_new();
+        jb_set(&b, "front_index", json_integer(c->front_index));
+        jb_set(&b, "design", design_json(c->design));
+        jb_set(&b, "utility", jreal(c->utility));
+        jb_set(&b, "taylor_p_fail", jreal(c->taylor_p_fail));
+        jb_set(&b, "monte_carlo", mc_json(&c->mc, NULL));
+        jb_set(&b, "passed", json_boolean(c->passed));
+        if (json_array_append_new(cands, jb_take(&b))) {
+            json_decref(cands);
+            cands = NULL;
+        }
+    }
+    jb b = jb_new();
+    jb_set(&b, "roads", json_string(job->monte_carlo.roads == QC_ROADS_FRESH ? "fresh" : "job"));
+    jb_set(&b, "samples", json_integer(job->verify.samples));
+    jb_set(&b, "target", jreal(1.0 - job->reliability));
+    if (r->taylor_index >= 0 && (size_t)r->taylor_index < r->npareto) {
+        jb t = jb_new();
+        jb_set(&t, "front_index", json_integer(r->taylor_index));
+        jb_set(&t, "design", design_json(r->pareto_x + (size_t)QC_NDESIGN * r->taylor_index));
+        jb_set(&b, "taylor_choice", jb_take(&t));
+    } else {
+        jb_set(&b, "taylor_choice", json_null());
+    }
+    jb_set(&b, "choice", v->ncand && v->chosen >= 0 ? json_integer(v->chosen) : json_null());
+    jb_set(&b, "any_passed", json_boolean(v->any_passed));
+    jb_set(&b, "candidates", cands);
+    return jb_take(&b);
+}
+
 json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost)
 {
     int susp = res->problem == QC_PROBLEM_SUSPENSION;
@@ -234,6 +317,10 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
     } else if (susp) {
         jb_set(&b, "designs", json_null()); /* the key is always there for the suspension */
     }
+    jb_set(&b, "feasible", json_boolean(res->feasible));
+    jb_set(&b, "warnings", warnings_json(res));
+    if (susp && res->has_verify)
+        jb_set(&b, "verification", verification_json(job, res));
     jb ind = jb_new();
     jb_set(&ind, "hypervolume", jreal(res->hypervolume));
     jb_set(&ind, "hypervolume_reference", jreals(res->hypervolume_ref, 2));
@@ -256,10 +343,12 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
     jb_set(&b, "design", design_json(d->design));
     jb_set(&b, "aw", jreal(d->aw));
     jb_set(&b, "ws_max", jreal(d->ws_max));
-    if (taylor)
+    if (taylor) {
         jb_set(&b, "taylor", taylor_json(&d->taylor));
+        jb_set(&b, "importance", importance_json(NULL, &d->importance));
+    }
     if (mc > 0)
-        jb_set(&b, "monte_carlo", mc_json(&d->mc));
+        jb_set(&b, "monte_carlo", mc_json(&d->mc, d));
     jb_set(&b, "conventions", qc_jobspec_conventions(job));
     return jb_take(&b);
 }

@@ -16,15 +16,18 @@ typedef struct qc_cost {
     int threads;
 } qc_cost;
 
-/* The whole document: job (normalised, with conventions), pareto, designs,
- * indicators, history, cost (schema/result.schema.json). Non-finite numbers
+/* The whole document: job (normalised, with conventions), pareto, designs
+ * (each with its importance factors), feasible, warnings, verification (only
+ * when the job asked for it), indicators, history, cost
+ * (schema/result.schema.json). Non-finite numbers
  * render as null. cost may be NULL (then simulations from res, 0 s, 0
  * threads). New reference, NULL when out of memory. */
 json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost);
 
 /* One design's deterministic, Taylor and Monte Carlo numbers, as `qcar eval`
  * and POST /api/v1/evaluate print them (result.schema.json #/$defs/eval):
- * "taylor" only when taylor != 0, "monte_carlo" only when mc > 0. New
+ * "taylor" and "importance" only when taylor != 0, "monte_carlo" (with its
+ * importance) only when mc > 0. New
  * reference, NULL when out of memory. */
 json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
 

@@ -2,7 +2,11 @@
  * test_pipeline.c - the whole pipeline: results independent of the thread
  * count, checkpoints restored at every phase finish with identical result
  * bytes, a cancelled step changes nothing, the benchmark path runs, and the
- * paper's case {} shows the pattern of the paper's Table 2.
+ * paper's case {} shows the pattern of the paper's Table 2. The same for
+ * verification (robust.verify) and fresh-road Monte Carlo, checkpointed at
+ * every step of those phases, with their numbers recomputed independently
+ * (the documented streams and pool), and the verdict (feasible, warnings)
+ * of an infeasible job.
  * Result documents are compared as rendered by server/doc/result.c with the
  * cost block zeroed (the only part allowed to differ between runs).
  */
@@ -12,9 +16,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "evaluate.h"
 #include "jobspec.h"
+#include "model.h"
 #include "pipeline.h"
 #include "pool.h"
+#include "rng.h"
+#include "roadpool.h"
 #include "qctest.h"
 #include "jsonw.h"
 #include "result.h"
@@ -23,6 +31,19 @@ static const char *SMALL = "{\"road\":{\"duration\":1},"
                            "\"robust\":{\"particles\":10,\"budget\":3000},"
                            "\"deterministic\":{\"particles\":10,\"budget\":2000},"
                            "\"monte_carlo\":{\"samples\":3000}}";
+
+/* SMALL with verification (3 candidates x 600 samples) on fresh roads (a
+ * pool of 16), and with verification on the job's road. */
+static const char *VERIFY_FRESH =
+    "{\"road\":{\"duration\":1},"
+    "\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{\"candidates\":3,\"samples\":600}},"
+    "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+    "\"monte_carlo\":{\"samples\":1000,\"roads\":\"fresh\",\"road_pool\":16}}";
+static const char *VERIFY_JOB =
+    "{\"road\":{\"duration\":1},"
+    "\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{\"candidates\":4,\"samples\":800}},"
+    "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+    "\"monte_carlo\":{\"samples\":1000}}";
 
 static int parse(const char *text, qc_job *job)
 {
@@ -104,26 +125,37 @@ static int cancel_cb(void *vp)
     return ++c->calls >= c->fire_at;
 }
 
-static void test_checkpoints(const qc_job *job)
+/* Checkpoints spread over every phase, plus one after every step of the
+ * phases in dense_mask (bit = qc_phase), each restored and finished. */
+static void test_checkpoints(const qc_job *job, const char *label, unsigned dense_mask)
 {
     qc_pool *pool = qc_pool_create(2);
     qc_exec ex = qc_pool_exec(pool, NULL, NULL);
     qc_pipeline *p;
     qc_error err;
-    long total;
-    check(qc_pipeline_create(job, &ex, &p, &err) == QC_OK, "create");
-    char *want = run_to_end(p, job, &total);
+    long total = 0;
+    check(qc_pipeline_create(job, &ex, &p, &err) == QC_OK, "%s: create", label);
+    /* The uninterrupted run, noting the phase after each step. */
+    enum { MAXSTEPS = 4096, NCK = 8, MAXCK = 64 };
+    static int phase_after[MAXSTEPS];
+    int first_rc;
+    while ((first_rc = qc_pipeline_step(p, &err)) == QC_CONTINUE && total < MAXSTEPS - 1)
+        phase_after[++total] = qc_pipeline_progress(p).phase;
+    total++;
+    char *want = first_rc == QC_OK ? render(job, p) : NULL;
     qc_pipeline_free(p);
-    check(want != NULL, "uninterrupted run");
+    check(want != NULL, "%s: uninterrupted run", label);
 
-    /* Checkpoints at steps spread over every phase, each restored and finished. */
-    enum { NCK = 8 };
-    long at[NCK];
+    long at[MAXCK];
+    int nck = 0;
     for (int i = 0; i < NCK; i++)
-        at[i] = 1 + (total - 2) * i / (NCK - 1);
-    int phases_seen[4] = {0};
+        at[nck++] = 1 + (total - 2) * i / (NCK - 1);
+    for (long s2 = 1; s2 < total && nck < MAXCK; s2++)
+        if (dense_mask & (1u << phase_after[s2]))
+            at[nck++] = s2;
+    int phases_seen[5] = {0};
     int all_equal = 1, ok = 1;
-    for (int i = 0; i < NCK; i++) {
+    for (int i = 0; i < nck; i++) {
         qc_pipeline_create(job, &ex, &p, &err);
         for (long s = 0; s < at[i]; s++)
             qc_pipeline_step(p, &err);
@@ -149,10 +181,13 @@ static void test_checkpoints(const qc_job *job)
         }
         qc_buf_free(&b);
     }
-    check(ok, "checkpoints save and load; truncated ones are refused");
-    check(all_equal, "restored from %d checkpoints, every run ends with identical bytes", NCK);
+    check(ok, "%s: checkpoints save and load; truncated ones are refused", label);
+    check(all_equal, "%s: restored from %d checkpoints, every run ends with identical bytes", label,
+          nck);
     check(phases_seen[0] && phases_seen[1] && phases_seen[2],
-          "checkpoints covered the robust, deterministic and Monte Carlo phases");
+          "%s: checkpoints covered the robust, deterministic and Monte Carlo phases", label);
+    if (dense_mask & (1u << QC_PHASE_VERIFY))
+        check(phases_seen[QC_PHASE_VERIFY], "%s: checkpoints covered the verify phase", label);
 
     /* A checkpoint of another job is refused. */
     qc_job other;
@@ -199,9 +234,199 @@ static void test_checkpoints(const qc_job *job)
         }
         qc_buf_free(&b);
     }
-    check(cancelled_ok, "a cancelled step returns QC_ECANCELLED and changes nothing");
+    check(cancelled_ok, "%s: a cancelled step returns QC_ECANCELLED and changes nothing", label);
     free(want);
     qc_pool_free(pool);
+}
+
+/* The verdict follows its documented rule (pipeline.c, verdict()). */
+static int has_warning(const qc_result *r, const char *code)
+{
+    for (int i = 0; i < r->nwarnings; i++)
+        if (strcmp(r->warnings[i].code, code) == 0)
+            return 1;
+    return 0;
+}
+
+static void check_verdict(const qc_job *job, const qc_result *r, const char *label)
+{
+    double target = 1.0 - job->reliability;
+    int any = 0;
+    for (size_t i = 0; i < r->npareto; i++)
+        any |= r->pareto_viol[i] == 0;
+    const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
+    int misses = A->mc.p_fail_lo > target;
+    check(r->feasible == (any && !misses), "%s: feasible = %d (feasible front %d, A misses %d)",
+          label, r->feasible, any, misses);
+    check(has_warning(r, "no-feasible-design") == !any, "%s: no-feasible-design iff none", label);
+    check(has_warning(r, "robust-design-misses-target") == misses,
+          "%s: robust-design-misses-target iff the Wilson lower bound %.4f > %.2f", label,
+          A->mc.p_fail_lo, target);
+    check(has_warning(r, "verification-failed") ==
+              (r->has_verify && r->verify.ncand > 0 && !r->verify.any_passed),
+          "%s: verification-failed iff no candidate passed", label);
+}
+
+/* The candidates' Monte Carlo recomputed from the documented streams: the
+ * verification's own Latin hypercube (QC_STREAM_VERIFY) on the job's road
+ * or on its own pool (QC_STREAM_VERIFY_ROADS). */
+static void check_verification(const qc_job *job, const qc_result *r, const char *label)
+{
+    const qc_verify_result *v = &r->verify;
+    check(r->has_verify && v->ncand == (size_t)job->verify.candidates && v->ncand > 0,
+          "%s: %zu candidates verified", label, v->ncand);
+    if (!v->ncand)
+        return;
+    long want = -1;
+    for (size_t i = 0; i < v->ncand && want < 0; i++)
+        if (v->cand[i].mc.p_fail <= v->target)
+            want = (long)i;
+    if (want < 0) {
+        want = 0;
+        for (size_t i = 1; i < v->ncand; i++)
+            if (v->cand[i].mc.p_fail < v->cand[want].mc.p_fail)
+                want = (long)i;
+    }
+    int sorted = 1, passed = 1;
+    for (size_t i = 0; i < v->ncand; i++) {
+        sorted &= i == 0 || v->cand[i - 1].utility <= v->cand[i].utility;
+        passed &= v->cand[i].passed == (v->cand[i].mc.p_fail <= v->target);
+    }
+    check(sorted && passed, "%s: candidates by utility, passed = (Pf <= 1 - reliability)", label);
+    const qc_verify_candidate *c = &v->cand[want];
+    check(v->chosen == want && r->robust_index == c->front_index &&
+              memcmp(r->designs[QC_DESIGN_ROBUST].design, c->design, sizeof c->design) == 0,
+          "%s: A is candidate %ld (front %ld) by the rule", label, want, c->front_index);
+    check(r->taylor_index == v->cand[0].front_index,
+          "%s: the Taylor choice is the best-utility candidate", label);
+
+    qc_error err;
+    qc_model m;
+    qc_model_init(&m, job, &err);
+    qc_roadpool *vp = NULL;
+    int fresh = job->monte_carlo.roads == QC_ROADS_FRESH;
+    if (fresh)
+        qc_roadpool_create(job, job->monte_carlo.road_pool,
+                           qc_rng_stream_seed(job->seed, QC_STREAM_VERIFY_ROADS), NULL, &vp, &err);
+    size_t n = (size_t)job->verify.samples;
+    double *z = malloc(n * QC_NX * sizeof *z), *x = malloc(n * QC_NX * sizeof *x);
+    double *aw = malloc(n * sizeof *aw), *ws = malloc(n * sizeof *ws);
+    qc_rng rg;
+    qc_rng_seed(&rg, qc_rng_stream_seed(job->seed, QC_STREAM_VERIFY));
+    qc_uq_sample(&rg, job->monte_carlo.sampling, n, QC_NX, z);
+    int same = 1;
+    for (size_t k = 0; k < v->ncand; k++) {
+        double mu[QC_NX], sd[QC_NX];
+        qc_uq_mean_std(job, v->cand[k].design, mu, sd);
+        for (size_t i = 0; i < n; i++)
+            for (int j = 0; j < QC_NX; j++)
+                x[i * QC_NX + j] = mu[j] + sd[j] * z[i * QC_NX + j];
+        if (vp)
+            qc_roadpool_simulate(vp, NULL, 0, n, x, aw, ws);
+        else
+            qc_model_simulate(&m, NULL, n, x, aw, ws);
+        qc_mc_stats st;
+        qc_mc_stats_compute(aw, ws, n, job->ws_crit, &st);
+        same &= memcmp(&st, &v->cand[k].mc, sizeof st) == 0;
+    }
+    check(same, "%s: every candidate's numbers recomputed from the verification streams", label);
+    /* The validation of A is on its own samples (and roads): `eval --mc` of
+     * A reproduces it, and it is not the verification's. */
+    qc_design_result d;
+    qc_evaluate_design(job, NULL, r->designs[QC_DESIGN_ROBUST].design, 0,
+                       job->monte_carlo.samples, &d, &err);
+    check(memcmp(&d.mc, &r->designs[QC_DESIGN_ROBUST].mc, sizeof d.mc) == 0,
+          "%s: A's validation = qcar eval of A (same stream%s)", label,
+          fresh ? ", same fresh roads" : "");
+    check(d.mc.p_fail != c->mc.p_fail || d.mc.aw_mean != c->mc.aw_mean,
+          "%s: ... and not the verification's sample", label);
+    free(z);
+    free(x);
+    free(aw);
+    free(ws);
+    qc_roadpool_free(vp);
+    qc_model_free(&m);
+}
+
+static void test_verify_fresh(void)
+{
+    const char *specs[2] = {VERIFY_FRESH, VERIFY_JOB};
+    const char *labels[2] = {"verify + fresh roads", "verify on the job's road"};
+    for (int k = 0; k < 2; k++) {
+        qc_job job;
+        if (parse(specs[k], &job) != 0)
+            continue;
+        test_threads_and_repeat(&job, labels[k]);
+        if (k == 0)
+            test_checkpoints(&job, labels[k],
+                             (1u << QC_PHASE_VERIFY) | (1u << QC_PHASE_MONTE_CARLO));
+        qc_pool *pool = qc_pool_create(2);
+        qc_exec ex = qc_pool_exec(pool, NULL, NULL);
+        qc_pipeline *p;
+        qc_error err;
+        qc_pipeline_create(&job, &ex, &p, &err);
+        char *s = run_to_end(p, &job, NULL);
+        const qc_result *r = qc_pipeline_result(p);
+        if (r) {
+            check_verification(&job, r, labels[k]);
+            check_verdict(&job, r, labels[k]);
+            check(qc_pipeline_progress(p).budget == r->simulations,
+                  "%s: the plan is exact at the end (%ld simulations)", labels[k], r->simulations);
+        }
+        if (r && k == 0) {
+            /* Fresh roads: the reference's table is `eval --mc` of the
+             * nominal design on the same pool (common random numbers). */
+            qc_design_result d;
+            qc_evaluate_design(&job, NULL, job.nominal, 1, job.monte_carlo.samples, &d, &err);
+            check(memcmp(&d.mc, &r->designs[QC_DESIGN_REFERENCE].mc, sizeof d.mc) == 0,
+                  "fresh roads: the reference's Monte Carlo = eval --mc at the nominal design");
+            /* On the job's road instead, the same samples give other numbers. */
+            qc_job jr;
+            qc_job_copy(&jr, &job);
+            jr.monte_carlo.roads = QC_ROADS_JOB;
+            qc_design_result dj;
+            qc_evaluate_design(&jr, NULL, job.nominal, 0, job.monte_carlo.samples, &dj, &err);
+            check(dj.mc.ws_std < d.mc.ws_std,
+                  "fresh roads spread ws_max more than the job's road (%.4f > %.4f m)",
+                  d.mc.ws_std, dj.mc.ws_std);
+            qc_job_clear(&jr);
+        }
+        free(s);
+        qc_pipeline_free(p);
+        qc_pool_free(pool);
+        qc_job_clear(&job);
+    }
+}
+
+/* The paper's printed ks1 bounds leave no feasible design: the job succeeds
+ * and says so. */
+static void test_verdict(void)
+{
+    qc_job job;
+    if (parse("{\"bounds\":{\"ks1\":[10000,20000]},\"road\":{\"duration\":1},"
+              "\"robust\":{\"particles\":10,\"budget\":3000},"
+              "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+              "\"monte_carlo\":{\"samples\":1000}}",
+              &job) != 0)
+        return;
+    qc_pipeline *p;
+    qc_error err;
+    qc_pipeline_create(&job, NULL, &p, &err);
+    char *s = run_to_end(p, &job, NULL);
+    const qc_result *r = qc_pipeline_result(p);
+    check(r != NULL, "printed ks1 bounds: the job still succeeds");
+    if (r) {
+        check(!r->feasible && has_warning(r, "no-feasible-design"),
+              "printed ks1 bounds: feasible = false, no-feasible-design");
+        check(has_warning(r, "deterministic-design-infeasible"),
+              "printed ks1 bounds: B is infeasible too, and said so");
+        check_verdict(&job, r, "printed ks1 bounds");
+        check(s && strstr(s, "\"feasible\":false") && strstr(s, "\"code\":\"no-feasible-design\""),
+              "printed ks1 bounds: the document says feasible false and why");
+    }
+    free(s);
+    qc_pipeline_free(p);
+    qc_job_clear(&job);
 }
 
 static void test_zdt(void)
@@ -276,8 +501,10 @@ int main(void)
     if (parse(SMALL, &job) != 0)
         return 1;
     test_threads_and_repeat(&job, "small suspension job");
-    test_checkpoints(&job);
+    test_checkpoints(&job, "small job", 0);
     qc_job_clear(&job);
+    test_verify_fresh();
+    test_verdict();
     test_zdt();
     test_paper_case();
     return check_summary("pipeline");

@@ -2,8 +2,11 @@
  * test_uq.c - the uncertainty layer against exact references: the normal
  * quantile function, Taylor moments of a linear function (exact), Latin
  * hypercube marginals (Kolmogorov-Smirnov, and one sample per stratum),
- * the Wilson interval, histograms, and Taylor against a 10,000-sample Monte
- * Carlo at the paper's nominal design.
+ * the censoring of the draws at 4.99 sigma (binding for 10^6 samples, not
+ * for the paper's 10^4) and the documented limit it makes true (cv = 0.2,
+ * 10^6 samples, designs at their lower bounds), the Wilson interval,
+ * histograms, and Taylor against a 10,000-sample Monte Carlo at the
+ * paper's nominal design.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -12,6 +15,7 @@
 #include "job.h"
 #include "evaluate.h"
 #include "pipeline.h"
+#include "qc_limits.h"
 #include "qctest.h"
 #include "rng.h"
 #include "uq.h"
@@ -137,6 +141,68 @@ static void test_sampling(void)
     free(seen);
 }
 
+/* Largest |z| and how many values sit exactly on the censoring bound. */
+static double zmax(const double *z, size_t n, long *at_bound)
+{
+    double m = 0;
+    *at_bound = 0;
+    for (size_t i = 0; i < n; i++) {
+        m = fmax(m, fabs(z[i]));
+        *at_bound += fabs(z[i]) == QC_SAMPLE_Z_MAX;
+    }
+    return m;
+}
+
+static void test_censoring(void)
+{
+    /* The paper's case: 10^4 LHS samples from the Monte Carlo stream of seed
+     * 1 reach 4.9503 sigma, inside the bound: censoring changes nothing
+     * there (and so nothing in its result document). */
+    size_t n = 10000;
+    double *z = malloc(1000000 * QC_NX * sizeof *z);
+    qc_rng r;
+    qc_rng_seed(&r, qc_rng_stream_seed(1, QC_STREAM_MONTE_CARLO));
+    qc_uq_sample(&r, QC_SAMPLING_LHS, n, QC_NX, z);
+    long k;
+    double m = zmax(z, n * QC_NX, &k);
+    check(m > 4.95 && m < QC_SAMPLE_Z_MAX && k == 0,
+          "paper's case: max |z| %.4f < %.2f, nothing censored", m, QC_SAMPLE_Z_MAX);
+    /* 10^6 samples: the outermost strata reach past 5 sigma without the
+     * bound (5.26 for this stream); with it every value is within 4.99. */
+    n = 1000000;
+    qc_rng_seed(&r, qc_rng_stream_seed(1, QC_STREAM_MONTE_CARLO));
+    qc_uq_sample(&r, QC_SAMPLING_LHS, n, QC_NX, z);
+    m = zmax(z, n * QC_NX, &k);
+    check(m == QC_SAMPLE_Z_MAX && k > 0, "10^6 LHS samples: censored at %.2f (%ld values)", m, k);
+    qc_rng_seed(&r, 5);
+    qc_uq_sample(&r, QC_SAMPLING_RANDOM, 100000, QC_NX, z);
+    m = zmax(z, 100000 * QC_NX, &k);
+    check(m <= QC_SAMPLE_Z_MAX, "random sampling is censored too (max %.3f)", m);
+    free(z);
+
+    /* The documented limit, at the limit: cv = 0.2, every design variable at
+     * its lower bound, ms at 0.2 x mean, 10^6 Latin-hypercube samples
+     * (before the bound, most seeds gave a negative stiffness and a failed
+     * Monte Carlo). A 0.2 s road keeps it fast: the limit is about the
+     * samples, not the road. */
+    qc_job job;
+    qc_job_defaults(&job);
+    job.cv = QC_MAX_REL_STD;
+    job.ms.std = QC_MAX_REL_STD * job.ms.mean;
+    job.road.duration = 0.2;
+    qc_design_result d;
+    qc_error err;
+    int ok = 1;
+    for (uint64_t seed = 1; seed <= 1; seed++) { /* seed 1 reaches 5.26 sigma uncensored */
+        job.seed = seed;
+        int rc = qc_evaluate_design(&job, NULL, job.bounds_lo, 0, 1000000, &d, &err);
+        ok &= rc == QC_OK && isfinite(d.mc.aw_mean) && isfinite(d.mc.ws_mean);
+        if (rc != QC_OK)
+            printf("      seed %llu: %s\n", (unsigned long long)seed, err.message);
+    }
+    check(ok, "cv = 0.2, designs at their lower bounds, 10^6 samples: every sample simulates");
+}
+
 static void test_stats(void)
 {
     double lo, hi;
@@ -190,6 +256,7 @@ int main(void)
     test_normal();
     test_taylor_linear();
     test_sampling();
+    test_censoring();
     test_stats();
     test_taylor_vs_mc();
     return check_summary("uq");

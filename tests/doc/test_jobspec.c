@@ -11,8 +11,13 @@
  *     errors at once; the error cap;
  *   - round trip: to_json -> parse -> the same job and the same bytes;
  *   - the golden fixtures under tests/fixtures/jobs/;
+ *   - the opt-in fields (monte_carlo.roads, road_pool, robust.verify): parsed,
+ *     rendered only away from their defaults (so {} renders as before), and
+ *     their rules (fresh roads need a spectrum, the pool's memory limit, the
+ *     design-variable std against the design's range);
  *   - schema/job.schema.json: its defaults equal qc_jobspec_to_json({}), its
- *     properties are exactly the rendered keys, every property is described,
+ *     properties are exactly the rendered keys (opt-in properties, marked
+ *     "$comment": "opt-in ...", may be absent), every property is described,
  *     and for every scalar field the schema and the parser agree on values at
  *     and just past each bound (with a short, explained list of fields where
  *     a rule between fields makes the parser stricter than JSON Schema can be).
@@ -145,6 +150,10 @@ static int job_eq(const qc_job *a, const qc_job *b, const char *label)
     EQ(monte_carlo.samples);
     EQ(monte_carlo.sampling);
     EQ(monte_carlo.bins);
+    EQ(monte_carlo.roads);
+    EQ(monte_carlo.road_pool);
+    EQ(verify.candidates);
+    EQ(verify.samples);
     EQ(utility_weights[0]);
     EQ(utility_weights[1]);
 #undef EQ
@@ -577,10 +586,60 @@ static void test_cross_rules(void)
     EXPECT("work cap",
            "{\"robust\": {\"budget\": 20000000}, \"deterministic\": {\"budget\": 20000000}}",
            "\texceeds the cap of 1e+11");
+    EXPECT("design std past 0.2 x the lower bound", "{\"uncertain\": {\"ks1\": {\"std\": 20000}}}",
+           "/uncertain/ks1/std\tmust be <= 0.2 x the lower bound = 2000 (N/m)");
+    EXPECT("design std against a nominal below the bounds",
+           "{\"nominal\": {\"css\": 500}, \"uncertain\": {\"css\": {\"std\": 150}}}",
+           "/uncertain/css/std\tmust be <= 0.2 x the nominal value = 100 (N s/m)");
+    EXPECT("design std, lower bound moved", "{\"bounds\": {\"kss\": [5000, 150000]}, "
+           "\"uncertain\": {\"kss\": {\"std\": 4000}}}",
+           "/uncertain/kss/std\t= 1000 (N/m)");
+    EXPECT("fresh roads on a profile",
+           "{\"monte_carlo\": {\"roads\": \"fresh\"}, \"road\": {\"profile\": {\"dx\": 50, "
+           "\"z\": [0, 0.01, 0]}}}",
+           "/monte_carlo/roads\tneeds a synthesised road or road.lines");
+    EXPECT("fresh-road pool past its memory",
+           "{\"monte_carlo\": {\"roads\": \"fresh\", \"road_pool\": 4096}, \"road\": "
+           "{\"duration\": 10}}",
+           "/monte_carlo/road_pool\tat most 838 roads for this road");
+    EXPECT("fresh-road pool past its memory, dt given",
+           "{\"monte_carlo\": {\"roads\": \"fresh\"}, \"model\": {\"dt\": 1e-4}}",
+           "/model/dt\ttakes 204.8 MB");
+    EXPECT("verify candidates", "{\"robust\": {\"verify\": {\"candidates\": 0}}}",
+           "/robust/verify/candidates\tmust be >= 1 and <= 100");
+    EXPECT("verify samples", "{\"robust\": {\"verify\": {\"samples\": 1}}}",
+           "/robust/verify/samples\tmust be >= 2 and <= 1000000");
+    EXPECT("verify not an object", "{\"robust\": {\"verify\": true}}",
+           "/robust/verify\tmust be an object");
+    EXPECT("verify unknown field", "{\"robust\": {\"verify\": {\"n\": 3}}}",
+           "/robust/verify/n\tunknown field");
+    EXPECT("roads enum", "{\"monte_carlo\": {\"roads\": \"new\"}}",
+           "/monte_carlo/roads\tmust be one of \"job\", \"fresh\"");
+    EXPECT("verification counts in the work cap",
+           "{\"robust\": {\"budget\": 19999749, \"verify\": {\"candidates\": 1, \"samples\": 2}}, "
+           "\"deterministic\": {\"budget\": 200}, \"monte_carlo\": {\"samples\": 2}}",
+           "\t= 20000002 x 5000");
 
     qc_job j;
     /* Exactly at the limits. */
     expect_ok("std = 0.2 mean", "{\"uncertain\": {\"ms\": {\"mean\": 730, \"std\": 146}}}", NULL);
+    expect_ok("design std = 0.2 x lower bound", "{\"uncertain\": {\"ks1\": {\"std\": 2000}}}",
+              NULL);
+    expect_ok("cv = 0.2", "{\"cv\": 0.2}", NULL);
+    /* 838 roads x 10000 steps x 16 bytes = 134.08 MB <= 128 MiB = 134.2 MB. */
+    expect_ok("pool at its memory limit",
+              "{\"monte_carlo\": {\"roads\": \"fresh\", \"road_pool\": 838}, \"road\": "
+              "{\"duration\": 10}}",
+              NULL);
+    EXPECT("pool just past its memory limit",
+           "{\"monte_carlo\": {\"roads\": \"fresh\", \"road_pool\": 839}, \"road\": "
+           "{\"duration\": 10}}",
+           "/monte_carlo/road_pool\tat most 838 roads");
+    expect_ok("fresh roads on explicit lines",
+              "{\"monte_carlo\": {\"roads\": \"fresh\"}, \"road\": {\"lines\": [{\"n\": 0.5, "
+              "\"amplitude\": 0.01, \"phase\": 0}]}}",
+              &j);
+    qc_job_clear(&j);
     expect_ok("guides sum to 1", "{\"robust\": {\"guide_prox\": 0.7, \"extreme_guide\": 0.3}}",
               NULL);
     expect_ok("beta equal", "{\"robust\": {\"beta_min\": 1.3}}", NULL);
@@ -826,6 +885,43 @@ static void test_fields(void)
     expect_ok("max seed", "{\"seed\": 9007199254740991, \"road\": {\"seed\": 0}}", &j);
     check(j.seed == 9007199254740991ULL && j.road.seed == 0, "seeds up to 2^53 - 1");
     round_trip("max seed", &j);
+
+    /* Opt-in fields: absent by default, and rendered only when used. */
+    qc_job_defaults(&j);
+    v = qc_jobspec_to_json(&j);
+    json_t *mc = json_object_get(v, "monte_carlo"), *rb = json_object_get(v, "robust");
+    json_t *conv = json_object_get(v, "conventions");
+    check(!json_object_get(mc, "roads") && !json_object_get(mc, "road_pool") &&
+              !json_object_get(rb, "verify") && !json_object_get(conv, "monte_carlo_roads") &&
+              !json_object_get(conv, "verification"),
+          "defaults: no opt-in field or convention is rendered");
+    json_decref(v);
+    expect_ok("verify with defaults", "{\"robust\": {\"verify\": {}}}", &j);
+    check(j.verify.candidates == 8 && j.verify.samples == 5000, "verify {}: 8 x 5000");
+    round_trip("verify with defaults", &j);
+    expect_ok("verify and fresh roads",
+              "{\"robust\": {\"verify\": {\"candidates\": 3, \"samples\": 700}}, \"monte_carlo\": "
+              "{\"roads\": \"fresh\", \"road_pool\": 300}}",
+              &j);
+    check(j.verify.candidates == 3 && j.verify.samples == 700 &&
+              j.monte_carlo.roads == QC_ROADS_FRESH && j.monte_carlo.road_pool == 300,
+          "verify and fresh roads read");
+    round_trip("verify and fresh roads", &j);
+    v = qc_jobspec_to_json(&j);
+    mc = json_object_get(v, "monte_carlo");
+    conv = json_object_get(v, "conventions");
+    check(json_integer_value(json_object_get(json_object_get(json_object_get(v, "robust"),
+                                                             "verify"),
+                                             "samples")) == 700 &&
+              !strcmp(json_string_value(json_object_get(mc, "roads")), "fresh") &&
+              json_integer_value(json_object_get(mc, "road_pool")) == 300 &&
+              json_object_get(conv, "monte_carlo_roads") && json_object_get(conv, "verification"),
+          "verify and fresh roads rendered, with their conventions");
+    json_decref(v);
+    expect_ok("a pool size alone", "{\"monte_carlo\": {\"road_pool\": 512}}", &j);
+    check(j.monte_carlo.roads == QC_ROADS_JOB && j.monte_carlo.road_pool == 512,
+          "road_pool without fresh roads is kept (and unused)");
+    round_trip("a pool size alone", &j);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -1022,17 +1118,29 @@ static void schema_vs_defaults(json_t *s, json_t *v, const char *path, int *nche
         check(0, "schema %s: the rendered value is not an object", path);
         return;
     }
-    check(json_object_size(props) == json_object_size(v),
-          "schema %s: %zu properties, rendered %zu keys", path[0] ? path : "(root)",
-          json_object_size(props), json_object_size(v));
+    size_t optin = 0;
     const char *k;
     json_t *p;
+    json_object_foreach(props, k, p)
+    {
+        const char *cm = json_string_value(json_object_get(p, "$comment"));
+        optin += cm && !strncmp(cm, "opt-in", 6) && !json_object_get(v, k);
+    }
+    check(json_object_size(props) == json_object_size(v) + optin,
+          "schema %s: %zu properties, rendered %zu keys (+ %zu opt-in not rendered)",
+          path[0] ? path : "(root)", json_object_size(props), json_object_size(v), optin);
     void *vi = json_object_iter(v);
     json_object_foreach(props, k, p)
     {
         char sub[256];
         ms_join(sub, sizeof sub, path, "/", k);
         json_t *val = json_object_get(v, k);
+        const char *cm = json_string_value(json_object_get(p, "$comment"));
+        if (!val && cm && !strncmp(cm, "opt-in", 6)) {
+            const char *desc = json_string_value(json_object_get(p, "description"));
+            check(desc && strlen(desc) > 5, "schema property %s has a description", sub);
+            continue;
+        }
         check(val != NULL, "schema property %s is rendered", sub);
         check(vi && strcmp(json_object_iter_key(vi), k) == 0,
               "schema property %s is in the rendered order", sub);
@@ -1084,6 +1192,10 @@ static const struct {
     {"/uncertain/ms/mean", "lo", "the default std must stay <= 0.2 x mean"},
     {"/uncertain/mc/mean", "lo", "the default std must stay <= 0.2 x mean"},
     {"/uncertain/kp1/mean", "lo", "the default std must stay <= 0.2 x mean"},
+    {"/uncertain/css/std", "hi", "must be <= 0.2 x the design's lower bound"},
+    {"/uncertain/kss/std", "hi", "must be <= 0.2 x the design's lower bound"},
+    {"/uncertain/cs1/std", "hi", "must be <= 0.2 x the design's lower bound"},
+    {"/uncertain/ks1/std", "hi", "must be <= 0.2 x the design's lower bound"},
 };
 
 static int is_exception(const char *path, const char *side)

@@ -5,7 +5,9 @@
  * renders them and checks key order and names, the values (including the
  * derived aw_std and reliability), NaN and Inf as null, byte-identical
  * output for identical input, and conformance to schema/result.schema.json
- * (and its #/$defs/eval for qc_eval_to_json).
+ * (and its #/$defs/eval for qc_eval_to_json); the importance factors in the
+ * exact shape the page reads, feasible and warnings, and the verification
+ * block (only when the job asked for it).
  */
 #include "jobspec.h"
 #include "jsonw.h"
@@ -34,6 +36,14 @@ typedef struct fixture {
 
 static void fill_moments(qc_design_result *d, double base)
 {
+    const double share[QC_NX] = {0.5, 0.1, 0.0, 0.05, 0.05, 0.1, 0.2};
+    for (int i = 0; i < QC_NX; i++) {
+        d->importance.aw[i] = d->importance.ws[i] = share[i];
+        d->mc_importance.aw[i] = d->mc_importance.ws[i] = share[i];
+    }
+    d->mc_r2[0] = 0.99;
+    d->mc_r2[1] = 0.98;
+    d->has_importance = 1;
     d->aw = base;
     d->ws_max = 0.28 + base / 100;
     d->taylor = (qc_moments){base, base / 20, 0.281, 0.0151, 0.1055};
@@ -101,6 +111,8 @@ static void make_suspension(fixture *f)
         d->violation = k == QC_DESIGN_DETERMINISTIC ? 0.01 : 0;
     }
     r->designs[QC_DESIGN_ROBUST].utility = 0.25;
+    r->feasible = 1;
+    r->taylor_index = 1;
     r->pso_iterations = 123;
     r->pso_converged = 1;
     r->hypervolume = 0.75;
@@ -136,6 +148,7 @@ static void make_zdt(fixture *f, int dim)
     r->hypervolume_ref[1] = 1;
     r->igd = 0.0123;
     r->simulations = 4000;
+    r->feasible = 1;
 }
 
 static char *render(const qc_job *job, const qc_result *r, const qc_cost *c)
@@ -175,8 +188,12 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
 
     json_t *v = qc_result_to_json(&job, &f.r, &cost);
     check(v != NULL, "suspension result renders");
-    check(KEYS(v, "job", "pareto", "designs", "indicators", "history", "cost"),
+    check(KEYS(v, "job", "pareto", "designs", "feasible", "warnings", "indicators", "history",
+               "cost"),
           "top-level keys in order");
+    check(json_is_true(json_object_get(v, "feasible")) &&
+              json_array_size(json_object_get(v, "warnings")) == 0,
+          "feasible: true, warnings: []");
 
     /* The job part is the normalised spec. */
     json_t *spec = qc_jobspec_to_json(&job);
@@ -208,14 +225,30 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     json_t *ref = json_object_get(designs, "reference");
     json_t *rob = json_object_get(designs, "robust");
     json_t *det = json_object_get(designs, "deterministic");
-    check(KEYS(ref, "design", "aw", "ws_max", "taylor", "monte_carlo", "histograms"),
+    check(KEYS(ref, "design", "aw", "ws_max", "taylor", "importance", "monte_carlo", "histograms"),
           "reference keys in order");
-    check(KEYS(rob, "design", "utility", "front_index", "aw", "ws_max", "taylor", "monte_carlo",
-               "histograms"),
+    check(KEYS(rob, "design", "utility", "front_index", "aw", "ws_max", "taylor", "importance",
+               "monte_carlo", "histograms"),
           "robust keys in order");
-    check(KEYS(det, "design", "iterations", "converged", "aw", "ws_max", "taylor", "monte_carlo",
-               "histograms"),
+    check(KEYS(det, "design", "iterations", "converged", "aw", "ws_max", "taylor", "importance",
+               "monte_carlo", "histograms"),
           "deterministic keys in order");
+    /* The importance factors in the shape the page is built against:
+     * designs.<d>.importance = {"aw": {var: share}, "ws": {...}} and
+     * designs.<d>.monte_carlo.importance = {"method", "aw", "ws"}. */
+    json_t *imp = json_object_get(rob, "importance");
+    check(KEYS(imp, "aw", "ws") &&
+              KEYS(json_object_get(imp, "aw"), "ms", "mc", "kp1", "css", "kss", "cs1", "ks1") &&
+              KEYS(json_object_get(imp, "ws"), "ms", "mc", "kp1", "css", "kss", "cs1", "ks1"),
+          "importance: aw and ws, the seven variables in order");
+    check(num(json_object_get(imp, "aw"), "ms") == 0.5 &&
+              num(json_object_get(imp, "ws"), "ks1") == 0.2,
+          "importance values");
+    json_t *mimp = json_object_get(json_object_get(rob, "monte_carlo"), "importance");
+    check(KEYS(mimp, "method", "aw", "ws") &&
+              !strcmp(json_string_value(json_object_get(mimp, "method")), "src2") &&
+              KEYS(json_object_get(mimp, "ws"), "ms", "mc", "kp1", "css", "kss", "cs1", "ks1"),
+          "monte_carlo.importance: method src2, aw, ws");
     check(num(rob, "utility") == 0.25 &&
               json_integer_value(json_object_get(rob, "front_index")) == 1,
           "robust: utility and front index");
@@ -229,8 +262,9 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     check(num(ty, "p_fail") == 0.1055, "taylor p_fail");
     json_t *mc = json_object_get(ref, "monte_carlo");
     check(KEYS(mc, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "p_fail_ci", "samples",
-               "failures"),
+               "failures", "importance", "importance_r2"),
           "monte_carlo keys in order");
+    check(num(json_object_get(mc, "importance_r2"), "ws") == 0.98, "importance_r2 values");
     json_t *ci = json_object_get(mc, "p_fail_ci");
     check(json_array_size(ci) == 2 && json_real_value(json_array_get(ci, 0)) == 0.1359 &&
               json_real_value(json_array_get(ci, 1)) == 0.1496,
@@ -354,6 +388,71 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     check(ms_validate(ms, rs, rs, v), "empty front fits the schema %s", ms->where);
     json_decref(v);
 
+    /* Infeasible: the flag and the warnings, in order. */
+    make_suspension(&f);
+    f.r.feasible = 0;
+    f.r.nwarnings = 2;
+    strcpy(f.r.warnings[0].code, "no-feasible-design");
+    strcpy(f.r.warnings[0].message, "no design on the robust front meets the constraint");
+    strcpy(f.r.warnings[1].code, "robust-design-misses-target");
+    strcpy(f.r.warnings[1].message, "17.3 % against 10 %");
+    v = qc_result_to_json(&job, &f.r, &cost);
+    json_t *w = json_object_get(v, "warnings");
+    check(json_is_false(json_object_get(v, "feasible")) && json_array_size(w) == 2 &&
+              KEYS(json_array_get(w, 0), "code", "message") &&
+              !strcmp(json_string_value(json_object_get(json_array_get(w, 1), "code")),
+                      "robust-design-misses-target"),
+          "feasible false and the warnings in order");
+    check(ms_validate(ms, rs, rs, v), "an infeasible result fits the schema %s", ms->where);
+    json_decref(v);
+    strcpy(f.r.warnings[1].code, "something-else");
+    v = qc_result_to_json(&job, &f.r, &cost);
+    check(!ms_validate(ms, rs, rs, v), "schema refuses an undocumented warning code");
+    json_decref(v);
+
+    /* With robust.verify: the verification block after the warnings. */
+    make_suspension(&f);
+    qc_job vj;
+    qc_job_defaults(&vj);
+    vj.verify.candidates = 2;
+    vj.verify.samples = 500;
+    f.r.has_verify = 1;
+    f.r.taylor_index = 0;
+    f.r.verify.ncand = 2;
+    f.r.verify.samples = 500;
+    f.r.verify.target = 0.1;
+    for (int k = 0; k < 2; k++) {
+        qc_verify_candidate *vc = &f.r.verify.cand[k];
+        vc->front_index = k;
+        memcpy(vc->design, f.px + 4 * k, sizeof vc->design);
+        vc->utility = 0.2 + 0.01 * k;
+        vc->taylor_p_fail = 0.09;
+        vc->mc = f.r.designs[0].mc;
+        vc->mc.p_fail = k ? 0.08 : 0.14;
+        vc->passed = k == 1;
+    }
+    f.r.verify.chosen = 1;
+    f.r.verify.any_passed = 1;
+    v = qc_result_to_json(&vj, &f.r, &cost);
+    check(KEYS(v, "job", "pareto", "designs", "feasible", "warnings", "verification", "indicators",
+               "history", "cost"),
+          "with verification: its block after the warnings");
+    json_t *ver = json_object_get(v, "verification");
+    check(KEYS(ver, "roads", "samples", "target", "taylor_choice", "choice", "any_passed",
+               "candidates") &&
+              json_integer_value(json_object_get(ver, "choice")) == 1 &&
+              json_integer_value(json_object_get(json_object_get(ver, "taylor_choice"),
+                                                 "front_index")) == 0 &&
+              json_array_size(json_object_get(ver, "candidates")) == 2,
+          "verification: the Taylor choice, the verified one, the candidates");
+    json_t *c1 = json_array_get(json_object_get(ver, "candidates"), 1);
+    check(KEYS(c1, "front_index", "design", "utility", "taylor_p_fail", "monte_carlo", "passed") &&
+              json_is_true(json_object_get(c1, "passed")) &&
+              !json_object_get(json_object_get(c1, "monte_carlo"), "importance"),
+          "a candidate: its numbers and its Monte Carlo (without importance)");
+    check(ms_validate(ms, rs, rs, v), "a verified result fits the schema %s", ms->where);
+    json_decref(v);
+
     /* The schema notices a wrong document. */
     make_suspension(&f);
     v = qc_result_to_json(&job, &f.r, &cost);
@@ -382,7 +481,8 @@ static void test_zdt(ms_ctx *ms, json_t *rs)
     make_zdt(&f, 3);
     json_t *v = qc_result_to_json(&job, &f.r, NULL);
     check(v != NULL, "zdt result renders");
-    check(KEYS(v, "job", "pareto", "indicators", "history", "cost"), "zdt: no designs");
+    check(KEYS(v, "job", "pareto", "feasible", "warnings", "indicators", "history", "cost"),
+          "zdt: no designs; feasible and warnings");
     json_t *p1 = json_array_get(json_object_get(v, "pareto"), 1);
     check(KEYS(p1, "x", "f1", "f2"), "zdt point keys");
     json_t *x = json_object_get(p1, "x");
@@ -411,8 +511,10 @@ static void test_eval(ms_ctx *ms, json_t *rs)
     const qc_design_result *d = &f.r.designs[QC_DESIGN_REFERENCE];
 
     json_t *v = qc_eval_to_json(&job, d, 1, 1000);
-    check(KEYS(v, "design", "aw", "ws_max", "taylor", "monte_carlo", "conventions"),
+    check(KEYS(v, "design", "aw", "ws_max", "taylor", "importance", "monte_carlo", "conventions"),
           "eval keys with taylor and mc");
+    check(json_object_get(json_object_get(v, "monte_carlo"), "importance") != NULL,
+          "eval monte_carlo has its importance");
     json_t *mc = json_object_get(v, "monte_carlo");
     check(json_object_get(mc, "p_fail_ci") && json_object_get(mc, "samples"),
           "eval mc has p_fail_ci and samples");
@@ -428,7 +530,9 @@ static void test_eval(ms_ctx *ms, json_t *rs)
     json_decref(v);
 
     v = qc_eval_to_json(&job, d, 1, 0);
-    check(KEYS(v, "design", "aw", "ws_max", "taylor", "conventions"), "eval with taylor only");
+    check(KEYS(v, "design", "aw", "ws_max", "taylor", "importance", "conventions"),
+          "eval with taylor only");
+    check(ms_validate(ms, rs, eval, v), "eval with taylor fits #/$defs/eval %s", ms->where);
     json_decref(v);
     v = qc_eval_to_json(&job, d, 0, 5);
     check(KEYS(v, "design", "aw", "ws_max", "monte_carlo", "conventions"), "eval with mc only");
@@ -486,25 +590,41 @@ static void test_dump(void)
 }
 
 /* Every key the result schema names for the conventions is what the
- * renderer gives, in order. */
-static void test_conventions_schema(json_t *rs)
+ * renderer gives, in order: for the defaults without the opt-in ones
+ * ("$comment": "opt-in ..."), and with all of them for a job that uses
+ * fresh roads and verification. */
+static void conventions_in_order(ms_ctx *ms, json_t *rs, const qc_job *job, int with_optin,
+                                 const char *label)
 {
     json_t *cs = json_object_get(json_object_get(rs, "$defs"), "conventions");
     json_t *props = json_object_get(cs, "properties");
-    qc_job job;
-    qc_job_defaults(&job);
-    json_t *c = qc_jobspec_conventions(&job);
-    int ok = json_object_size(props) == json_object_size(c);
+    json_t *c = qc_jobspec_conventions(job);
+    int ok = 1;
     void *it = json_object_iter(c);
     const char *k;
     json_t *p;
     json_object_foreach(props, k, p)
     {
+        const char *cm = json_string_value(json_object_get(p, "$comment"));
+        if (!with_optin && cm && !strncmp(cm, "opt-in", 6))
+            continue;
         ok &= it && strcmp(json_object_iter_key(it), k) == 0;
         it = it ? json_object_iter_next(c, it) : NULL;
     }
-    check(ok, "conventions keys = result.schema.json $defs/conventions, in order");
+    ok &= it == NULL;
+    check(ok, "%s: conventions keys = result.schema.json $defs/conventions, in order", label);
+    check(ms_validate(ms, rs, cs, c), "%s: conventions fit the schema %s", label, ms->where);
     json_decref(c);
+}
+
+static void test_conventions_schema(ms_ctx *ms, json_t *rs)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    conventions_in_order(ms, rs, &job, 0, "defaults");
+    job.monte_carlo.roads = QC_ROADS_FRESH;
+    job.verify.candidates = 8;
+    conventions_in_order(ms, rs, &job, 1, "fresh roads and verification");
 }
 
 int main(void)
@@ -521,7 +641,7 @@ int main(void)
     test_zdt(&ms, rs);
     test_eval(&ms, rs);
     test_dump();
-    test_conventions_schema(rs);
+    test_conventions_schema(&ms, rs);
     json_decref(js);
     json_decref(rs);
     return check_summary("test_result");
