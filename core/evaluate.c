@@ -113,6 +113,9 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
                 goto done;
             }
         qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
+        if (job->monte_carlo.roads == QC_ROADS_FRESH)
+            qc_roadpool_cluster_ci(ws, (size_t)mc_samples, job->monte_carlo.road_pool, job->ws_crit,
+                                   &out->mc);
         qc_importance_src(z, sd, (size_t)mc_samples, aw, ws, &out->mc_importance, out->mc_r2);
     }
     out->has_importance = taylor || mc_samples > 0;

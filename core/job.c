@@ -92,6 +92,7 @@ void qc_job_defaults(qc_job *j)
     j->monte_carlo.road_pool = 256;
     j->verify.candidates = 0;
     j->verify.samples = 5000;
+    j->verify.rounds = 1;
     j->utility_weights[0] = 0.5;
     j->utility_weights[1] = 0.5;
 }

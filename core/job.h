@@ -158,10 +158,13 @@ typedef struct qc_job {
     /* Verification of design A before it is chosen (robust.verify): the
      * `candidates` best-utility feasible front designs each get a
      * `samples`-sample Monte Carlo, and A is the best one that keeps its
-     * target. candidates = 0: off (the paper's case). */
+     * target; when none does, up to `rounds` - 1 more rounds verify the next
+     * `candidates` front designs (at most QC_MAX_CANDIDATES in all).
+     * candidates = 0: off (the paper's case). */
     struct {
         int candidates;
         long samples;
+        int rounds;
     } verify;
 
     double utility_weights[2];

@@ -183,7 +183,8 @@ static uint64_t job_hash(const qc_job *j)
                             j->monte_carlo.roads,
                             j->monte_carlo.road_pool,
                             j->verify.candidates,
-                            j->verify.samples};
+                            j->verify.samples,
+                            j->verify.rounds};
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
         qc_buf_put_i64(&b, ints[i]);
     qc_buf_put(&b, &j->robust, sizeof j->robust);
@@ -438,6 +439,10 @@ static int check_validation(const qc_job *job, qc_error *err)
         return qc_fail(err, QC_ELIMIT, "/robust/verify/candidates", "candidates must be 1..%d",
                        QC_MAX_CANDIDATES);
     if (job->verify.candidates > 0 &&
+        (job->verify.rounds < 1 || job->verify.rounds > QC_MAX_CANDIDATES))
+        return qc_fail(err, QC_ELIMIT, "/robust/verify/rounds", "rounds must be 1..%d",
+                       QC_MAX_CANDIDATES);
+    if (job->verify.candidates > 0 &&
         (job->verify.samples < 2 || job->verify.samples > QC_MAX_MC_SAMPLES))
         return qc_fail(err, QC_ELIMIT, "/robust/verify/samples", "samples must be 2..%d",
                        QC_MAX_MC_SAMPLES);
@@ -520,7 +525,7 @@ static void plan_budget(qc_pipeline *p)
     if (p->zdt)
         return;
     if (p->phase == QC_PHASE_ROBUST)
-        p->budget_total += (long)p->job.verify.candidates * p->job.verify.samples;
+        p->budget_total += qc_verify_planned(&p->job);
     else if (p->phase == QC_PHASE_VERIFY && p->verify)
         p->budget_total = p->sims + qc_verify_remaining(p->verify);
     if (p->pso)
@@ -713,7 +718,10 @@ static int start_verify(qc_pipeline *p, qc_error *err)
         return qc_fail(err, QC_ENOMEM, NULL, "no memory for the verification");
     }
     front_utilities(p, ut, &any);
-    size_t n = qc_verify_pick(ut, p->front_viol, k, (size_t)p->job.verify.candidates, idx);
+    long want = (long)p->job.verify.candidates * (p->job.verify.rounds > 0 ? p->job.verify.rounds : 1);
+    if (want > QC_MAX_CANDIDATES)
+        want = QC_MAX_CANDIDATES;
+    size_t n = qc_verify_pick(ut, p->front_viol, k, (size_t)want, idx);
     for (size_t i = 0; i < n; i++) {
         size_t f = (size_t)idx[i];
         double wm = p->front_aux[NAUX * f], wsd = p->front_aux[NAUX * f + 1];
@@ -896,8 +904,10 @@ static void importance_of(const qc_pipeline *p, int d, qc_design_result *dr)
  *   robust-design-misses-target A's Monte Carlo failure probability is
  *                               significantly above 1 - reliability: the lower
  *                               end of its 95 % Wilson interval is above it
- *                               (a point estimate just above, within the
- *                               sampling error, is not flagged);
+ *                               (on fresh roads, of the interval that counts
+ *                               the samples on one road as a cluster); a
+ *                               point estimate just above, within the
+ *                               sampling error, is not flagged;
  *   verification-failed         robust.verify ran and no candidate kept its
  *                               target: A is the one with the lowest Pf;
  *   deterministic-design-infeasible  the PSO found no design with ws_max <=
@@ -906,7 +916,8 @@ static void importance_of(const qc_pipeline *p, int d, qc_design_result *dr)
  * feasible = neither of the first two. */
 static void verdict(const qc_pipeline *p, qc_result *r)
 {
-    const char *roads = p->job.monte_carlo.roads == QC_ROADS_FRESH ? " on fresh roads" : "";
+    int fresh = p->job.monte_carlo.roads == QC_ROADS_FRESH;
+    const char *roads = fresh ? " on fresh roads" : "";
     double target = 1.0 - p->job.reliability;
     int any = 0;
     for (size_t i = 0; i < p->nfront; i++)
@@ -924,14 +935,19 @@ static void verdict(const qc_pipeline *p, qc_result *r)
                     p->has_verify ? "; verification had no feasible candidate to check" : "");
     }
     const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
-    if (A->mc.p_fail_lo > target) {
+    /* On fresh roads the samples sharing a road are not independent: the
+     * interval that counts them as clusters decides. */
+    double lo = fresh ? A->mc.p_fail_lo_roads : A->mc.p_fail_lo;
+    double hi = fresh ? A->mc.p_fail_hi_roads : A->mc.p_fail_hi;
+    if (lo > target) {
         r->feasible = 0;
         add_warning(r, "robust-design-misses-target",
                     "design A fails in %.2f %% of the Monte Carlo samples%s (95 %% interval "
-                    "%.2f-%.2f %%, %ld samples) against a target of at most %.2f %%; the Taylor "
-                    "approximation it was chosen by promised %.2f %%.%s",
-                    100 * A->mc.p_fail, roads, 100 * A->mc.p_fail_lo, 100 * A->mc.p_fail_hi,
-                    A->mc.samples, 100 * target, 100 * A->taylor.p_fail,
+                    "%.2f-%.2f %%, %ld samples%s) against a target of at most %.2f %%; the "
+                    "Taylor approximation it was chosen by promised %.2f %%.%s",
+                    100 * A->mc.p_fail, roads, 100 * lo, 100 * hi, A->mc.samples,
+                    fresh ? ", the samples on one road counted as a cluster" : "", 100 * target,
+                    100 * A->taylor.p_fail,
                     p->has_verify || !any
                         ? ""
                         : " Turn on robust.verify to check the best front designs by Monte "
@@ -1019,6 +1035,9 @@ static int finish(qc_pipeline *p, qc_error *err)
             dr->taylor = p->taylor[d];
             dr->violation = p->taylor_viol[d];
             qc_mc_stats_compute(p->mc_aw[d], p->mc_ws[d], n, p->job.ws_crit, &dr->mc);
+            if (p->job.monte_carlo.roads == QC_ROADS_FRESH)
+                qc_roadpool_cluster_ci(p->mc_ws[d], n, p->job.monte_carlo.road_pool,
+                                       p->job.ws_crit, &dr->mc);
             alo = fmin(alo, dr->mc.aw_min);
             ahi = fmax(ahi, dr->mc.aw_max);
             wlo = fmin(wlo, dr->mc.ws_min);

@@ -238,6 +238,54 @@ static void sim_range(void *arg, size_t begin, size_t end)
     free(work);
 }
 
+/* Wilson score interval for a proportion p observed in n (not necessarily
+ * whole) trials. */
+static void wilson(double p, double n, double *lo, double *hi)
+{
+    const double z = 1.959963984540054, z2 = z * z;
+    double den = 1 + z2 / n, c = (p + z2 / (2 * n)) / den;
+    double h = z / den * sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+    *lo = fmax(0.0, c - h);
+    *hi = fmin(1.0, c + h);
+}
+
+void qc_roadpool_cluster_ci(const double *ws_max, size_t n, int size, double ws_crit,
+                            qc_mc_stats *st)
+{
+    st->road_clusters = size;
+    st->p_fail_lo_roads = st->p_fail_lo;
+    st->p_fail_hi_roads = st->p_fail_hi;
+    if (n < 2 || size < 2)
+        return;
+    double *f = calloc((size_t)size, sizeof *f), *c = calloc((size_t)size, sizeof *c);
+    if (!f || !c) {
+        free(f);
+        free(c);
+        st->p_fail_lo_roads = 0; /* cannot say better: the widest honest interval */
+        st->p_fail_hi_roads = 1;
+        return;
+    }
+    long k = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t r = (i / QC_MODEL_BATCH) % (size_t)size;
+        c[r] += 1;
+        if (ws_max[i] > ws_crit) {
+            f[r] += 1;
+            k++;
+        }
+    }
+    double nn = (double)n, p = (double)k / nn, v = 0;
+    for (int r = 0; r < size; r++) {
+        double e = f[r] - p * c[r];
+        v += e * e;
+    }
+    v *= (double)size / (size - 1.0) / (nn * nn);
+    free(f);
+    free(c);
+    double deff = p > 0 && p < 1 ? fmax(1.0, v * nn / (p * (1 - p))) : 1.0;
+    wilson(p, nn / deff, &st->p_fail_lo_roads, &st->p_fail_hi_roads);
+}
+
 int qc_roadpool_simulate(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
                          const double *x, double *aw, double *ws_max)
 {

@@ -39,6 +39,7 @@
 #include "job.h"
 #include "model.h"
 #include "qc_error.h"
+#include "uq.h"
 
 typedef struct qc_roadpool qc_roadpool;
 
@@ -73,5 +74,18 @@ const qc_model *qc_roadpool_model(const qc_roadpool *pool, int j);
  * A sample's outputs depend only on its row and its index. */
 int qc_roadpool_simulate(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
                          const double *x, double *aw, double *ws_max);
+
+/* The failure probability's interval when samples 0..n-1 ran on a pool of
+ * `size` roads (the mapping of qc_roadpool_road_of): the samples on one road
+ * share its realisation, so they are not independent, and the Wilson
+ * interval of *st (qc_mc_stats_compute) is too narrow. With f_r failures
+ * among the n_r samples of road r and p = sum f_r / n, the cluster-robust
+ * variance is V = size / (size - 1) sum_r (f_r - p n_r)^2 / n^2, and the
+ * interval is the Wilson interval at the effective sample size n / deff,
+ * with the design effect deff = max(1, V n / (p (1 - p))) (deff = 1 when p
+ * is 0 or 1). Sets
+ * st->road_clusters = size and st->p_fail_lo_roads / _hi_roads. */
+void qc_roadpool_cluster_ci(const double *ws_max, size_t n, int size, double ws_crit,
+                            qc_mc_stats *st);
 
 #endif

@@ -26,6 +26,12 @@ typedef struct qc_mc_stats {
     double p_fail_lo, p_fail_hi;             /* 95 % Wilson interval */
     long samples, failures;
     double aw_min, aw_max, ws_min, ws_max;
+    /* Fresh roads only (road_clusters = the pool's size, else 0): a 95 %
+     * interval of p_fail that counts the samples sharing a road as a
+     * cluster (roadpool.h, qc_roadpool_cluster_ci); wider than the Wilson
+     * interval, which takes the samples as independent. */
+    int road_clusters;
+    double p_fail_lo_roads, p_fail_hi_roads;
 } qc_mc_stats;
 
 /* Standard normal CDF, accurate in both tails (via erfc). */

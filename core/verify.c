@@ -33,6 +33,14 @@ struct qc_verify {
     qc_roadpool *pool; /* fresh roads only, built at the first step that needs it */
 };
 
+long qc_verify_planned(const qc_job *job)
+{
+    if (job->verify.candidates <= 0)
+        return 0;
+    long n = (long)job->verify.candidates * (job->verify.rounds > 0 ? job->verify.rounds : 1);
+    return (n < QC_MAX_CANDIDATES ? n : QC_MAX_CANDIDATES) * job->verify.samples;
+}
+
 size_t qc_verify_pick(const double *utility, const double *viol, size_t k, size_t want, long *idx)
 {
     size_t n = 0;
@@ -187,11 +195,21 @@ int qc_verify_step(qc_verify *v, const qc_exec *exec, long *sims, qc_error *err)
     if (v->done < s)
         return QC_CONTINUE;
     qc_mc_stats_compute(v->aw, v->ws, (size_t)s, v->job->ws_crit, &c->mc);
+    if (fresh)
+        qc_roadpool_cluster_ci(v->ws, (size_t)s, v->job->monte_carlo.road_pool, v->job->ws_crit,
+                               &c->mc);
     c->passed = c->mc.p_fail <= v->res.target;
     v->cur++;
     v->done = 0;
-    if ((size_t)v->cur < v->res.ncand)
+    /* At the end of a round, a candidate that passed ends the verification:
+     * the first one in utility order is then the choice. */
+    long round = v->job->verify.candidates > 0 ? v->job->verify.candidates : 1;
+    int passed = 0;
+    for (long i = 0; i < v->cur; i++)
+        passed |= v->res.cand[i].passed;
+    if ((size_t)v->cur < v->res.ncand && !(passed && v->cur % round == 0))
         return QC_CONTINUE;
+    v->res.ncand = (size_t)v->cur;
     v->res.chosen = qc_verify_choose(v->res.cand, v->res.ncand, &v->res.any_passed);
     qc_roadpool_free(v->pool); /* done with it: free the memory before the next phase */
     v->pool = NULL;

@@ -10,8 +10,11 @@
  * "fresh" on a pool of fresh roads of its own, QC_STREAM_VERIFY_ROADS, not
  * the validation's), and chooses A as the best-utility candidate whose
  * Monte Carlo failure probability is at most 1 - reliability. When none
- * is, A is the candidate with the lowest Monte Carlo failure probability
- * (ties: the better utility), and the result says so.
+ * is and robust.verify.rounds > 1, the next N front designs by utility are
+ * verified, round after round, until a round has a candidate that passes or
+ * the rounds (or the feasible front, or QC_MAX_CANDIDATES) run out. When
+ * none passes, A is the candidate with the lowest Monte Carlo failure
+ * probability (ties: the better utility), and the result says so.
  *
  * The validation phase later runs on its own samples (and fresh roads of
  * its own), so the final check of A is independent of the samples it was
@@ -46,7 +49,7 @@ typedef struct qc_verify_candidate {
 } qc_verify_candidate;
 
 typedef struct qc_verify_result {
-    size_t ncand;
+    size_t ncand; /* listed; once done, verified (a round that passed ends it) */
     qc_verify_candidate cand[QC_MAX_CANDIDATES]; /* by utility, best first */
     long chosen;    /* index into cand of the verified choice (-1 until done) */
     int any_passed; /* some candidate passed */
@@ -55,6 +58,10 @@ typedef struct qc_verify_result {
 } qc_verify_result;
 
 typedef struct qc_verify qc_verify;
+
+/* Simulations the job's verification may take at most: min(candidates x
+ * rounds, QC_MAX_CANDIDATES) x samples (0 when off). */
+long qc_verify_planned(const qc_job *job);
 
 /* The `want` feasible (viol == 0) points of a front of k with the lowest
  * utility, best first (ties: lower index), into idx; returns how many. */
@@ -65,9 +72,10 @@ size_t qc_verify_pick(const double *utility, const double *viol, size_t k, size_
  * says which case it was. */
 long qc_verify_choose(const qc_verify_candidate *cand, size_t n, int *any_passed);
 
-/* Start verifying n candidates (1..QC_MAX_CANDIDATES, copied; mc and passed
- * are filled in here) with job->verify.samples samples each. job and model
- * are borrowed and must outlive the object. */
+/* Start verifying up to n candidates (1..QC_MAX_CANDIDATES, copied, by
+ * utility, best first; mc and passed are filled in here) with
+ * job->verify.samples samples each, job->verify.candidates per round. job
+ * and model are borrowed and must outlive the object. */
 int qc_verify_create(const qc_job *job, const qc_model *model, const qc_verify_candidate *cand,
                      size_t n, qc_verify **out, qc_error *err);
 void qc_verify_free(qc_verify *v); /* NULL is fine */
@@ -77,7 +85,7 @@ void qc_verify_free(qc_verify *v); /* NULL is fine */
  * simulations run. */
 int qc_verify_step(qc_verify *v, const qc_exec *exec, long *sims, qc_error *err);
 
-/* Simulations still to run. */
+/* Simulations still to run at most (fewer when a round passes early). */
 long qc_verify_remaining(const qc_verify *v);
 
 /* The candidates and, once qc_verify_step returned QC_OK, the choice. */

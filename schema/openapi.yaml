@@ -201,7 +201,7 @@ paths:
       - $ref: '#/components/parameters/IfNoneMatch'
     get:
       operationId: getStatistics
-      summary: The designs (reference, robust, deterministic) without their histograms.
+      summary: The designs (reference, robust, deterministic) without their histograms, with their importance factors and the verdict (feasible, warnings).
       responses:
         '200':
           description: A slice of the result document.
@@ -245,7 +245,11 @@ paths:
         Runs on the request thread, one evaluation at a time (503 + Retry-After while another
         runs). Caps: `mc` at most 2000 samples; (1 + 15 if `taylor` + `mc`) simulations times
         the job's time steps at most 1.2e7 (the default 5 s road at dt 1 ms allows the full
-        2000 samples); spectral lines times time steps at most 2e7. Past a cap: 400.
+        2000 samples); spectral lines times time steps at most 2e7, and with
+        `job.monte_carlo.roads = "fresh"` and `mc > 0` the same cap over the whole pool of fresh
+        roads (road_pool x lines x steps: the default 256 roads of 5 s are far past it; use
+        `qcar eval` or a job). Past a cap: 400. With `taylor` the answer carries the first-order
+        importance factors, with `mc` the Monte Carlo ones (`monte_carlo.importance`).
       security: [{}, {bearer: []}]
       requestBody:
         required: true
@@ -477,8 +481,10 @@ components:
       additionalProperties: false
       properties:
         phase:
-          description: null until the job first runs
-          enum: [robust, deterministic, monte_carlo, done, null]
+          description: |
+            null until the job first runs. verify (only with robust.verify) runs between
+            robust and deterministic; its Monte Carlo samples count as simulations.
+          enum: [robust, verify, deterministic, monte_carlo, done, null]
         fraction: {type: number, minimum: 0, maximum: 1}
         simulations: {type: integer, minimum: 0}
         budget: {type: [integer, 'null'], minimum: 0}
@@ -495,7 +501,7 @@ components:
     JobSummary:
       type: object
       required: [id, name, status, progress, created_at, started_at, finished_at, updated_at,
-                 attempts, cancel_requested, run_seconds, error, links]
+                 attempts, cancel_requested, run_seconds, error, warnings, links]
       properties:
         id: {type: string, pattern: '^[0-9a-f]{32}$'}
         name: {type: string}
@@ -518,6 +524,17 @@ components:
         run_seconds: {type: number, minimum: 0, description: compute time over all attempts}
         error:
           oneOf: [{$ref: '#/components/schemas/JobError'}, {type: 'null'}]
+        warnings:
+          type: [integer, 'null']
+          minimum: 0
+          description: |
+            A succeeded job's result may still say that a design is not what it claims
+            (`feasible: false`, and why, in the result's `warnings` list: no feasible design,
+            design A missing its target in the Monte Carlo check, ...). This is the length of
+            that list: 0 when the result has no warning. It is counted by the worker from the
+            document when it writes the result and stored with it in the same transaction, so
+            that the job resource and the job list never read result documents. null while the
+            job has not succeeded (and for results stored before the count existed).
         links:
           type: object
           required: [self, result, cancel]
@@ -554,15 +571,35 @@ components:
         indicators: {type: object}
     StatisticsSlice:
       type: object
-      required: [designs, indicators, cost]
+      required: [designs, feasible, warnings, indicators, cost]
       additionalProperties: false
       properties:
         designs:
           type: object
-          description: the result document's designs, each without `histograms`
+          description: |
+            The result document's designs, each without `histograms`: with its Taylor and
+            Monte Carlo statistics and its importance factors (`importance`, first-order, and
+            `monte_carlo.importance`, from the samples; schema/result#/$defs/importance and
+            #/$defs/mc_importance).
           additionalProperties:
             type: object
+            required: [importance, monte_carlo]
+            properties:
+              importance: {$ref: 'schema/result#/$defs/importance'}
+              monte_carlo:
+                type: object
+                required: [importance]
+                properties:
+                  importance: {$ref: 'schema/result#/$defs/mc_importance'}
             not: {required: [histograms]}
+        feasible: {type: boolean, description: the result document's feasible}
+        warnings:
+          type: array
+          description: the result document's warnings
+          items: {$ref: 'schema/result#/$defs/warning'}
+        verification:
+          description: the result document's verification (only when the job asked for it)
+          $ref: 'schema/result#/$defs/verification'
         indicators: {type: object}
         cost: {type: object}
     HistogramsSlice:

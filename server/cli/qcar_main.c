@@ -322,6 +322,17 @@ static int cmd_run(int argc, char **argv)
         .simulations = res->simulations, .wall_seconds = now_s() - t0, .threads = threads};
     json_t *doc = qc_result_to_json(&job, res, &cost);
     print_json(doc);
+    /* The verdict goes to standard error as well, --quiet or not: the run
+     * succeeded (exit 0), but a design is not what it claims. */
+    json_t *warns = json_object_get(doc, "warnings");
+    for (size_t i = 0; i < json_array_size(warns); i++) {
+        json_t *w = json_array_get(warns, i);
+        fprintf(stderr, "qcar: warning: %s: %s\n",
+                json_string_value(json_object_get(w, "code")),
+                json_string_value(json_object_get(w, "message")));
+    }
+    if (json_is_false(json_object_get(doc, "feasible")))
+        fprintf(stderr, "qcar: the result says feasible: false\n");
     json_decref(doc);
     qc_pipeline_free(p);
     qc_pool_free(pool);

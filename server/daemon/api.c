@@ -249,6 +249,13 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     } else {
         json_object_set_new(j, "error", json_null());
     }
+    /* The warning count of a succeeded job's result, stored with the result
+     * (the worker counts the document's "warnings" when it writes it), so
+     * that neither this nor the job list reads result documents. null when
+     * not succeeded, or succeeded before the count was stored. */
+    json_object_set_new(j, "warnings",
+                        r->status == QCD_SUCCEEDED && r->warnings >= 0 ? json_integer(r->warnings)
+                                                                       : json_null());
     if (with_spec) {
         json_t *spec = r->spec ? json_loads(r->spec, 0, NULL) : NULL;
         json_object_set_new(j, "spec", spec ? spec : json_null());
@@ -664,6 +671,13 @@ static json_t *slice(json_t *doc, part which)
             json_object_set_new(d, k, c);
         }
         json_object_set_new(out, "designs", d);
+        /* The verdict travels with the statistics it is about. */
+        json_t *fe = json_object_get(doc, "feasible"), *wa = json_object_get(doc, "warnings");
+        json_object_set_new(out, "feasible", fe ? json_incref(fe) : json_true());
+        json_object_set_new(out, "warnings", wa ? json_deep_copy(wa) : json_array());
+        json_t *ve = json_object_get(doc, "verification");
+        if (ve)
+            json_object_set_new(out, "verification", json_deep_copy(ve));
         json_object_set_new(out, "indicators", copy_or_empty(json_object_get(doc, "indicators")));
         json_object_set_new(out, "cost", copy_or_empty(json_object_get(doc, "cost")));
         break;
@@ -850,6 +864,20 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
                      "the road is too long to synthesise here: %.3g line-steps (limit %.3g)",
                      (double)job.road.psd.lines * steps, QCD_EVAL_MAX_ROAD);
             add_error(errors, "/job/road", msg);
+        }
+        /* Fresh roads synthesise a whole pool: the same limit, counted over
+         * the pool (the default 256 roads of 5 s pass it by far: use qcar
+         * eval or a job). */
+        double lines = job.road.nlines ? (double)job.road.nlines : (double)job.road.psd.lines;
+        double pool = (double)job.monte_carlo.road_pool * lines * (steps + 1);
+        if (mc > 0 && job.monte_carlo.roads == QC_ROADS_FRESH && pool > QCD_EVAL_MAX_ROAD) {
+            char msg[300];
+            snprintf(msg, sizeof msg,
+                     "fresh roads: synthesising the pool of %d roads is %.3g line-steps, past "
+                     "the limit of %.3g for evaluate; use qcar eval or submit a job (or a "
+                     "smaller road_pool, a shorter road)",
+                     job.monte_carlo.road_pool, pool, QCD_EVAL_MAX_ROAD);
+            add_error(errors, "/job/monte_carlo/roads", msg);
         }
     }
 check:

@@ -195,6 +195,9 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                             qc_pool_threads(w->cfg.pool)};
             json_t *doc = res ? qc_result_to_json(&job, res, &cost) : NULL;
             char *body = doc ? qcd_json_dump(doc) : NULL;
+            /* The job resource shows how many warnings the result carries:
+             * counted here, from the document itself, and stored with it. */
+            int nwarn = (int)json_array_size(json_object_get(doc, "warnings"));
             json_decref(doc);
             if (!body) {
                 RETRY_BUSY(wrc, qcd_store_fail(st, c->id, c->token, qcd_now_ms(), QC_ENOMEM,
@@ -207,7 +210,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qcd_hash64(body, len));
             int frc;
             RETRY_BUSY(frc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), &qp, run, body, len,
-                                             etag));
+                                             etag, nwarn));
             free(body);
             if (frc == QCD_LOST) {
                 lost_lease(c->id);
@@ -216,8 +219,9 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                         qcd_store_strerror(frc), qcd_store_errmsg(st));
             } else {
                 qcd_metrics_job_finished(QCD_SUCCEEDED, run);
-                qcd_log(QCD_LOG_INFO, "job %s: succeeded (%ld simulations, %.2f s)", c->id,
-                        cost.simulations, run);
+                qcd_log(nwarn ? QCD_LOG_WARN : QCD_LOG_INFO,
+                        "job %s: succeeded (%ld simulations, %.2f s)%s", c->id, cost.simulations,
+                        run, nwarn ? " with warnings in its result" : "");
             }
             break;
         }

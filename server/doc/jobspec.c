@@ -50,6 +50,7 @@
 #include "jobspec.h"
 #include "roadpool.h"
 #include "utf8.h"
+#include "verify.h"
 #include "uq.h"
 
 #include <math.h>
@@ -581,6 +582,7 @@ static const odesc robust_d = OD(robust_f);
 static const fdesc verify_f[] = {
     INTF(K_INT, "candidates", qc_job, verify.candidates, 1, QC_MAX_CANDIDATES),
     INTF(K_LONG, "samples", qc_job, verify.samples, 2, QC_MAX_MC_SAMPLES),
+    INTF(K_INT, "rounds", qc_job, verify.rounds, 1, QC_MAX_CANDIDATES),
 };
 static const odesc verify_d = OD(verify_f);
 
@@ -1079,7 +1081,7 @@ static json_t *emit_conventions(const void *base, const qc_job *job)
 }
 
 /* robust.verify: an object turns verification on, its fields over the
- * defaults (8 candidates, 5000 samples); absent, it is off. */
+ * defaults (8 candidates, 5000 samples, 1 round); absent, it is off. */
 static void parse_verify(vctx *c, const json_t *v, void *base)
 {
     (void)base;
@@ -1293,15 +1295,15 @@ static void finish(vctx *c, qc_job *j)
 
     if (!bad(c, "/problem") && !bad(c, "/robust/budget") && !bad(c, "/deterministic/budget") &&
         !bad(c, "/monte_carlo/samples") && !bad(c, "/robust/verify") && (zdt || steps_ok)) {
-        double verify = zdt ? 0.0 : (double)j->verify.candidates * (double)j->verify.samples;
+        double verify = zdt ? 0.0 : (double)qc_verify_planned(j);
         double sims = (double)j->robust.budget + (double)j->deterministic.budget +
                       3.0 * ((double)j->monte_carlo.samples + TAYLOR_SIMS) + verify;
         double work = sims * (zdt ? 1.0 : (double)steps);
         if (work > QC_MAX_WORK_PER_SIMS)
             err_at(c, "",
                    "total work (robust.budget + deterministic.budget + 3 x (monte_carlo.samples "
-                   "+ %d) + robust.verify candidates x samples) x time steps = %s x %ld = %.4g "
-                   "exceeds the cap of %.4g",
+                   "+ %d) + robust.verify min(candidates x rounds, 100) x samples) x time steps = "
+                   "%s x %ld = %.4g exceeds the cap of %.4g",
                    TAYLOR_SIMS, NUM(sims), zdt ? 1L : steps, work, (double)QC_MAX_WORK_PER_SIMS);
     }
 }
@@ -1601,18 +1603,22 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                    j->monte_carlo.road_pool, j->monte_carlo.road_pool);
     if (!zdt && j->verify.candidates > 0)
         rc |= conv(o, "verification",
-                   json_pack("{s:i,s:I}", "candidates", j->verify.candidates, "samples",
-                             (json_int_t)j->verify.samples),
+                   json_pack("{s:i,s:I,s:i}", "candidates", j->verify.candidates, "samples",
+                             (json_int_t)j->verify.samples, "rounds", j->verify.rounds),
                    "Design A is verified before it is chosen: the %d feasible front designs with "
                    "the best utility each get a %ld-sample Monte Carlo (its own Latin "
                    "hypercube%s), and A is the best-utility one whose Monte Carlo failure "
-                   "probability is at most 1 - reliability = %.4g; if none is, A is the one with "
-                   "the lowest (and the result warns). The validation then runs on samples%s of "
-                   "its own.",
+                   "probability is at most 1 - reliability = %.4g%s; if none is, A is the one "
+                   "with the lowest (and the result warns). The validation then runs on "
+                   "samples%s of its own.",
                    j->verify.candidates, j->verify.samples,
                    j->monte_carlo.roads == QC_ROADS_FRESH ? " and its own pool of fresh roads"
                                                           : ", on the job's road",
                    1.0 - j->reliability,
+                   j->verify.rounds > 1 ? "; when none is, the next designs by utility are "
+                                          "verified the same way, a round at a time, up to "
+                                          "rounds rounds (100 designs at most)"
+                                        : "",
                    j->monte_carlo.roads == QC_ROADS_FRESH ? " and fresh roads" : "");
 
     if (j->weighting == QC_WEIGHTING_FILTER)

@@ -138,6 +138,10 @@ static json_t *mc_json(const qc_mc_stats *m, const qc_design_result *d)
     jb_set(&b, "ws_std", jreal(m->ws_std));
     jb_set(&b, "p_fail", jreal(m->p_fail));
     jb_set(&b, "p_fail_ci", jreals(ci, 2));
+    if (m->road_clusters > 0) { /* fresh roads only */
+        double cr[2] = {m->p_fail_lo_roads, m->p_fail_hi_roads};
+        jb_set(&b, "p_fail_ci_roads", jreals(cr, 2));
+    }
     jb_set(&b, "samples", json_integer(m->samples));
     jb_set(&b, "failures", json_integer(m->failures));
     if (d) {

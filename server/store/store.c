@@ -72,7 +72,7 @@ enum {
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance"
+    "error_message, row_version, instance, warnings"
 
 static const char *const sql_text[ST_N] = {
     [ST_BEGIN] = "BEGIN IMMEDIATE",
@@ -118,7 +118,7 @@ static const char *const sql_text[ST_N] = {
     [ST_FINISH] = "UPDATE jobs SET status = 'succeeded', finished_at = ?3, updated_at = ?3, "
                   "phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, run_seconds = ?8, "
                   "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
-                  "row_version = row_version + 1 "
+                  "row_version = row_version + 1, warnings = ?9 "
                   "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
     [ST_RESULT_PUT] = "INSERT INTO results (job_id, body, etag, created_at) "
                       "VALUES (?1, ?2, ?3, ?4)",
@@ -604,7 +604,7 @@ void qcd_job_row_clear(qcd_job_row *r)
     memset(r, 0, sizeof *r);
 }
 
-/* Fill r from the ROW_COLS columns (and request, spec at 18, 19 if with_text). */
+/* Fill r from the ROW_COLS columns (and request, spec at 19, 20 if with_text). */
 static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
 {
     memset(r, 0, sizeof *r);
@@ -630,10 +630,11 @@ static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
     r->error_message = dup_col(q, 15);
     r->row_version = sqlite3_column_int64(q, 16);
     r->instance = dup_col(q, 17);
+    r->warnings = sqlite3_column_type(q, 18) == SQLITE_NULL ? -1 : sqlite3_column_int(q, 18);
     r->has_result = r->status == QCD_SUCCEEDED;
     if (with_text) {
-        r->request = dup_col(q, 18);
-        r->spec = dup_col(q, 19);
+        r->request = dup_col(q, 19);
+        r->spec = dup_col(q, 20);
         if (!r->request || !r->spec)
             goto nomem;
     }
@@ -1011,10 +1012,10 @@ static int close_job(qcd_store *s, const char *id, int64_t now, const char *kind
 
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag)
+                     const char *etag, int warnings)
 {
     if (s->pg)
-        return qcd_pg_finish(s->pg, id, token, p, run_seconds, body, len, etag);
+        return qcd_pg_finish(s->pg, id, token, p, run_seconds, body, len, etag, warnings);
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
@@ -1026,6 +1027,7 @@ int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
     sqlite3_bind_int64(q, 3, now);
     bind_progress(q, 4, p);
     sqlite3_bind_double(q, 8, run_seconds);
+    sqlite3_bind_int(q, 9, warnings);
     rc = fenced(s, q);
     if (rc == QCD_OK) {
         q = stmt(s, ST_RESULT_PUT);

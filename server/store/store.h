@@ -116,6 +116,8 @@ typedef struct qcd_job_row {
     int64_t row_version;
     int has_result;
     char *instance; /* instance (--instance) of the latest claim, NULL = never claimed */
+    int warnings;   /* warnings in the result of a succeeded job; -1 = none stored (not
+                       succeeded, or succeeded before migration 003) */
 } qcd_job_row;
 
 void qcd_job_row_clear(qcd_job_row *r);
@@ -175,11 +177,13 @@ int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now
 int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                     int *cancel);
 
-/* running -> succeeded with its result document (body, copied) and ETag;
- * the checkpoint is dropped. Fenced by token. */
+/* running -> succeeded with its result document (body, copied), ETag and
+ * the number of warnings the document carries (its "warnings" list, counted
+ * by the caller, which built it); the checkpoint is dropped. Fenced by
+ * token. */
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag);
+                     const char *etag, int warnings);
 
 /* running -> failed with an error code and message. Fenced. */
 int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,

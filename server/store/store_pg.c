@@ -123,9 +123,11 @@ int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int
     NOPG;
 }
 int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                  double run_seconds, const void *body, size_t len, const char *etag)
+                  double run_seconds, const void *body, size_t len, const char *etag,
+                  int warnings)
 {
     (void)p, (void)id, (void)token, (void)pr, (void)run_seconds, (void)body, (void)len, (void)etag;
+    (void)warnings;
     NOPG;
 }
 int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
@@ -574,7 +576,7 @@ int qcd_pg_ping(qcd_pg *p, int *version)
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance"
+    "error_message, row_version, instance, warnings"
 
 void qcd_job_row_clear(qcd_job_row *r);
 
@@ -600,9 +602,10 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     o->error_message = dup_val(r, i, 15);
     o->row_version = i64(r, i, 16);
     o->instance = dup_val(r, i, 17);
+    o->warnings = PQgetisnull(r, i, 18) ? -1 : (int)i64(r, i, 18);
     o->has_result = o->status == QCD_SUCCEEDED;
     if (!o->name ||
-        (with_text && (!(o->request = dup_val(r, i, 18)) || !(o->spec = dup_val(r, i, 19))))) {
+        (with_text && (!(o->request = dup_val(r, i, 19)) || !(o->spec = dup_val(r, i, 20))))) {
         qcd_job_row_clear(o);
         return QCD_ENOMEM;
     }
@@ -959,7 +962,8 @@ static int drop_checkpoint(qcd_pg *p, const char *id)
 }
 
 int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                  double run_seconds, const void *body, size_t len, const char *etag)
+                  double run_seconds, const void *body, size_t len, const char *etag,
+                  int warnings)
 {
     int rc = begin_tx(p);
     if (rc != QCD_OK)
@@ -969,11 +973,12 @@ int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *
     p_i64(&q, token);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, warnings);
     rc = fenced(p,
                 "UPDATE jobs SET status = 'succeeded', finished_at = qcd_now_ms(), "
                 "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
                 "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
-                "lease_until = NULL, row_version = row_version + 1 "
+                "lease_until = NULL, row_version = row_version + 1, warnings = $8 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK) {

@@ -56,7 +56,8 @@ int qcd_pg_heartbeat(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms,
                      int *cancel);
 int qcd_pg_renew(qcd_pg *p, const char *id, int64_t token, int64_t lease_ms, int *cancel);
 int qcd_pg_finish(qcd_pg *p, const char *id, int64_t token, const qcd_progress *pr,
-                  double run_seconds, const void *body, size_t len, const char *etag);
+                  double run_seconds, const void *body, size_t len, const char *etag,
+                  int warnings);
 int qcd_pg_fail(qcd_pg *p, const char *id, int64_t token, int code, const char *message,
                 double run_seconds);
 int qcd_pg_mark_cancelled(qcd_pg *p, const char *id, int64_t token, double run_seconds);

@@ -83,7 +83,7 @@ describe('qcard', () => {
       const r = await c.get('/api/v1/health');
       assert.equal(r.status, 200);
       assert.equal(r.body.database, 'ok');
-      assert.equal(r.body.schema_version, 2);
+      assert.equal(r.body.schema_version, 3);
       assert.equal(r.body.workers, 1);
       assert.equal(r.body.threads, 2);
     });
@@ -154,8 +154,10 @@ describe('qcard', () => {
       result = r.body;
       for (const k of ['reference', 'robust', 'deterministic']) assert.ok(result.designs[k], k);
       assert.equal(result.job.road.duration, 1);
+      assert.equal(typeof result.feasible, 'boolean');
+      assert.equal(done.warnings, result.warnings.length, 'the job resource counts the result\'s warnings');
     });
-    it('statistics are the designs without histograms', async () => {
+    it('statistics are the designs without histograms, with importance and the verdict', async () => {
       const s = await c.get(`/api/v1/jobs/${id}/statistics`);
       assert.equal(s.status, 200);
       for (const [k, v] of Object.entries(s.body.designs)) {
@@ -163,7 +165,45 @@ describe('qcard', () => {
         assert.ok(histograms, `${k} has histograms in the result`);
         assert.equal(v.histograms, undefined);
         assert.deepEqual(v, rest);
+        assert.deepEqual(Object.keys(v.importance), ['aw', 'ws']);
+        assert.deepEqual(Object.keys(v.importance.aw), ['ms', 'mc', 'kp1', 'css', 'kss', 'cs1', 'ks1']);
+        assert.equal(v.monte_carlo.importance.method, 'src2');
+        const sum = Object.values(v.importance.ws).reduce((a, b) => a + b, 0);
+        assert.ok(Math.abs(sum - 1) < 1e-12, `${k}: first-order ws shares sum to 1 (${sum})`);
       }
+      assert.equal(s.body.feasible, result.feasible);
+      assert.deepEqual(s.body.warnings, result.warnings);
+      assert.equal(s.body.verification, undefined, 'no verification block unless asked for');
+    });
+    it('an infeasible job succeeds, says feasible: false, and its resource counts the warnings', async () => {
+      const q = await submit(c, { ...SMALL, bounds: { ks1: [10000, 20000] } });
+      assert.equal(q.warnings, null, 'no count before the job succeeds');
+      const done = await waitFor(c, q.id, terminal);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      const r = (await c.get(`/api/v1/jobs/${q.id}/result`)).body;
+      assert.equal(r.feasible, false);
+      assert.ok(r.warnings.some((w) => w.code === 'no-feasible-design'), JSON.stringify(r.warnings));
+      assert.equal(done.warnings, r.warnings.length);
+      assert.ok(done.warnings >= 1);
+      const s = (await c.get(`/api/v1/jobs/${q.id}/statistics`)).body;
+      assert.equal(s.feasible, false);
+      const list = (await c.get('/api/v1/jobs?limit=5')).body;
+      assert.equal(list.items.find((x) => x.id === q.id).warnings, done.warnings, 'the list carries it too');
+    });
+    it('verification and fresh roads: the verify phase, its block, the fresh-road interval', async () => {
+      const job = { ...SMALL, robust: { ...SMALL.robust, verify: { candidates: 2, samples: 300 } },
+        monte_carlo: { samples: 300, roads: 'fresh', road_pool: 16 } };
+      const done = await runToEnd(c, job);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      assert.deepEqual(done.spec.robust.verify, { candidates: 2, samples: 300, rounds: 1 });
+      assert.equal(done.spec.monte_carlo.roads, 'fresh');
+      assert.ok(done.spec.conventions.monte_carlo_roads && done.spec.conventions.verification);
+      const r = (await c.get(`/api/v1/jobs/${done.id}/result`)).body;
+      assert.equal(r.verification.candidates.length > 0, true);
+      assert.equal(r.verification.roads, 'fresh');
+      assert.ok(r.designs.robust.monte_carlo.p_fail_ci_roads, 'fresh roads: the cluster interval');
+      const s = (await c.get(`/api/v1/jobs/${done.id}/statistics`)).body;
+      assert.deepEqual(s.verification, r.verification);
     });
     it('histograms are the designs\' histograms', async () => {
       const h = await c.get(`/api/v1/jobs/${id}/histograms`);
@@ -361,6 +401,18 @@ describe('qcard', () => {
         json: { job: { road: { duration: 1 } }, design: { css: 2000, kss: 90000, cs1: 1000, ks1: 25000 }, taylor: true, mc: 200 },
       });
       assert.equal(r.status, 200, r.text);
+      assert.deepEqual(Object.keys(r.body.importance), ['aw', 'ws']);
+      assert.equal(r.body.monte_carlo.importance.method, 'src2');
+    });
+    it('refuses fresh roads whose pool is too much work for evaluate', async () => {
+      const r = await c.post('/api/v1/evaluate', { json: { job: { monte_carlo: { roads: 'fresh' } }, mc: 100 } });
+      assert.equal(r.status, 400, r.text);
+      assert.ok(r.body.errors.some((e) => e.path === '/job/monte_carlo/roads'), JSON.stringify(r.body.errors));
+      const small = await c.post('/api/v1/evaluate', {
+        json: { job: { road: { duration: 0.5 }, monte_carlo: { roads: 'fresh', road_pool: 16 } }, mc: 100 },
+      });
+      assert.equal(small.status, 200, small.text);
+      assert.ok(small.body.monte_carlo.p_fail_ci_roads);
     });
     it('defaults: the paper\'s job at its nominal design', async () => {
       const r = await c.post('/api/v1/evaluate', { json: {} });

@@ -69,5 +69,51 @@ ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/en.json" | head -1)
 [ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] && ok "eval --mc at nominal = run's reference Monte Carlo" ||
   ko "eval --mc at nominal = run's reference Monte Carlo: $ref_mc vs $ev_mc"
 
+# Fresh roads and verification: thread-independent bytes, and `eval --mc N`
+# at the nominal design = the run's reference Monte Carlo on the same fresh
+# roads.
+fresh='{"road":{"duration":1},"robust":{"particles":10,"budget":3000,"verify":{"candidates":2,"samples":400}},"deterministic":{"particles":10,"budget":2000},"monte_carlo":{"samples":500,"roads":"fresh","road_pool":16}}'
+"$QCAR" run - --threads 1 <<<"$fresh" >"$tmp/f1.json" 2>"$tmp/f1.err" &&
+  "$QCAR" run - --threads 2 --quiet <<<"$fresh" >"$tmp/f2.json" 2>/dev/null &&
+  [ "$(strip_cost "$tmp/f1.json")" = "$(strip_cost "$tmp/f2.json")" ] &&
+  ok "fresh roads + verify: --threads 1 and 2 identical (cost aside)" ||
+  ko "fresh roads + verify: --threads 1 and 2 identical"
+grep -q '"verification":{"roads":"fresh","samples":400' "$tmp/f1.json" &&
+  grep -q '"p_fail_ci_roads":\[' "$tmp/f1.json" &&
+  ok "run: verification block and the fresh-road interval" || ko "run: verification block"
+"$QCAR" eval - --mc 500 <<<"$fresh" >"$tmp/fe.json"
+ref_mc=$(grep -o '"reference":{.*' "$tmp/f1.json" | grep -o '"monte_carlo":{[^}]*}' | head -1)
+ev_mc=$(grep -o '"monte_carlo":{[^}]*}' "$tmp/fe.json" | head -1)
+[ -n "$ref_mc" ] && [ "$ref_mc" = "$ev_mc" ] &&
+  ok "fresh roads: eval --mc at nominal = run's reference Monte Carlo" ||
+  ko "fresh roads: eval --mc at nominal = run's reference Monte Carlo: $ref_mc vs $ev_mc"
+[ "$ref_mc" != "$(grep -o '"reference":{.*' "$tmp/r1.json" | grep -o '"monte_carlo":{[^}]*}' | head -1)" ] &&
+  ok "fresh roads give other numbers than the job's road" || ko "fresh roads give other numbers"
+
+# Importance factors: in eval --taylor and in eval --mc.
+"$QCAR" eval - --taylor --mc 300 <<<"$job" >"$tmp/ei.json"
+grep -q '"importance":{"aw":{"ms":' "$tmp/ei.json" &&
+  grep -q '"importance":{"method":"src2","aw":{"ms":' "$tmp/ei.json" &&
+  ok "eval: first-order and Monte Carlo importance factors" || ko "eval: importance factors"
+
+# The verdict: the paper's printed ks1 bounds leave no feasible design; the
+# run succeeds (exit 0), the document says so and the warnings go to stderr.
+"$QCAR" run - --quiet <<<"${small%\}},\"bounds\":{\"ks1\":[10000,20000]}}" >"$tmp/inf.json" 2>"$tmp/inf.err"
+rc=$?
+[ $rc -eq 0 ] && grep -q '"feasible":false' "$tmp/inf.json" &&
+  grep -q '^qcar: warning: no-feasible-design: ' "$tmp/inf.err" &&
+  grep -q 'feasible: false' "$tmp/inf.err" &&
+  ok "infeasible job: exit 0, feasible false, warnings on stderr" ||
+  ko "infeasible job: exit $rc, $(cat "$tmp/inf.err")"
+"$QCAR" run - --quiet <<<"$small" >/dev/null 2>"$tmp/ok.err"
+[ ! -s "$tmp/ok.err" ] && ok "a feasible job writes nothing to stderr with --quiet" ||
+  ko "a feasible job writes nothing to stderr: $(cat "$tmp/ok.err")"
+
+# Validation: a design-variable std past 0.2 x its lower bound is refused.
+"$QCAR" validate - <<<'{"uncertain":{"ks1":{"std":20000}}}' >"$tmp/sd.json" 2>/dev/null
+rc=$?
+[ $rc -eq 2 ] && grep -q '"path":"/uncertain/ks1/std"' "$tmp/sd.json" &&
+  ok "uncertain.ks1.std = 20000 refused at /uncertain/ks1/std" || ko "std refused: $(cat "$tmp/sd.json")"
+
 echo "cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

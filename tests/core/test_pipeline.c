@@ -33,7 +33,8 @@ static const char *SMALL = "{\"road\":{\"duration\":1},"
                            "\"monte_carlo\":{\"samples\":3000}}";
 
 /* SMALL with verification (3 candidates x 600 samples) on fresh roads (a
- * pool of 16), and with verification on the job's road. */
+ * pool of 16), and with verification on the job's road one candidate per
+ * round, up to 5 rounds (its first candidate fails, the second passes). */
 static const char *VERIFY_FRESH =
     "{\"road\":{\"duration\":1},"
     "\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{\"candidates\":3,\"samples\":600}},"
@@ -41,7 +42,8 @@ static const char *VERIFY_FRESH =
     "\"monte_carlo\":{\"samples\":1000,\"roads\":\"fresh\",\"road_pool\":16}}";
 static const char *VERIFY_JOB =
     "{\"road\":{\"duration\":1},"
-    "\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{\"candidates\":4,\"samples\":800}},"
+    "\"robust\":{\"particles\":10,\"budget\":3000,"
+    "\"verify\":{\"candidates\":1,\"samples\":800,\"rounds\":5}},"
     "\"deterministic\":{\"particles\":10,\"budget\":2000},"
     "\"monte_carlo\":{\"samples\":1000}}";
 
@@ -255,13 +257,14 @@ static void check_verdict(const qc_job *job, const qc_result *r, const char *lab
     for (size_t i = 0; i < r->npareto; i++)
         any |= r->pareto_viol[i] == 0;
     const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
-    int misses = A->mc.p_fail_lo > target;
+    /* On fresh roads the interval that counts a road's samples as a cluster. */
+    double lo = job->monte_carlo.roads == QC_ROADS_FRESH ? A->mc.p_fail_lo_roads : A->mc.p_fail_lo;
+    int misses = lo > target;
     check(r->feasible == (any && !misses), "%s: feasible = %d (feasible front %d, A misses %d)",
           label, r->feasible, any, misses);
     check(has_warning(r, "no-feasible-design") == !any, "%s: no-feasible-design iff none", label);
     check(has_warning(r, "robust-design-misses-target") == misses,
-          "%s: robust-design-misses-target iff the Wilson lower bound %.4f > %.2f", label,
-          A->mc.p_fail_lo, target);
+          "%s: robust-design-misses-target iff the lower bound %.4f > %.2f", label, lo, target);
     check(has_warning(r, "verification-failed") ==
               (r->has_verify && r->verify.ncand > 0 && !r->verify.any_passed),
           "%s: verification-failed iff no candidate passed", label);
@@ -273,8 +276,22 @@ static void check_verdict(const qc_job *job, const qc_result *r, const char *lab
 static void check_verification(const qc_job *job, const qc_result *r, const char *label)
 {
     const qc_verify_result *v = &r->verify;
-    check(r->has_verify && v->ncand == (size_t)job->verify.candidates && v->ncand > 0,
-          "%s: %zu candidates verified", label, v->ncand);
+    size_t feasible = 0, round = (size_t)job->verify.candidates;
+    for (size_t i = 0; i < r->npareto; i++)
+        feasible += r->pareto_viol[i] == 0;
+    size_t listed = round * (size_t)job->verify.rounds;
+    listed = listed < feasible ? listed : feasible;
+    /* Rounds: the verification stops at the end of the first round with a
+     * passing candidate, else it verifies every listed one. */
+    size_t first = v->ncand;
+    for (size_t i = 0; i < v->ncand && first == v->ncand; i++)
+        if (v->cand[i].passed)
+            first = i;
+    size_t nwant = first < v->ncand ? (first / round + 1) * round : listed;
+    nwant = nwant < listed ? nwant : listed;
+    check(r->has_verify && v->ncand == nwant && v->ncand > 0,
+          "%s: %zu candidates verified (%zu a round, first pass at %zu)", label, v->ncand, round,
+          first);
     if (!v->ncand)
         return;
     long want = -1;
@@ -327,6 +344,8 @@ static void check_verification(const qc_job *job, const qc_result *r, const char
             qc_model_simulate(&m, NULL, n, x, aw, ws);
         qc_mc_stats st;
         qc_mc_stats_compute(aw, ws, n, job->ws_crit, &st);
+        if (vp)
+            qc_roadpool_cluster_ci(ws, n, job->monte_carlo.road_pool, job->ws_crit, &st);
         same &= memcmp(&st, &v->cand[k].mc, sizeof st) == 0;
     }
     check(same, "%s: every candidate's numbers recomputed from the verification streams", label);
@@ -373,6 +392,9 @@ static void test_verify_fresh(void)
             check(qc_pipeline_progress(p).budget == r->simulations,
                   "%s: the plan is exact at the end (%ld simulations)", labels[k], r->simulations);
         }
+        if (r && k == 1)
+            check(r->verify.ncand == 2 && r->verify.chosen == 1 && r->verify.any_passed,
+                  "%s: round 1 fails, round 2 passes: A is the second candidate", labels[k]);
         if (r && k == 0) {
             /* Fresh roads: the reference's table is `eval --mc` of the
              * nominal design on the same pool (common random numbers). */

@@ -169,6 +169,42 @@ static void test_mapping(const qc_exec *ex1, const qc_exec *ex2)
     qc_roadpool_free(b);
 }
 
+/* The cluster interval against its two closed forms: no road-to-road
+ * variation (every road fails the same fraction) gives the Wilson interval;
+ * all-or-nothing roads (a road's samples all fail or all pass) make the
+ * road the unit, n_eff = size - 1 (deff = n / (size - 1)). */
+static void test_cluster_ci(void)
+{
+    enum { P = 64, M = 2 * QC_MODEL_BATCH, N = P * M };
+    static double ws[N];
+    /* 1: on every road exactly 4 of its 32 samples fail (p = 1/8). */
+    for (int i = 0; i < N; i++)
+        ws[i] = (i % QC_MODEL_BATCH) < 2 ? 0.4 : 0.2;
+    qc_mc_stats st;
+    double aw[N] = {0};
+    qc_mc_stats_compute(aw, ws, N, 0.3, &st);
+    qc_roadpool_cluster_ci(ws, N, P, 0.3, &st);
+    check(st.road_clusters == P && fabs(st.p_fail_lo_roads - st.p_fail_lo) < 1e-15 &&
+              fabs(st.p_fail_hi_roads - st.p_fail_hi) < 1e-15,
+          "no road-to-road variation: the cluster interval is the Wilson interval");
+    /* 2: roads 0..15 fail entirely (q = 1/4), the rest never. Samples
+     * i -> road (i / 16) mod 64: block b and b + 64 share road b. */
+    for (int i = 0; i < N; i++)
+        ws[i] = ((i / QC_MODEL_BATCH) % P) < 16 ? 0.4 : 0.2;
+    qc_mc_stats_compute(aw, ws, N, 0.3, &st);
+    qc_roadpool_cluster_ci(ws, N, P, 0.3, &st);
+    double q = 0.25, n = P - 1, z = 1.959963984540054, z2 = z * z;
+    double den = 1 + z2 / n, c = (q + z2 / (2 * n)) / den;
+    double h = z / den * sqrt(q * (1 - q) / n + z2 / (4 * n * n));
+    check(st.p_fail == 0.25, "all-or-nothing roads: p = 1/4");
+    check_rel(st.p_fail_lo_roads, c - h, 1e-12,
+              "all-or-nothing roads: Wilson at n = size - 1 (lo)");
+    check_rel(st.p_fail_hi_roads, c + h, 1e-12,
+              "all-or-nothing roads: Wilson at n = size - 1 (hi)");
+    check(st.p_fail_hi_roads - st.p_fail_lo_roads > 4 * (st.p_fail_hi - st.p_fail_lo),
+          "... far wider than the Wilson interval of %d independent samples", N);
+}
+
 static int always(void *ctx)
 {
     (void)ctx;
@@ -209,6 +245,7 @@ int main(void)
     test_lines();
     test_mapping(&ex1, &ex2);
     test_limits();
+    test_cluster_ci();
     qc_pool_free(p1);
     qc_pool_free(p2);
     return check_summary("roadpool");

@@ -388,6 +388,21 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     check(ms_validate(ms, rs, rs, v), "empty front fits the schema %s", ms->where);
     json_decref(v);
 
+    /* Fresh roads: the cluster interval after the Wilson one. */
+    make_suspension(&f);
+    f.r.designs[QC_DESIGN_ROBUST].mc.road_clusters = 256;
+    f.r.designs[QC_DESIGN_ROBUST].mc.p_fail_lo_roads = 0.13;
+    f.r.designs[QC_DESIGN_ROBUST].mc.p_fail_hi_roads = 0.16;
+    v = qc_result_to_json(&job, &f.r, &cost);
+    json_t *rmc = json_object_get(json_object_get(json_object_get(v, "designs"), "robust"),
+                                  "monte_carlo");
+    check(KEYS(rmc, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "p_fail_ci",
+               "p_fail_ci_roads", "samples", "failures", "importance", "importance_r2") &&
+              json_real_value(json_array_get(json_object_get(rmc, "p_fail_ci_roads"), 1)) == 0.16,
+          "fresh roads: p_fail_ci_roads after p_fail_ci");
+    check(ms_validate(ms, rs, rs, v), "a fresh-road result fits the schema %s", ms->where);
+    json_decref(v);
+
     /* Infeasible: the flag and the warnings, in order. */
     make_suspension(&f);
     f.r.feasible = 0;

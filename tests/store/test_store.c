@@ -208,14 +208,14 @@ static void test_queue_protocol(void)
     check(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-2", 6) == 0,
           "checkpoint survives release");
     free(data);
-    check(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"") == QCD_LOST,
+    check(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"", 0) == QCD_LOST,
           "finish with the stale token -> LOST");
     char *body;
     char etag[64];
     check(qcd_store_result(s, c.id, &body, &len, etag) == QCD_NOTFOUND,
           "no result after a stale finish");
     qcd_progress pd = {"done", 1.0, 400, 400};
-    check(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, "{\"r\":1}", 7, "\"abc\"") ==
+    check(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, "{\"r\":1}", 7, "\"abc\"", 3) ==
               QCD_OK,
           "finish with the token");
     rc = qcd_store_result(s, c.id, &body, &len, etag);
@@ -223,7 +223,13 @@ static void test_queue_protocol(void)
               strcmp(etag, "\"abc\"") == 0,
           "result stored once, with its ETag");
     free(body);
-    check(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"") == QCD_LOST,
+    check(qcd_store_get(s, c.id, 0, &r) == QCD_OK && r.warnings == 3,
+          "the result's warning count is stored with it");
+    qcd_job_row_clear(&r);
+    check(qcd_store_get(s, ids[2], 0, &r) == QCD_OK && r.warnings == -1,
+          "a job without a result has no warning count (-1)");
+    qcd_job_row_clear(&r);
+    check(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", 0) == QCD_LOST,
           "second finish -> LOST");
     qcd_claim_clear(&c);
     check(qcd_store_claim(s, "testhost:1/w0", 7006000, 30000, &c) == QCD_EMPTY,
@@ -341,7 +347,7 @@ static void *claimer(void *arg)
         for (int i = 0; i < NCLAIM; i++)
             if (strcmp(claim_ids[i], c.id) == 0)
                 __atomic_add_fetch(&claimed_by[i], 1, __ATOMIC_SEQ_CST);
-        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"");
+        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"", 0);
         qcd_claim_clear(&c);
     }
     qcd_store_close(s);

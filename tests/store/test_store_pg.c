@@ -180,7 +180,7 @@ static void test_queue_protocol(void)
     rc = qcd_store_claim(s, "inst-c/w0", 0, 30000, &c);
     check(rc == QCD_OK && strcmp(c.id, ids[1]) == 0 && c.token != old && c.run_seconds == 3.0,
           "reclaim: new token, run_seconds carried");
-    check(qcd_store_finish(s, c.id, old, 0, &p2, 4.0, "{}", 2, "\"e\"") == QCD_LOST,
+    check(qcd_store_finish(s, c.id, old, 0, &p2, 4.0, "{}", 2, "\"e\"", 0) == QCD_LOST,
           "finish with the stale token -> LOST");
     char *body;
     char etag[64];
@@ -188,7 +188,7 @@ static void test_queue_protocol(void)
           "no result after a stale finish");
     qcd_progress pd = {"done", 1.0, 400, 400};
     const char doc[] = "{\"r\":1.0000000000000002,\"s\":\"\xc3\xa9\"}";
-    check(qcd_store_finish(s, c.id, c.token, 0, &pd, 4.0, doc, strlen(doc), "\"abc\"") == QCD_OK,
+    check(qcd_store_finish(s, c.id, c.token, 0, &pd, 4.0, doc, strlen(doc), "\"abc\"", 3) == QCD_OK,
           "finish with the token");
     rc = qcd_store_result(s, c.id, &body, &len, etag);
     check(rc == QCD_OK && len == strlen(doc) && strcmp(body, doc) == 0 &&
@@ -198,8 +198,9 @@ static void test_queue_protocol(void)
     qcd_store_get(s, c.id, 0, &r);
     check(r.status == QCD_SUCCEEDED && r.instance && strcmp(r.instance, "inst-c") == 0,
           "the instance of the last claim stays after the end");
+    check(r.warnings == 3, "the result's warning count is stored with it");
     qcd_job_row_clear(&r);
-    check(qcd_store_finish(s, c.id, c.token, 0, &pd, 4.0, "{}", 2, "\"x\"") == QCD_LOST,
+    check(qcd_store_finish(s, c.id, c.token, 0, &pd, 4.0, "{}", 2, "\"x\"", 0) == QCD_LOST,
           "second finish -> LOST");
     qcd_claim_clear(&c);
     check(qcd_store_claim(s, "inst-a/w0", 0, 30000, &c) == QCD_EMPTY, "nothing left to claim");
@@ -314,7 +315,7 @@ static void *claimer(void *arg)
         for (int i = 0; i < NCLAIM; i++)
             if (strcmp(claim_ids[i], c.id) == 0)
                 __atomic_add_fetch(&claimed_by[i], 1, __ATOMIC_SEQ_CST);
-        qcd_store_finish(s, c.id, c.token, 0, NULL, 0, "{}", 2, "\"x\"");
+        qcd_store_finish(s, c.id, c.token, 0, NULL, 0, "{}", 2, "\"x\"", 0);
         qcd_claim_clear(&c);
     }
     qcd_store_close(s);

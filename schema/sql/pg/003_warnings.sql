@@ -1,0 +1,4 @@
+-- pg/003_warnings.sql: the warning count of a succeeded job's result (NULL
+-- until it succeeds, and for results written before). Twin of
+-- ../003_warnings.sql.
+ALTER TABLE jobs ADD COLUMN warnings integer;
