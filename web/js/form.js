@@ -31,6 +31,9 @@ const SCALARS = [
   { key: 'seed', label: 'Seed', what: 'optimizers and Monte Carlo', unit: '', integer: true },
 ];
 
+// The opt-in checks of a design (README, "How far to trust the numbers").
+export const CHECKED_JOB = { robust: { verify: {} }, monte_carlo: { roads: 'fresh' } };
+
 export const SMALL_JOB = {
   road: { duration: 1 },
   robust: { particles: 10, budget: 3000 },
@@ -134,9 +137,16 @@ export function mountSubmitForm(container, { onSubmitted }) {
     h('summary', null, 'Advanced: any other job field, as JSON'),
     h('p', { class: 'hint' }, 'Merged into the document the fields above make (objects key by key, the rest replaced). ',
       'Every field, unit and limit: ', h('a', { href: '/api/v1/schema/job', target: '_blank', rel: 'noopener' }, 'the job schema'), '.'),
+    h('p', { class: 'hint', 'data-testid': 'checks-hint' },
+      h('code', null, '"robust": {"verify": {}}'), ' checks design A by Monte Carlo before it is chosen ',
+      '(the 8 best front designs × 5000 samples, about a sixth more run time): turn it on when A\'s failure ',
+      'probability matters, and whenever a result warns that A misses its target. ',
+      h('code', null, '"monte_carlo": {"roads": "fresh"}'), ' validates on roads the optimizers never saw, ',
+      'the honest test of a design on the next road (about a second more).'),
     advanced,
     h('div', { class: 'row-buttons' },
       h('button', { type: 'button', class: 'small secondary', onclick: () => { advanced.value = JSON.stringify(SMALL_JOB, null, 2); } }, 'Small test job'),
+      h('button', { type: 'button', class: 'small secondary', onclick: () => { advanced.value = JSON.stringify(CHECKED_JOB, null, 2); } }, 'Verify A, fresh roads'),
       h('button', { type: 'button', class: 'small secondary', onclick: () => { advanced.value = '{}'; } }, 'Clear')),
     errSlot('advanced', [advanced]),
     h('label', { for: 'f-token', class: 'token-label' }, 'API token'), token);
