@@ -82,7 +82,7 @@ static void test_migrations(void)
     check(ok[0] && ok[1] && ok[2] && ok[3], "4 connections migrate an empty database at once");
     qcd_store *s = open_db(1);
     int v = -1;
-    check(s && qcd_store_ping(s, &v) == QCD_OK && v == 2, "schema version 2 (%d)", v);
+    check(s && qcd_store_ping(s, &v) == QCD_OK && v == 3, "schema version 3 (%d)", v);
     check(qcd_store_quick_check(s, (char[64]){0}, 64) == QCD_OK, "quick_check is a no-op");
     qcd_store_close(s);
     sql("INSERT INTO qcar_schema (version, name) VALUES (999, 'future')");
