@@ -513,8 +513,9 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
 }
 
 /* The planned total: what each optimizer will use (exact once it is done),
- * the verification's samples (at most candidates x samples before it
- * starts, exact once it runs), plus the Taylor and Monte Carlo evaluations
+ * the verification's samples (at most qc_verify_planned before it starts,
+ * then what it has run plus what it may still run), plus the Taylor and
+ * Monte Carlo evaluations
  * of the three designs. */
 static void plan_budget(qc_pipeline *p)
 {
@@ -718,7 +719,8 @@ static int start_verify(qc_pipeline *p, qc_error *err)
         return qc_fail(err, QC_ENOMEM, NULL, "no memory for the verification");
     }
     front_utilities(p, ut, &any);
-    long want = (long)p->job.verify.candidates * (p->job.verify.rounds > 0 ? p->job.verify.rounds : 1);
+    /* Every round's candidates, best utility first (verify.c stops early). */
+    long want = (long)p->job.verify.candidates * p->job.verify.rounds;
     if (want > QC_MAX_CANDIDATES)
         want = QC_MAX_CANDIDATES;
     size_t n = qc_verify_pick(ut, p->front_viol, k, (size_t)want, idx);

@@ -63,6 +63,11 @@ size_t qc_verify_pick(const double *utility, const double *viol, size_t k, size_
     return n;
 }
 
+int qc_verify_passes(double p_fail, double target)
+{
+    return p_fail <= target * (1 + 1e-12);
+}
+
 long qc_verify_choose(const qc_verify_candidate *cand, size_t n, int *any_passed)
 {
     *any_passed = 0;
@@ -198,7 +203,7 @@ int qc_verify_step(qc_verify *v, const qc_exec *exec, long *sims, qc_error *err)
     if (fresh)
         qc_roadpool_cluster_ci(v->ws, (size_t)s, v->job->monte_carlo.road_pool, v->job->ws_crit,
                                &c->mc);
-    c->passed = c->mc.p_fail <= v->res.target;
+    c->passed = qc_verify_passes(c->mc.p_fail, v->res.target);
     v->cur++;
     v->done = 0;
     /* At the end of a round, a candidate that passed ends the verification:

@@ -67,6 +67,11 @@ long qc_verify_planned(const qc_job *job);
  * utility, best first (ties: lower index), into idx; returns how many. */
 size_t qc_verify_pick(const double *utility, const double *viol, size_t k, size_t want, long *idx);
 
+/* The pass rule: p_fail <= target, up to the rounding of target = 1 -
+ * reliability (1 - 0.9 is 0.09999999999999998, and 500 failures in 5000
+ * samples must pass a 10 % target). */
+int qc_verify_passes(double p_fail, double target);
+
 /* The choice rule on n verified candidates (best utility first): the first
  * that passed, else the lowest mc.p_fail (first among equals). *any_passed
  * says which case it was. */

@@ -292,7 +292,7 @@ static json_t *verification_json(const qc_job *job, const qc_result *r)
     jb_set(&b, "roads", json_string(job->monte_carlo.roads == QC_ROADS_FRESH ? "fresh" : "job"));
     jb_set(&b, "samples", json_integer(job->verify.samples));
     jb_set(&b, "target", jreal(1.0 - job->reliability));
-    if (r->taylor_index >= 0 && (size_t)r->taylor_index < r->npareto) {
+    if (v->ncand > 0 && r->taylor_index >= 0 && (size_t)r->taylor_index < r->npareto) {
         jb t = jb_new();
         jb_set(&t, "front_index", json_integer(r->taylor_index));
         jb_set(&t, "design", design_json(r->pareto_x + (size_t)QC_NDESIGN * r->taylor_index));

@@ -296,7 +296,7 @@ static void check_verification(const qc_job *job, const qc_result *r, const char
         return;
     long want = -1;
     for (size_t i = 0; i < v->ncand && want < 0; i++)
-        if (v->cand[i].mc.p_fail <= v->target)
+        if (v->cand[i].mc.p_fail <= v->target * (1 + 1e-12))
             want = (long)i;
     if (want < 0) {
         want = 0;
@@ -307,7 +307,7 @@ static void check_verification(const qc_job *job, const qc_result *r, const char
     int sorted = 1, passed = 1;
     for (size_t i = 0; i < v->ncand; i++) {
         sorted &= i == 0 || v->cand[i - 1].utility <= v->cand[i].utility;
-        passed &= v->cand[i].passed == (v->cand[i].mc.p_fail <= v->target);
+        passed &= v->cand[i].passed == (v->cand[i].mc.p_fail <= v->target * (1 + 1e-12));
     }
     check(sorted && passed, "%s: candidates by utility, passed = (Pf <= 1 - reliability)", label);
     const qc_verify_candidate *c = &v->cand[want];
