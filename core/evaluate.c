@@ -5,7 +5,9 @@
  * of the job's uq method and a Monte Carlo sample drawn from the same stream
  * as the pipeline's Monte Carlo phase (qc_rng_stream_seed), so that an
  * evaluation of design A reproduces the run's table for the same sample
- * count. Every evaluation mode of the job applies (core/ensemble.h).
+ * count (with monte_carlo.roads = "fresh" on the same pool of fresh roads),
+ * and the importance factors of both. Every evaluation mode of the job
+ * applies (core/ensemble.h).
  */
 #include "evaluate.h"
 
@@ -14,9 +16,29 @@
 #include <string.h>
 
 #include "ensemble.h"
+#include "importance.h"
 #include "qc_limits.h"
 #include "rng.h"
+#include "roadpool.h"
 #include "uq.h"
+
+/* The Monte Carlo samples on the pipeline's fresh roads (same stream, same
+ * sample-to-road mapping). */
+static int simulate_fresh(const qc_job *job, const qc_exec *exec, size_t n, const double *x,
+                          double *aw, double *ws, qc_error *err)
+{
+    qc_roadpool *pool;
+    int rc = qc_roadpool_create(job, job->monte_carlo.road_pool,
+                                qc_rng_stream_seed(job->seed, QC_STREAM_FRESH_ROADS), exec, &pool,
+                                err);
+    if (rc != QC_OK)
+        return rc;
+    rc = qc_roadpool_simulate(pool, exec, 0, n, x, aw, ws);
+    qc_roadpool_free(pool);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
+    return QC_OK;
+}
 
 int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
                        int taylor, long mc_samples, qc_design_result *out, qc_error *err)
@@ -57,6 +79,12 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         qc_ens_moments(&e, job, mu, sd, npts, aw, ws, wsd, 0, &out->taylor);
         out->violation =
             qc_taylor_violation(&out->taylor, qc_normal_ppf(job->reliability), job->ws_crit);
+        /* First-order shares from the method's own points and offsets, on
+         * the outputs averaged over the job's roads (one road: as is). */
+        double gaw[QC_TAYLOR_POINTS], gws[QC_TAYLOR_POINTS], gsd;
+        for (size_t k = 0; k < QC_TAYLOR_POINTS; k++)
+            qc_ens_point(&e, npts, aw, ws, wsd, k, &gaw[k], &gws[k], &gsd);
+        qc_importance_first_order(sd, h, gaw, gws, &out->importance);
     }
     if (mc_samples > 0) {
         /* The same stream as the pipeline's Monte Carlo phase, and the same
@@ -72,10 +100,17 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         for (long i = 0; i < mc_samples; i++)
             for (int j = 0; j < QC_NX; j++)
                 x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
-        rc = qc_ens_samples(&e, exec, 0, (size_t)mc_samples, x, aw, ws);
-        if (rc != QC_OK) {
-            rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
-            goto done;
+        if (job->monte_carlo.roads == QC_ROADS_FRESH) {
+            rc = simulate_fresh(job, exec, (size_t)mc_samples, x, aw, ws, err);
+            if (rc != QC_OK)
+                goto done;
+        } else {
+            rc = qc_ens_samples(&e, exec, 0, (size_t)mc_samples, x, aw, ws);
+            if (rc != QC_OK) {
+                rc = qc_fail(err, rc, NULL, "%s",
+                             rc == QC_ECANCELLED ? "cancelled" : "simulation");
+                goto done;
+            }
         }
         for (long i = 0; i < mc_samples; i++)
             if (!isfinite(aw[i]) || !isfinite(ws[i])) {
@@ -85,7 +120,12 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
                 goto done;
             }
         qc_mc_stats_compute(aw, ws, (size_t)mc_samples, job->ws_crit, &out->mc);
+        if (job->monte_carlo.roads == QC_ROADS_FRESH)
+            qc_roadpool_cluster_ci(ws, (size_t)mc_samples, job->monte_carlo.road_pool, job->ws_crit,
+                                   &out->mc);
+        qc_importance_src(z, sd, (size_t)mc_samples, aw, ws, &out->mc_importance, out->mc_r2);
     }
+    out->has_importance = taylor || mc_samples > 0;
     rc = QC_OK;
 done:
     free(x);

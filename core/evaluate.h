@@ -12,8 +12,10 @@
 
 /* One design evaluated as the job says (its road or roads, or spectral):
  * the deterministic aw/ws_max at the mean parameters, and when asked the
- * moments of the job's uq method and an mc_samples-sample Monte Carlo
- * (sampling and seed from the job; no histograms). *out owns nothing. */
+ * moments of the job's uq method (with the first-order importance factors)
+ * and an mc_samples-sample Monte Carlo (sampling, seed and monte_carlo.roads
+ * from the job; with its importance factors; no histograms). *out owns
+ * nothing. */
 int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double design[QC_NDESIGN],
                        int taylor, long mc_samples, qc_design_result *out, qc_error *err);
 

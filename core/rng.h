@@ -40,7 +40,10 @@ typedef enum qc_stream {
     QC_STREAM_DETERMINISTIC = 1, /* the single-objective PSO */
     QC_STREAM_MONTE_CARLO = 2,   /* the validation sample matrix */
     QC_STREAM_ROAD_SPREAD = 3,   /* spectral Monte Carlo: the road-to-road draw of ws_max */
-    QC_NSTREAMS = 4
+    QC_STREAM_FRESH_ROADS = 4,   /* road seeds of the validation's fresh-road pool */
+    QC_STREAM_VERIFY = 5,        /* the verification sample matrix (robust.verify) */
+    QC_STREAM_VERIFY_ROADS = 6,  /* road seeds of the verification's fresh-road pool */
+    QC_NSTREAMS = 7
 } qc_stream;
 
 /* Seed of stream `which` derived from `seed`. */

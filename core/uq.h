@@ -34,6 +34,12 @@ typedef struct qc_mc_stats {
     double p_fail_lo, p_fail_hi;             /* 95 % Wilson interval */
     long samples, failures;
     double aw_min, aw_max, ws_min, ws_max;
+    /* Fresh roads only (road_clusters = the pool's size, else 0): a 95 %
+     * interval of p_fail that counts the samples sharing a road as a
+     * cluster (roadpool.h, qc_roadpool_cluster_ci); wider than the Wilson
+     * interval, which takes the samples as independent. */
+    int road_clusters;
+    double p_fail_lo_roads, p_fail_hi_roads;
 } qc_mc_stats;
 
 /* Standard normal CDF, accurate in both tails (via erfc). */
@@ -91,13 +97,18 @@ void qc_uq_moments(const qc_job *job, const double mu[QC_NX], const double sd[QC
 /* p_fail = P(ws > ws_crit) of normal moments (0 or 1 when ws_std = 0). */
 double qc_moments_p_fail(double ws_mean, double ws_std, double ws_crit);
 
+/* The central-difference offsets of qc_taylor_points: h_i = step |mu_i|.
+ * Point 1 + 2i is mu + h_i e_i, point 2 + 2i is mu - h_i e_i. */
+void qc_taylor_offsets(const double mu[QC_NX], double step, double h[QC_NX]);
+
 /* Constraint violation of Taylor moments: max(0, mu_ws + z_R sigma_ws - ws_crit). */
 double qc_taylor_violation(const qc_moments *m, double z_r, double ws_crit);
 
 /* n x d standard normal samples into z (row-major), by Latin hypercube
  * (one stratum per sample and variable, a random permutation per variable,
  * a uniform point in each stratum) or by independent draws. Draws, in order:
- * for each variable the permutation, then the n in-stratum points.
+ * for each variable the permutation, then the n in-stratum points. Every
+ * value is censored to [-QC_SAMPLE_Z_MAX, QC_SAMPLE_Z_MAX] (qc_limits.h).
  * Returns QC_OK or QC_ENOMEM. */
 int qc_uq_sample(qc_rng *rng, qc_sampling how, size_t n, int d, double *z);
 

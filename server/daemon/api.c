@@ -271,6 +271,13 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     } else {
         json_object_set_new(j, "error", json_null());
     }
+    /* The warning count of a succeeded job's result, stored with the result
+     * (the worker counts the document's "warnings" when it writes it), so
+     * that neither this nor the job list reads result documents. null when
+     * not succeeded, or succeeded before the count was stored. */
+    json_object_set_new(j, "warnings",
+                        r->status == QCD_SUCCEEDED && r->warnings >= 0 ? json_integer(r->warnings)
+                                                                       : json_null());
     if (with_spec) {
         json_t *spec = r->spec ? json_loads(r->spec, 0, NULL) : NULL;
         json_object_set_new(j, "spec", spec ? spec : json_null());
@@ -688,6 +695,13 @@ static json_t *slice(json_t *doc, part which)
             json_object_set_new(d, k, c);
         }
         json_object_set_new(out, "designs", d);
+        /* The verdict travels with the statistics it is about. */
+        json_t *fe = json_object_get(doc, "feasible"), *wa = json_object_get(doc, "warnings");
+        json_object_set_new(out, "feasible", fe ? json_incref(fe) : json_true());
+        json_object_set_new(out, "warnings", wa ? json_deep_copy(wa) : json_array());
+        json_t *ve = json_object_get(doc, "verification");
+        if (ve)
+            json_object_set_new(out, "verification", json_deep_copy(ve));
         json_object_set_new(out, "indicators", copy_or_empty(json_object_get(doc, "indicators")));
         json_object_set_new(out, "cost", copy_or_empty(json_object_get(doc, "cost")));
         break;

@@ -30,6 +30,7 @@
 #include "response.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
+static const char *const x_keys[QC_NX] = {"ms", "mc", "kp1", "css", "kss", "cs1", "ks1"};
 
 /* Builder: each set_* steals v; the first failure (v NULL or jansson out of
  * memory) marks the object bad and later calls do nothing. */
@@ -161,7 +162,29 @@ static json_t *modes_json(const qc_job *job, const double design[QC_NDESIGN])
     return a;
 }
 
-static json_t *mc_json(const qc_mc_stats *m)
+
+static json_t *shares_json(const double v[QC_NX])
+{
+    jb b = jb_new();
+    for (int i = 0; i < QC_NX; i++)
+        jb_set(&b, x_keys[i], qcd_json_real(v[i]));
+    return jb_take(&b);
+}
+
+/* {"aw": {var: share}, "ws": {var: share}}, after "method" when given. */
+static json_t *importance_json(const char *method, const qc_importance *imp)
+{
+    jb b = jb_new();
+    if (method)
+        jb_set(&b, "method", json_string(method));
+    jb_set(&b, "aw", shares_json(imp->aw));
+    jb_set(&b, "ws", shares_json(imp->ws));
+    return jb_take(&b);
+}
+
+/* The Monte Carlo block; with d, also its importance factors and the R^2
+ * of the fits behind them. */
+static json_t *mc_json(const qc_mc_stats *m, const qc_design_result *d)
 {
     double ci[2] = {m->p_fail_lo, m->p_fail_hi};
     jb b = jb_new();
@@ -171,8 +194,19 @@ static json_t *mc_json(const qc_mc_stats *m)
     jb_set(&b, "ws_std", qcd_json_real(m->ws_std));
     jb_set(&b, "p_fail", qcd_json_real(m->p_fail));
     jb_set(&b, "p_fail_ci", jreals(ci, 2));
+    if (m->road_clusters > 0) { /* fresh roads only */
+        double cr[2] = {m->p_fail_lo_roads, m->p_fail_hi_roads};
+        jb_set(&b, "p_fail_ci_roads", jreals(cr, 2));
+    }
     jb_set(&b, "samples", json_integer(m->samples));
     jb_set(&b, "failures", json_integer(m->failures));
+    if (d) {
+        jb_set(&b, "importance", importance_json(QC_IMPORTANCE_MC_METHOD, &d->mc_importance));
+        jb r2 = jb_new();
+        jb_set(&r2, "aw", qcd_json_real(d->mc_r2[0]));
+        jb_set(&r2, "ws", qcd_json_real(d->mc_r2[1]));
+        jb_set(&b, "importance_r2", jb_take(&r2));
+    }
     return jb_take(&b);
 }
 
@@ -208,7 +242,8 @@ static json_t *design_result_json(const qc_job *job, const qc_result *r, int whi
     if (road_spread(job))
         jb_set(&b, "ws_max_std", qcd_json_real(d->ws_max_std));
     jb_set(&b, "taylor", taylor_json(job, &d->taylor));
-    jb_set(&b, "monte_carlo", mc_json(&d->mc));
+    jb_set(&b, "importance", importance_json(NULL, &d->importance));
+    jb_set(&b, "monte_carlo", mc_json(&d->mc, d));
     jb hist = jb_new();
     jb_set(&hist, "aw", hist_json(r->edges_aw, d->hist_aw, r->bins));
     jb_set(&hist, "ws", hist_json(r->edges_ws, d->hist_ws, r->bins));
@@ -281,6 +316,59 @@ static json_t *history_json(const qc_result *r)
     return a;
 }
 
+static json_t *warnings_json(const qc_result *r)
+{
+    json_t *a = json_array();
+    for (int i = 0; a && i < r->nwarnings; i++) {
+        jb b = jb_new();
+        jb_set(&b, "code", json_string(r->warnings[i].code));
+        jb_set(&b, "message", json_string(r->warnings[i].message));
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    return a;
+}
+
+/* robust.verify: the candidates with their Monte Carlo numbers, the Taylor
+ * choice and the verified one. */
+static json_t *verification_json(const qc_job *job, const qc_result *r)
+{
+    const qc_verify_result *v = &r->verify;
+    json_t *cands = json_array();
+    for (size_t i = 0; cands && i < v->ncand; i++) {
+        const qc_verify_candidate *c = &v->cand[i];
+        jb b = jb_new();
+        jb_set(&b, "front_index", json_integer(c->front_index));
+        jb_set(&b, "design", design_json(c->design));
+        jb_set(&b, "utility", qcd_json_real(c->utility));
+        jb_set(&b, "taylor_p_fail", qcd_json_real(c->taylor_p_fail));
+        jb_set(&b, "monte_carlo", mc_json(&c->mc, NULL));
+        jb_set(&b, "passed", json_boolean(c->passed));
+        if (json_array_append_new(cands, jb_take(&b))) {
+            json_decref(cands);
+            cands = NULL;
+        }
+    }
+    jb b = jb_new();
+    jb_set(&b, "roads", json_string(job->monte_carlo.roads == QC_ROADS_FRESH ? "fresh" : "job"));
+    jb_set(&b, "samples", json_integer(job->verify.samples));
+    jb_set(&b, "target", qcd_json_real(1.0 - job->reliability));
+    if (v->ncand > 0 && r->taylor_index >= 0 && (size_t)r->taylor_index < r->npareto) {
+        jb t = jb_new();
+        jb_set(&t, "front_index", json_integer(r->taylor_index));
+        jb_set(&t, "design", design_json(r->pareto_x + (size_t)QC_NDESIGN * r->taylor_index));
+        jb_set(&b, "taylor_choice", jb_take(&t));
+    } else {
+        jb_set(&b, "taylor_choice", json_null());
+    }
+    jb_set(&b, "choice", v->ncand && v->chosen >= 0 ? json_integer(v->chosen) : json_null());
+    jb_set(&b, "any_passed", json_boolean(v->any_passed));
+    jb_set(&b, "candidates", cands);
+    return jb_take(&b);
+}
+
 json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost *cost)
 {
     int susp = res->problem == QC_PROBLEM_SUSPENSION;
@@ -296,6 +384,10 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
     } else if (susp) {
         jb_set(&b, "designs", json_null()); /* the key is always there for the suspension */
     }
+    jb_set(&b, "feasible", json_boolean(res->feasible));
+    jb_set(&b, "warnings", warnings_json(res));
+    if (susp && res->has_verify)
+        jb_set(&b, "verification", verification_json(job, res));
     jb ind = jb_new();
     jb_set(&ind, "hypervolume", qcd_json_real(res->hypervolume));
     jb_set(&ind, "hypervolume_reference", jreals(res->hypervolume_ref, 2));
@@ -320,10 +412,12 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
     jb_set(&b, "ws_max", qcd_json_real(d->ws_max));
     if (road_spread(job))
         jb_set(&b, "ws_max_std", qcd_json_real(d->ws_max_std));
-    if (taylor)
+    if (taylor) {
         jb_set(&b, "taylor", taylor_json(job, &d->taylor));
+        jb_set(&b, "importance", importance_json(NULL, &d->importance));
+    }
     if (mc > 0)
-        jb_set(&b, "monte_carlo", mc_json(&d->mc));
+        jb_set(&b, "monte_carlo", mc_json(&d->mc, d));
     if (job->outputs.response) {
         jb_set(&b, "response", response_json(job, d->design));
         jb_set(&b, "modes", modes_json(job, d->design));

@@ -161,9 +161,9 @@ int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, in
 
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag)
+                     const char *etag, int warnings)
 {
-    return s->m->finish(s, id, token, now, p, run_seconds, body, len, etag);
+    return s->m->finish(s, id, token, now, p, run_seconds, body, len, etag, warnings);
 }
 
 int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,

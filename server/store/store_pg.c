@@ -469,7 +469,7 @@ static int pg_ping(qcd_store *b, int *version)
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance"
+    "error_message, row_version, instance, warnings"
 
 static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
 {
@@ -493,9 +493,10 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     o->error_message = dup_val(r, i, 15);
     o->row_version = i64(r, i, 16);
     o->instance = dup_val(r, i, 17);
+    o->warnings = PQgetisnull(r, i, 18) ? -1 : (int)i64(r, i, 18);
     o->has_result = o->status == QCD_SUCCEEDED;
     if (!o->name ||
-        (with_text && (!(o->request = dup_val(r, i, 18)) || !(o->spec = dup_val(r, i, 19))))) {
+        (with_text && (!(o->request = dup_val(r, i, 19)) || !(o->spec = dup_val(r, i, 20))))) {
         qcd_job_row_clear(o);
         return QCD_ENOMEM;
     }
@@ -866,7 +867,7 @@ static int drop_checkpoint(pg_store *p, const char *id)
 
 static int pg_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
                      const qcd_progress *pr, double run_seconds, const void *body, size_t len,
-                     const char *etag)
+                     const char *etag, int warnings)
 {
     pg_store *p = PG(b);
     (void)now; /* the database clock */
@@ -878,11 +879,12 @@ static int pg_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
     p_i64(&q, token);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, warnings);
     rc = fenced(p,
                 "UPDATE jobs SET status = 'succeeded', finished_at = qcd_now_ms(), "
                 "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
                 "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
-                "lease_until = NULL, row_version = row_version + 1 "
+                "lease_until = NULL, row_version = row_version + 1, warnings = $8 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK) {

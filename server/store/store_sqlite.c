@@ -69,7 +69,7 @@ enum {
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance"
+    "error_message, row_version, instance, warnings"
 
 static const char *const sql_text[ST_N] = {
     [ST_BEGIN] = "BEGIN IMMEDIATE",
@@ -115,7 +115,7 @@ static const char *const sql_text[ST_N] = {
     [ST_FINISH] = "UPDATE jobs SET status = 'succeeded', finished_at = ?3, updated_at = ?3, "
                   "phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, run_seconds = ?8, "
                   "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
-                  "row_version = row_version + 1 "
+                  "row_version = row_version + 1, warnings = ?9 "
                   "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
     [ST_RESULT_PUT] = "INSERT INTO results (job_id, body, etag, created_at) "
                       "VALUES (?1, ?2, ?3, ?4)",
@@ -488,10 +488,11 @@ static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
     r->error_message = dup_col(q, 15);
     r->row_version = sqlite3_column_int64(q, 16);
     r->instance = dup_col(q, 17);
+    r->warnings = sqlite3_column_type(q, 18) == SQLITE_NULL ? -1 : sqlite3_column_int(q, 18);
     r->has_result = r->status == QCD_SUCCEEDED;
     if (with_text) {
-        r->request = dup_col(q, 18);
-        r->spec = dup_col(q, 19);
+        r->request = dup_col(q, 19);
+        r->spec = dup_col(q, 20);
         if (!r->request || !r->spec)
             goto nomem;
     }
@@ -842,7 +843,7 @@ static int close_job(sq_store *s, const char *id, int64_t now, const char *kind,
 
 static int sq_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag)
+                     const char *etag, int warnings)
 {
     sq_store *s = SQ(b);
     int rc = begin(s);
@@ -856,6 +857,7 @@ static int sq_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
     sqlite3_bind_int64(q, 3, now);
     bind_progress(q, 4, p);
     sqlite3_bind_double(q, 8, run_seconds);
+    sqlite3_bind_int(q, 9, warnings);
     rc = fenced(s, q);
     if (rc == QCD_OK) {
         q = stmt(s, ST_RESULT_PUT);

@@ -350,7 +350,7 @@ static void test_queue_protocol(void)
     bcheck(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-2", 6) == 0,
            "checkpoint survives release");
     free(data);
-    bcheck(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"") == QCD_LOST,
+    bcheck(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"", 0) == QCD_LOST,
            "finish with the stale token -> LOST");
     char *body;
     char etag[64];
@@ -358,7 +358,7 @@ static void test_queue_protocol(void)
            "no result after a stale finish");
     qcd_progress pd = {"done", 1.0, 400, 400};
     const char doc[] = "{\"r\":1.0000000000000002,\"s\":\"\xc3\xa9\"}";
-    bcheck(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, doc, strlen(doc), "\"abc\"") ==
+    bcheck(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, doc, strlen(doc), "\"abc\"", 3) ==
                QCD_OK,
            "finish with the token");
     rc = qcd_store_result(s, c.id, &body, &len, etag);
@@ -372,8 +372,9 @@ static void test_queue_protocol(void)
     bcheck(r.status == QCD_SUCCEEDED && r.has_result && r.instance &&
                strcmp(r.instance, "inst-c") == 0 && time_is(r.finished_at, 7004000),
            "the instance of the last claim stays after the end");
+    bcheck(r.warnings == 3, "the result's warning count is stored with it");
     qcd_job_row_clear(&r);
-    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"") == QCD_LOST,
+    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", 0) == QCD_LOST,
            "second finish -> LOST");
     qcd_claim_clear(&c);
     bcheck(qcd_store_claim(s, "inst-a/w0", 7006000, 30000, &c) == QCD_EMPTY,
@@ -527,7 +528,7 @@ static void *claimer(void *arg)
         for (int i = 0; i < NCLAIM; i++)
             if (strcmp(claim_ids[i], c.id) == 0)
                 __atomic_add_fetch(&claimed_by[i], 1, __ATOMIC_SEQ_CST);
-        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"");
+        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"", 0);
         qcd_claim_clear(&c);
     }
     qcd_store_close(s);
