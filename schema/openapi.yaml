@@ -606,7 +606,7 @@ components:
         finished_at:
           oneOf: [{$ref: '#/components/schemas/Timestamp'}, {type: 'null'}]
         updated_at: {$ref: '#/components/schemas/Timestamp'}
-        attempts: {type: integer, minimum: 0, description: claims that did not end in a clean release}
+        attempts: {type: integer, minimum: 0, description: 'claims that did not end in a clean release (the lease_expired error counts only those in a row that stored no checkpoint)'}
         instance:
           oneOf: [{type: string}, {type: 'null'}]
           description: |

@@ -58,8 +58,10 @@ static const option options[] = {
      "SQLite database file (default ./qcar.db), or a postgresql:// URI (several instances)"},
     {"--instance", "QCARD_INSTANCE", OPT_STR, OFF(instance), 0, 0,
      "name of this instance in lease owners, job status and metrics (default HOST:PID)"},
-    {"--lease-seconds", "QCARD_LEASE_SECONDS", OPT_LONG, OFF(lease_seconds), 1, 3600,
-     "a running job's lease; another instance takes it over this long after a crash (30)"},
+    {"--lease-seconds", "QCARD_LEASE_SECONDS", OPT_LONG, OFF(lease_seconds),
+     QCD_LEASE_MIN_MS / 1000, 3600,
+     "a running job's lease, renewed every third of it; another instance takes it over this "
+     "long after a crash (default 30, at least 3)"},
     {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
      "folder served at / (default ./web, relative to the current directory)"},
     {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,

@@ -7,7 +7,9 @@
  *   lost flags are atomics read by the exec cancel callback from compute
  *   threads.
  * - The lease keeper owns its own connection. It copies (id, token) of the
- *   active slots under w->mu, then renews each lease without the lock held.
+ *   active slots under w->mu, then renews each lease without the lock held,
+ *   every lease/3 (at most every QCD_KEEPER_MS), and passes the same tokens
+ *   to the reaper as the leases it must not take back.
  * - w->stop is set once by qcd_workers_stop; the runners see it in the cancel
  *   callback (so a running step ends early) and between claims.
  *
@@ -346,11 +348,20 @@ static void *runner_main(void *arg)
     return NULL;
 }
 
+/* The keeper's period: a lease gets three renewals before it expires. */
+static long keeper_period_ms(long lease_ms)
+{
+    return lease_ms / 3 < QCD_KEEPER_MS ? lease_ms / 3 : QCD_KEEPER_MS;
+}
+
 static void *keeper_main(void *arg)
 {
     qcd_workers *w = arg;
     char err[512];
-    qcd_store *st = qcd_store_open(w->db_path, 0, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
+    long period = keeper_period_ms(w->cfg.lease_ms);
+    /* A renewal waits for a lock at most one period, then tries again at the
+     * next tick rather than letting the next renewals queue behind it. */
+    qcd_store *st = qcd_store_open(w->db_path, 0, (int)period, err, sizeof err);
     if (!st) {
         qcd_log(QCD_LOG_ERROR, "lease keeper: %s", err);
         return NULL;
@@ -386,7 +397,8 @@ static void *keeper_main(void *arg)
         int64_t now = qcd_now_ms();
         if (now >= next_reap) {
             int rq = 0, fl = 0;
-            int rc = qcd_store_reap(st, now, QCD_MAX_ATTEMPTS, &rq, &fl);
+            /* tokens[0..k): the leases this process holds (live runners). */
+            int rc = qcd_store_reap(st, now, QCD_MAX_ATTEMPTS, tokens, k, &rq, &fl);
             if (rc == QCD_OK && (rq || fl)) {
                 qcd_log(QCD_LOG_WARN, "reaper: %d expired lease(s) requeued, %d failed", rq, fl);
                 qcd_metrics_requeued(rq);
@@ -397,7 +409,7 @@ static void *keeper_main(void *arg)
         }
         struct timespec until;
         clock_gettime(CLOCK_REALTIME, &until);
-        until.tv_nsec += QCD_KEEPER_MS * 1000000L;
+        until.tv_nsec += period * 1000000L;
         until.tv_sec += until.tv_nsec / 1000000000L;
         until.tv_nsec %= 1000000000L;
         pthread_mutex_lock(&w->mu);
@@ -429,6 +441,8 @@ qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t 
         qcd_default_instance(w->instance, sizeof w->instance);
     if (w->cfg.lease_ms <= 0)
         w->cfg.lease_ms = QCD_LEASE_MS;
+    if (w->cfg.lease_ms < QCD_LEASE_MIN_MS)
+        w->cfg.lease_ms = QCD_LEASE_MIN_MS;
     w->cfg.instance = w->instance;
     w->cfg.host = w->host;
     w->cfg.db_path = w->db_path;

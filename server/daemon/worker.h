@@ -6,9 +6,12 @@
  * the stored checkpoint when there is one), and steps it. Between steps it
  * stores progress (at most every second) and a checkpoint (at most every
  * QCD_CHECKPOINT_S seconds and at every phase change). The lease keeper
- * renews the leases of every job this process runs once a second, reads
- * their cancel flags from the database (a cancel from another process) and
- * reaps expired leases of other processes every few seconds.
+ * renews the leases of every job this process runs every lease/3 (at most
+ * every second), reads their cancel flags from the database (a cancel from
+ * another process) and reaps expired leases every few seconds, never one
+ * that this process holds: a lock that kept a renewal from landing in time
+ * (a backup, an external BEGIN IMMEDIATE) must not make qcard take back its
+ * own live job.
  *
  * Cancel reaches a running step through the exec cancel callback, which reads
  * an in-memory flag set by qcd_workers_cancel (the API's cancel handler), by
@@ -23,11 +26,15 @@
 #include "pool.h"
 
 #define QCD_LEASE_MS     30000 /* a lease lasts this long without renewal */
-#define QCD_KEEPER_MS    1000  /* lease renewal / DB cancel poll period */
+/* The shortest lease (--lease-seconds): three renewals fit in it, each
+ * allowed to wait a second for a lock, so one slow commit of another
+ * process (a checkpoint's fsync) never costs a healthy job its lease. */
+#define QCD_LEASE_MIN_MS 3000
+#define QCD_KEEPER_MS    1000  /* longest lease renewal / DB cancel poll period */
 #define QCD_REAP_MS      5000  /* reaper period */
 #define QCD_PROGRESS_S   1.0   /* progress stored at most this often */
 #define QCD_CHECKPOINT_S 2.0   /* checkpoint at most this often (and at phase changes) */
-#define QCD_MAX_ATTEMPTS 5     /* claims of one job before the reaper fails it */
+#define QCD_MAX_ATTEMPTS 5     /* claims in a row without progress before the reaper fails a job */
 
 typedef struct qcd_workers qcd_workers;
 
@@ -35,7 +42,7 @@ typedef struct qcd_workers_config {
     const char *db_path;
     const char *host;     /* this host's name (orphans of dead processes here are requeued) */
     const char *instance; /* lease owners are "INSTANCE/wN"; NULL = "host:pid" */
-    long lease_ms;        /* lease length; 0 = QCD_LEASE_MS */
+    long lease_ms;        /* lease length; 0 = QCD_LEASE_MS; at least QCD_LEASE_MIN_MS */
     int workers;
     qc_pool *pool; /* borrowed; outlives the workers */
 } qcd_workers_config;

@@ -184,10 +184,11 @@ int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
     return s->m->release(s, id, token, now, p, run_seconds, ckpt, ckpt_len);
 }
 
-int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed)
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     *requeued = *failed = 0;
-    return s->m->reap(s, now, max_attempts, requeued, failed);
+    return s->m->reap(s, now, max_attempts, keep, nkeep > 0 ? nkeep : 0, requeued, failed);
 }
 
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
@@ -295,6 +296,21 @@ void qcd_storex_count_busy(void)
 long qcd_store_busy_count(void)
 {
     return atomic_load(&busy_total);
+}
+
+char *qcd_storex_token_list(const int64_t *tokens, int n, char open, char close)
+{
+    size_t cap = 3 + (size_t)(n > 0 ? n : 0) * 21;
+    char *t = malloc(cap);
+    if (!t)
+        return NULL;
+    size_t k = 0;
+    t[k++] = open;
+    for (int i = 0; i < n; i++)
+        k += (size_t)snprintf(t + k, cap - k, "%s%lld", i ? "," : "", (long long)tokens[i]);
+    t[k++] = close;
+    t[k] = '\0';
+    return t;
 }
 
 /* ---- schema versions ------------------------------------------------------ */

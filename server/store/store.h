@@ -49,10 +49,11 @@ enum {
     QCD_EIO = -4 /* storage fault: read-only, disk full, I/O error, corrupt file */
 };
 
-/* error_code of a job the store failed because it kept losing its lease:
- * reaped, or orphaned by a dead process, when it already had max_attempts
- * claims (qcd_store_reap, qcd_store_requeue_orphans). Stored in the jobs
- * table and named "lease_expired" by the API: never renumber. */
+/* error_code of a job the store failed because it kept losing its lease
+ * without getting anywhere: reaped, or orphaned by a dead process, for the
+ * max_attempts-th claim in a row that stored no checkpoint
+ * (qcd_store_reap, qcd_store_requeue_orphans). Stored in the jobs table and
+ * named "lease_expired" by the API: never renumber. */
 #define QCD_ERR_LEASE (-1000)
 
 /* Busy timeouts (qcd_store_open's busy_ms): how long one call waits for a
@@ -192,7 +193,8 @@ int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_
 int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len);
 
 /* Renew the lease and store progress (and, when ckpt != NULL, replace the
- * checkpoint), fenced by token. *cancel receives cancel_requested. */
+ * checkpoint: this claim then counts as one that made progress), fenced by
+ * token. *cancel receives cancel_requested. */
 int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                         const qcd_progress *p, double run_seconds, const void *ckpt,
                         size_t ckpt_len, int *cancel);
@@ -222,14 +224,19 @@ int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_
 int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
                       const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len);
 
-/* Requeue running jobs whose lease expired before now; jobs that already had
- * max_attempts attempts fail instead (error QCD_ERR_LEASE). *requeued and
- * *failed count them. */
-int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed);
+/* Requeue running jobs whose lease expired before now, except those whose
+ * lease token is one of keep[0..nkeep) (the caller's own live runs: a
+ * process never takes back a lease it still holds, even when a lock kept it
+ * from renewing in time). A claim that ends this way without having stored a
+ * checkpoint counts as a stall; a job at its max_attempts-th stall in a row
+ * fails instead (error QCD_ERR_LEASE, "... N times in a row without
+ * progress"). *requeued and *failed count them. */
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed);
 
 /* At start: requeue running jobs held by this host ("host:pid/..." owners)
- * whose process is gone (or is this process); jobs that already had
- * max_attempts attempts fail instead (error QCD_ERR_LEASE). */
+ * whose process is gone (or is this process); stalls are counted as by
+ * qcd_store_reap. */
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
                               int *requeued);
 

@@ -92,7 +92,8 @@ struct qcd_store_methods {
                           double run_seconds);
     int (*release)(qcd_store *s, const char *id, int64_t token, int64_t now, const qcd_progress *p,
                    double run_seconds, const void *ckpt, size_t ckpt_len);
-    int (*reap)(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed);
+    int (*reap)(qcd_store *s, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                int *requeued, int *failed);
     int (*requeue_orphans)(qcd_store *s, const char *host, int64_t now, int max_attempts,
                            int *requeued);
 
@@ -133,10 +134,12 @@ int qcd_storex_commit_at(qcd_store *s, int rc, qcd_crash_point point,
 /* ---- lease policy ---------------------------------------------------------
  *
  * A running job whose lease expired (reap) or whose holder died on this host
- * (requeue_orphans) goes back to the queue, unless it already had
- * max_attempts claims: then it fails with error_code QCD_ERR_LEASE and the
- * message "<why> <attempts> times". Both backends bind these as parameters
- * of their SQL. */
+ * (requeue_orphans) goes back to the queue. The claim that ended so counts
+ * as a stall unless it stored a checkpoint (jobs.progressed); a stall
+ * resets to 0 otherwise. At max_attempts stalls in a row the job fails with
+ * error_code QCD_ERR_LEASE and the message "<why> <stalls> times in a row
+ * without progress" (schema/sql/003_progress.sql). Both backends bind these
+ * as parameters of their SQL. */
 #define QCD_STOREX_WHY_LEASE    "the job lost its lease"
 #define QCD_STOREX_WHY_ORPHANED "the job was orphaned"
 
@@ -152,6 +155,11 @@ int qcd_storex_commit_at(qcd_store *s, int rc, qcd_crash_point point,
 int qcd_storex_holder_gone(const char *owner, const char *host);
 
 /* ---- helpers ------------------------------------------------------------- */
+
+/* tokens[0..n) as text between open and close, comma-separated: "[1,2]" for
+ * SQLite's json_each, "{1,2}" for a PostgreSQL bigint[]. malloc'd (free());
+ * NULL when out of memory. */
+char *qcd_storex_token_list(const int64_t *tokens, int n, char open, char close);
 
 /* The newest version of a migration set (0 when empty). */
 int qcd_storex_newest(const qcd_migration *set, int n);

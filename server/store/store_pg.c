@@ -50,6 +50,10 @@
 
 #include <libpq-fe.h>
 
+/* The stall count after a claim ends without a clean end (reap, orphan);
+ * see NEW_STALLS in store_sqlite.c and schema/sql/pg/003_progress.sql. */
+#define NEW_STALLS "(CASE WHEN progressed = 1 THEN 0 ELSE stalls + 1 END)"
+
 /* pg_advisory_xact_lock keys: the migrations, the --max-queue check. */
 #define MIGRATION_LOCK "1903387506"
 #define QUEUE_CAP_LOCK "1903387507"
@@ -690,7 +694,7 @@ static int pg_claim(qcd_store *b, const char *owner, const char *instance, int64
                  "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = $1, "
                  "lease_token = $2, lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
                  "started_at = coalesce(started_at, qcd_now_ms()), updated_at = qcd_now_ms(), "
-                 "row_version = row_version + 1, instance = $4 "
+                 "row_version = row_version + 1, instance = $4, progressed = 0 "
                  "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
                  "ORDER BY created_at, id LIMIT 1 FOR UPDATE SKIP LOCKED) "
                  "RETURNING id, request, attempts, run_seconds, cancel_requested",
@@ -817,11 +821,13 @@ static int pg_heartbeat(qcd_store *b, const char *id, int64_t token, int64_t now
     p_i64(&q, lease_ms);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, ckpt != NULL);
     int c = 0;
     rc = fenced(p,
                 "UPDATE jobs SET lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
                 "updated_at = qcd_now_ms(), phase = $4, fraction = $5, simulations = $6, "
-                "budget = $7, run_seconds = $8, row_version = row_version + 1 "
+                "budget = $7, run_seconds = $8, progressed = greatest(progressed, $9::integer), "
+                "row_version = row_version + 1 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
                 "RETURNING cancel_requested",
                 &q, &c);
@@ -968,11 +974,14 @@ static int pg_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     p_i64(&q, token);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, ckpt != NULL);
     rc = fenced(p,
                 "UPDATE jobs SET status = 'queued', attempts = greatest(attempts - 1, 0), "
                 "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
                 "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
-                "lease_until = NULL, row_version = row_version + 1 "
+                "lease_until = NULL, row_version = row_version + 1, "
+                "stalls = CASE WHEN progressed = 1 OR $8::integer = 1 THEN 0 ELSE stalls END, "
+                "progressed = 0 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK && ckpt)
@@ -982,35 +991,46 @@ static int pg_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     return end_tx(p, rc);
 }
 
-static int pg_reap(qcd_store *b, int64_t now, int max_attempts, int *requeued, int *failed)
+static int pg_reap(qcd_store *b, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     pg_store *p = PG(b);
     (void)now; /* the database clock */
+    char *keep_arr = qcd_storex_token_list(keep, nkeep, '{', '}');
+    if (!keep_arr)
+        return QCD_ENOMEM;
     int rc = begin_tx(p);
-    if (rc != QCD_OK)
+    if (rc != QCD_OK) {
+        free(keep_arr);
         return rc;
+    }
     params q = {0};
     p_i64(&q, max_attempts);
     p_i64(&q, QCD_ERR_LEASE);
     p_text(&q, QCD_STOREX_WHY_LEASE);
     p_text(&q, QCD_STOREX_EVENT_LEASE);
+    p_text(&q, keep_arr);
     PGresult *r;
-    /* Expired on the database clock; the events go in the same statement. */
+    /* Expired on the database clock, not one of ours; the events go in the
+     * same statement. */
     rc = tx_exec(p,
                  "WITH r AS (UPDATE jobs SET "
-                 "status = CASE WHEN attempts >= $1 THEN 'failed' ELSE 'queued' END, "
-                 "error_code = CASE WHEN attempts >= $1 THEN $2::integer END, "
-                 "error_message = CASE WHEN attempts >= $1 THEN "
-                 "$3::text || ' ' || attempts || ' times' END, "
-                 "finished_at = CASE WHEN attempts >= $1 THEN qcd_now_ms() END, "
+                 "status = CASE WHEN " NEW_STALLS " >= $1 THEN 'failed' ELSE 'queued' END, "
+                 "error_code = CASE WHEN " NEW_STALLS " >= $1 THEN $2::integer END, "
+                 "error_message = CASE WHEN " NEW_STALLS " >= $1 THEN "
+                 "$3::text || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                 "finished_at = CASE WHEN " NEW_STALLS " >= $1 THEN qcd_now_ms() END, "
+                 "stalls = " NEW_STALLS ", progressed = 0, "
                  "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                  "updated_at = qcd_now_ms(), row_version = row_version + 1 "
                  "WHERE status = 'running' AND lease_until < qcd_now_ms() "
+                 "AND NOT (lease_token = ANY ($5::bigint[])) "
                  "RETURNING id, status) "
                  "INSERT INTO events (job_id, at, kind, detail) "
                  "SELECT id, qcd_now_ms(), CASE WHEN status = 'failed' THEN 'failed' "
                  "ELSE 'requeued' END, $4::text FROM r RETURNING kind",
                  &q, 0, &r);
+    free(keep_arr);
     int rq = 0, fl = 0;
     if (rc == QCD_OK) {
         for (int i = 0; i < PQntuples(r); i++)
@@ -1056,11 +1076,12 @@ static int pg_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
         PGresult *u;
         rc = tx_exec(p,
                      "UPDATE jobs SET "
-                     "status = CASE WHEN attempts >= $3 THEN 'failed' ELSE 'queued' END, "
-                     "error_code = CASE WHEN attempts >= $3 THEN $4::integer END, "
-                     "error_message = CASE WHEN attempts >= $3 THEN "
-                     "$5::text || ' ' || attempts || ' times' END, "
-                     "finished_at = CASE WHEN attempts >= $3 THEN qcd_now_ms() END, "
+                     "status = CASE WHEN " NEW_STALLS " >= $3 THEN 'failed' ELSE 'queued' END, "
+                     "error_code = CASE WHEN " NEW_STALLS " >= $3 THEN $4::integer END, "
+                     "error_message = CASE WHEN " NEW_STALLS " >= $3 THEN "
+                     "$5::text || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                     "finished_at = CASE WHEN " NEW_STALLS " >= $3 THEN qcd_now_ms() END, "
+                     "stalls = " NEW_STALLS ", progressed = 0, "
                      "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                      "updated_at = qcd_now_ms(), row_version = row_version + 1 "
                      "WHERE id = $1 AND lease_token = $2 AND status = 'running' "

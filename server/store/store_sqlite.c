@@ -66,6 +66,12 @@ enum {
     ST_N
 };
 
+/* The stall count after a claim ends without a clean end (reap, orphan):
+ * back to 0 when the claim stored a checkpoint, else one more
+ * (schema/sql/003_progress.sql). SET expressions see the row before the
+ * update, so this is the same value everywhere in one statement. */
+#define NEW_STALLS "(CASE WHEN progressed = 1 THEN 0 ELSE stalls + 1 END)"
+
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
@@ -95,7 +101,7 @@ static const char *const sql_text[ST_N] = {
     [ST_CLAIM] = "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = ?1, "
                  "lease_token = ?2, lease_until = ?3, heartbeat_at = ?4, "
                  "started_at = coalesce(started_at, ?4), updated_at = ?4, "
-                 "row_version = row_version + 1, instance = ?5 "
+                 "row_version = row_version + 1, instance = ?5, progressed = 0 "
                  "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
                  "ORDER BY created_at, id LIMIT 1) "
                  "RETURNING id, request, attempts, run_seconds, cancel_requested",
@@ -106,7 +112,8 @@ static const char *const sql_text[ST_N] = {
                     "simulations = excluded.simulations, saved_at = excluded.saved_at",
     [ST_HEARTBEAT] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4, updated_at = ?4, "
                      "phase = ?5, fraction = ?6, simulations = ?7, budget = ?8, "
-                     "run_seconds = ?9, row_version = row_version + 1 "
+                     "run_seconds = ?9, progressed = max(progressed, ?10), "
+                     "row_version = row_version + 1 "
                      "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
                      "RETURNING cancel_requested",
     [ST_RENEW] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4 "
@@ -131,25 +138,30 @@ static const char *const sql_text[ST_N] = {
     [ST_RELEASE] = "UPDATE jobs SET status = 'queued', attempts = max(attempts - 1, 0), "
                    "updated_at = ?3, phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, "
                    "run_seconds = ?8, lease_owner = NULL, lease_token = NULL, "
-                   "lease_until = NULL, row_version = row_version + 1 "
+                   "lease_until = NULL, row_version = row_version + 1, "
+                   "stalls = CASE WHEN progressed = 1 OR ?9 = 1 THEN 0 ELSE stalls END, "
+                   "progressed = 0 "
                    "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
     [ST_REAP] = "UPDATE jobs SET "
-                "status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END, "
-                "error_code = CASE WHEN attempts >= ?2 THEN ?3 END, "
-                "error_message = CASE WHEN attempts >= ?2 THEN "
-                "?4 || ' ' || attempts || ' times' END, "
-                "finished_at = CASE WHEN attempts >= ?2 THEN ?1 END, "
+                "status = CASE WHEN " NEW_STALLS " >= ?2 THEN 'failed' ELSE 'queued' END, "
+                "error_code = CASE WHEN " NEW_STALLS " >= ?2 THEN ?3 END, "
+                "error_message = CASE WHEN " NEW_STALLS " >= ?2 THEN "
+                "?4 || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                "finished_at = CASE WHEN " NEW_STALLS " >= ?2 THEN ?1 END, "
+                "stalls = " NEW_STALLS ", progressed = 0, "
                 "lease_owner = NULL, lease_token = NULL, lease_until = NULL, updated_at = ?1, "
                 "row_version = row_version + 1 "
-                "WHERE status = 'running' AND lease_until < ?1 RETURNING id, status",
+                "WHERE status = 'running' AND lease_until < ?1 "
+                "AND lease_token NOT IN (SELECT value FROM json_each(?5)) RETURNING id, status",
     [ST_RUNNING_OWNERS] = "SELECT id, lease_owner, lease_token FROM jobs "
                           "WHERE status = 'running'",
     [ST_REQUEUE_ONE] = "UPDATE jobs SET "
-                       "status = CASE WHEN attempts >= ?3 THEN 'failed' ELSE 'queued' END, "
-                       "error_code = CASE WHEN attempts >= ?3 THEN ?5 END, "
-                       "error_message = CASE WHEN attempts >= ?3 THEN "
-                       "?6 || ' ' || attempts || ' times' END, "
-                       "finished_at = CASE WHEN attempts >= ?3 THEN ?4 END, "
+                       "status = CASE WHEN " NEW_STALLS " >= ?3 THEN 'failed' ELSE 'queued' END, "
+                       "error_code = CASE WHEN " NEW_STALLS " >= ?3 THEN ?5 END, "
+                       "error_message = CASE WHEN " NEW_STALLS " >= ?3 THEN "
+                       "?6 || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                       "finished_at = CASE WHEN " NEW_STALLS " >= ?3 THEN ?4 END, "
+                       "stalls = " NEW_STALLS ", progressed = 0, "
                        "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                        "updated_at = ?4, row_version = row_version + 1 "
                        "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
@@ -774,6 +786,7 @@ static int sq_heartbeat(qcd_store *b, const char *id, int64_t token, int64_t now
     sqlite3_bind_int64(q, 4, now);
     bind_progress(q, 5, p);
     sqlite3_bind_double(q, 9, run_seconds);
+    sqlite3_bind_int(q, 10, ckpt != NULL);
     int r = sqlite3_step(q);
     if (r == SQLITE_ROW) {
         if (cancel)
@@ -929,6 +942,7 @@ static int sq_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     sqlite3_bind_int64(q, 3, now);
     bind_progress(q, 4, p);
     sqlite3_bind_double(q, 8, run_seconds);
+    sqlite3_bind_int(q, 9, ckpt != NULL);
     rc = fenced(s, q);
     if (rc == QCD_OK && ckpt)
         rc = put_checkpoint(s, id, now, p, ckpt, ckpt_len);
@@ -970,19 +984,28 @@ static void idlist_free(idlist *l)
     free(l->status);
 }
 
-static int sq_reap(qcd_store *b, int64_t now, int max_attempts, int *requeued, int *failed)
+static int sq_reap(qcd_store *b, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     sq_store *s = SQ(b);
+    char *keep_json = qcd_storex_token_list(keep, nkeep, '[', ']');
+    if (!keep_json)
+        return QCD_ENOMEM;
     int rc = begin(s);
-    if (rc != QCD_OK)
+    if (rc != QCD_OK) {
+        free(keep_json);
         return rc;
+    }
     sqlite3_stmt *q = stmt(s, ST_REAP);
-    if (!q)
+    if (!q) {
+        free(keep_json);
         return end_tx(s, QCD_EDB);
+    }
     sqlite3_bind_int64(q, 1, now);
     sqlite3_bind_int(q, 2, max_attempts);
     sqlite3_bind_int(q, 3, QCD_ERR_LEASE);
     sqlite3_bind_text(q, 4, QCD_STOREX_WHY_LEASE, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 5, keep_json, -1, free);
     idlist l = {0};
     int r;
     while (rc == QCD_OK && (r = sqlite3_step(q)) == SQLITE_ROW)

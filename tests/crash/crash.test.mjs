@@ -114,20 +114,21 @@ describe('crash safety: SIGKILL at random moments and inside commits', () => {
     const aimedQueue = [...AIMED];
     const t0 = Date.now();
     for (let round = 0; round < ROUNDS; round++) {
-      // A job orphaned QCD_MAX_ATTEMPTS (5) times fails by design (a job
-      // that keeps killing its daemon must not loop forever), so a job on
-      // its fourth attempt is let finish before the next kill.
-      const danger = round === 0 ? [] : sql(db, "SELECT id FROM jobs WHERE status IN ('queued', 'running') AND attempts >= 4").map((r) => r.id);
+      // A job orphaned QCD_MAX_ATTEMPTS (5) times in a row without storing
+      // a checkpoint fails by design (a job that keeps killing its daemon
+      // must not loop forever), so a job with four such stalls is let finish
+      // before the next kill.
+      const danger = round === 0 ? [] : sql(db, "SELECT id FROM jobs WHERE status IN ('queued', 'running') AND stalls >= 4").map((r) => r.id);
       const aimed = !danger.length && round % 3 !== 2 && aimedQueue.length ? aimedQueue.shift() : null;
       const d = await start(db, aimed ? { QCARD_TEST_CRASH: aimed } : {});
       let how = '';
       if (danger.length && !d.died) {
         const until = Date.now() + 60000;
         while (sql(db, `SELECT count(*) AS n FROM jobs WHERE status IN ('queued', 'running') AND id IN (${danger.map((x) => `'${x}'`).join(',')})`)[0].n > 0) {
-          assert.ok(Date.now() < until, 'a job on its fourth attempt did not finish in 60 s');
+          assert.ok(Date.now() < until, 'a job with four stalls did not finish in 60 s');
           await sleep(200);
         }
-        how = `(let ${danger.length} job(s) on attempt 4 finish) `;
+        how = `(let ${danger.length} job(s) with 4 stalls finish) `;
       }
       if (!d.died) {
         // Keep four jobs in flight: a round always has work to be killed in.

@@ -422,11 +422,11 @@ static void test_fail_and_reap(void)
         int64_t t = 8200000 + attempt * 100000;
         qcd_store_claim(s, "otherhost:42/w0", B.db_clock ? INT64_MAX / 4 : t, B.lease_ms, &c);
         bcheck(c.attempts == attempt, "reap loop: attempt %d", c.attempts);
-        qcd_store_reap(s, B.db_clock ? INT64_MAX / 2 : t + B.lease_ms - 1, 3, &rq, &fl);
+        qcd_store_reap(s, B.db_clock ? INT64_MAX / 2 : t + B.lease_ms - 1, 3, NULL, 0, &rq, &fl);
         bcheck(rq == 0 && fl == 0, "lease not yet expired: nothing reaped");
         if (B.db_clock)
             nap((int)B.lease_ms + 150);
-        qcd_store_reap(s, t + B.lease_ms + 1, 3, &rq, &fl);
+        qcd_store_reap(s, t + B.lease_ms + 1, 3, NULL, 0, &rq, &fl);
         if (attempt < 3)
             bcheck(rq == 1 && fl == 0, "expired lease requeued (attempt %d)", attempt);
         else
@@ -439,8 +439,73 @@ static void test_fail_and_reap(void)
     }
     qcd_store_get(s, ids[1], 0, &r);
     bcheck(r.status == QCD_FAILED && r.has_error && r.error_code == QCD_ERR_LEASE &&
-               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times") == 0,
+               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") == 0,
            "reaped job failed with a lease error (%s)", r.error_message ? r.error_message : "-");
+    qcd_job_row_clear(&r);
+    qcd_store_close(s);
+}
+
+/* The lease policy counts stalls, not claims: a claim that stored a
+ * checkpoint before its lease expired made progress and does not count
+ * (issue 16, item 1: a job "orphaned 5 times" although it progressed each
+ * time). And a reaper never takes back a lease its caller says it holds. */
+static void test_reap_progress(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[1][33];
+    submit_n(s, 1, 8500000, ids);
+    int rq, fl, cancel;
+    qcd_claim c;
+    qcd_job_row r;
+    /* Five claims in a row, each storing a checkpoint, each then reaped:
+     * with max_attempts 3 the job is still queued. */
+    for (int attempt = 1; attempt <= 5; attempt++) {
+        int64_t t = 8600000 + attempt * 100000;
+        qcd_store_claim(s, "otherhost:42/w0", t, B.lease_ms, &c);
+        bcheck(c.attempts == attempt, "progress loop: attempt %d", c.attempts);
+        char ck[8] = {'c', 'k', (char)('0' + attempt)};
+        bcheck(qcd_store_heartbeat(s, c.id, c.token, t + 1, B.lease_ms, NULL, 0, ck, 3, &cancel) ==
+                   QCD_OK,
+               "progress loop: a checkpoint (attempt %d)", attempt);
+        if (B.db_clock)
+            nap((int)B.lease_ms + 150);
+        qcd_store_reap(s, t + 2 * B.lease_ms + 10, 3, NULL, 0, &rq, &fl);
+        bcheck(rq == 1 && fl == 0, "a claim that progressed is requeued, never failed (%d)",
+               attempt);
+        qcd_claim_clear(&c);
+    }
+    /* A lease the caller holds is kept even when it expired. */
+    qcd_store_claim(s, "otherhost:42/w0", 9000000, B.lease_ms, &c);
+    if (B.db_clock)
+        nap((int)B.lease_ms + 150);
+    int64_t mine[2] = {12345, c.token};
+    qcd_store_reap(s, 9000000 + 2 * B.lease_ms, 3, mine, 2, &rq, &fl);
+    bcheck(rq == 0 && fl == 0, "a lease in the keep list is not reaped");
+    bcheck(qcd_store_renew(s, c.id, c.token, 9000000 + 2 * B.lease_ms + 1, B.lease_ms, &cancel) ==
+               QCD_OK,
+           "... and its holder renews it afterwards");
+    if (B.db_clock)
+        nap((int)B.lease_ms + 150);
+    qcd_store_reap(s, 9000000 + 4 * B.lease_ms, 3, NULL, 0, &rq, &fl);
+    bcheck(rq == 1, "without the keep list it is reaped (stall 1)");
+    qcd_claim_clear(&c);
+    /* Then claims without a checkpoint: the third stall in a row fails it. */
+    for (int k = 2; k <= 3; k++) {
+        int64_t t = 9500000 + k * 100000;
+        qcd_store_claim(s, "otherhost:42/w0", t, B.lease_ms, &c);
+        if (B.db_clock)
+            nap((int)B.lease_ms + 150);
+        qcd_store_reap(s, t + 2 * B.lease_ms, 3, NULL, 0, &rq, &fl);
+        bcheck(k < 3 ? rq == 1 && fl == 0 : rq == 0 && fl == 1, "stall %d of 3", k);
+        qcd_claim_clear(&c);
+    }
+    qcd_store_get(s, ids[0], 0, &r);
+    bcheck(r.status == QCD_FAILED && r.attempts == 8 && r.error_message &&
+               strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") ==
+                   0,
+           "failed after 3 stalls in a row, 8 claims in all (%s, %d)",
+           r.error_message ? r.error_message : "-", r.attempts);
     qcd_job_row_clear(&r);
     qcd_store_close(s);
 }
@@ -494,7 +559,8 @@ static void test_orphans(void)
            "an orphan at max_attempts is not requeued");
     qcd_store_get(s, c[0].id, 0, &r);
     bcheck(r.status == QCD_FAILED && r.error_code == QCD_ERR_LEASE && r.error_message &&
-               strcmp(r.error_message, "the job was orphaned 2 times") == 0,
+               strcmp(r.error_message,
+                      "the job was orphaned 2 times in a row without progress") == 0,
            "an orphan at max_attempts fails with the lease error (%s)",
            r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
@@ -564,6 +630,7 @@ static void contract(void)
     test_submit_list();
     test_queue_protocol();
     test_fail_and_reap();
+    test_reap_progress();
     test_orphans();
     test_concurrent_claims();
 }
@@ -647,7 +714,8 @@ static void pg_racing_migrations(void)
     bcheck(ok[0] && ok[1] && ok[2] && ok[3], "4 connections migrate an empty database at once");
     qcd_store *s = open_db(1);
     int v = -1;
-    bcheck(s && qcd_store_ping(s, &v) == QCD_OK && v == 2, "schema version 2 (%d)", v);
+    bcheck(s && qcd_store_ping(s, &v) == QCD_OK && v == qcd_store_schema_latest(s),
+           "schema version %d (%d)", s ? qcd_store_schema_latest(s) : -1, v);
     qcd_store_close(s);
 }
 
