@@ -19,7 +19,8 @@ info:
       415: a body that is not `application/json`; 405 carries `Allow`;
       409: the job's status does not allow the operation; 429: `--max-queue` reached;
       503: database busy, its storage unavailable (read-only, full or damaged:
-      type storage-unavailable) or the daemon shutting down (with `Retry-After`);
+      type storage-unavailable), the SQLite file deleted or replaced under a running
+      qcard (type database-replaced) or the daemon shutting down (with `Retry-After`);
       401/403: with --token, writes need `Authorization: Bearer TOKEN`; with --token-read,
       reads need the read or the write token, and the read token on a write is 403;
       414: a request target over 8 KiB.
@@ -341,7 +342,13 @@ paths:
             application/json:
               schema: {$ref: '#/components/schemas/Health'}
         '503':
-          description: Draining (shutting down) or the database does not answer.
+          description: |
+            Draining (shutting down: the Health document), or the database is not fit to
+            serve (a problem of type unhealthy whose `database` member says why: busy,
+            unreachable (reads fail), replaced (the SQLite file or its -wal was deleted, moved
+            or replaced since qcard opened it: nothing can be stored until a restart), or
+            unwritable (reads work, a write fails: full disk, truncated WAL, read-only).
+            The write check is one committed row, at most once a second per process.
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Health'}
@@ -530,7 +537,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Unavailable:
-      description: The database is busy or its storage unavailable (storage-unavailable), or the daemon is shutting down.
+      description: The database is busy or its storage unavailable (storage-unavailable), its file deleted or replaced since qcard opened it (database-replaced), or the daemon is shutting down.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
@@ -563,6 +570,9 @@ components:
         errors:
           type: array
           items: {$ref: '#/components/schemas/FieldError'}
+        database:
+          description: on /api/v1/health only, what is wrong with the database
+          enum: [busy, unreachable, replaced, unwritable]
     ValidationProblem:
       allOf:
         - $ref: '#/components/schemas/Problem'

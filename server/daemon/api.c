@@ -51,6 +51,11 @@ struct qcd_api {
     pthread_key_t store_key;
     pthread_mutex_t eval_mu; /* one evaluate at a time */
     atomic_int draining;
+    /* health: the last write probe (when, its answer) and the last state
+     * logged */
+    _Atomic int64_t probe_at;
+    atomic_int probe_rc;
+    atomic_int db_state;
 };
 
 #define ARRAY_END NULL
@@ -127,6 +132,9 @@ qcd_api *qcd_api_create(const qcd_api_config *cfg, char *err, size_t errlen)
         read_contract(cfg->schema_dir, "result.schema.json", &api->result_schema_len);
     pthread_mutex_init(&api->eval_mu, NULL);
     atomic_init(&api->draining, 0);
+    atomic_init(&api->probe_at, 0);
+    atomic_init(&api->probe_rc, QCD_OK);
+    atomic_init(&api->db_state, QCD_OK);
     return api;
 }
 
@@ -169,6 +177,11 @@ static enum MHD_Result store_problem(qcd_request *rq, int rc, qcd_store *s)
     }
     qcd_log(QCD_LOG_ERROR, "%s %s: store: %s (%s)", rq->method, rq->url, qcd_store_strerror(rc),
             s ? qcd_store_errmsg(s) : "no connection");
+    if (rc == QCD_EGONE) { /* nothing was stored, and nothing will be until a restart */
+        static const char *const h[] = {"Retry-After", "60", ARRAY_END};
+        return qcd_http_problem(rq, 503, "database-replaced", NULL,
+                                s ? qcd_store_errmsg(s) : qcd_store_strerror(rc), NULL, h);
+    }
     if (rc == QCD_EIO) { /* nothing was stored: say so, and that it may pass */
         static const char *const h[] = {"Retry-After", "10", ARRAY_END};
         char d[300];
@@ -818,6 +831,40 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
     return qcd_http_send_json(rq, 200, out, NULL);
 }
 
+/* The write probe of the health check runs at most once a second per
+ * process (it is one committed transaction: with synchronous=FULL an fsync);
+ * the checks in between report its last answer. */
+#define HEALTH_PROBE_MS 1000
+
+static const char *db_state_name(int rc)
+{
+    switch (rc) {
+    case QCD_OK:
+        return "ok";
+    case QCD_EGONE:
+        return "replaced";
+    case QCD_BUSY:
+        return "busy";
+    case QCD_EIO:
+        return "unwritable";
+    default:
+        return "error";
+    }
+}
+
+/* Log when the database's health changes (not at every check). */
+static void note_db_state(qcd_api *api, int rc, qcd_store *s)
+{
+    int was = atomic_exchange(&api->db_state, rc);
+    if (was == rc || rc == QCD_BUSY || (was == QCD_BUSY && rc == QCD_OK))
+        return;
+    if (rc == QCD_OK)
+        qcd_log(QCD_LOG_INFO, "health: the database takes writes again");
+    else
+        qcd_log(QCD_LOG_ERROR, "health: the database is %s: %s (%s)", db_state_name(rc),
+                qcd_store_strerror(rc), s ? qcd_store_errmsg(s) : "no connection");
+}
+
 static enum MHD_Result health(qcd_api *api, qcd_request *rq)
 {
     qcd_store *s = thread_store(api);
@@ -825,9 +872,38 @@ static enum MHD_Result health(qcd_api *api, qcd_request *rq)
     int rc = s ? qcd_store_ping(s, &version) : QCD_EDB;
     if (rc != QCD_OK) {
         static const char *const h[] = {"Retry-After", "1", ARRAY_END};
-        return qcd_http_problem(
+        json_t *ext = json_object();
+        json_object_set_new(ext, "database", json_string(rc == QCD_BUSY ? "busy" : "unreachable"));
+        return qcd_http_problem_ext(
             rq, 503, "unhealthy", NULL,
-            rc == QCD_BUSY ? "the database is busy" : "the database does not answer", NULL, h);
+            rc == QCD_BUSY ? "the database is busy" : "the database does not answer", NULL, ext, h);
+    }
+    /* The file is still the one opened (every time), and takes a write (at
+     * most once a second; else the last probe's answer). */
+    rc = qcd_store_check(s, 0, 0);
+    if (rc == QCD_OK) {
+        int64_t now = qcd_now_ms(), last = atomic_load(&api->probe_at);
+        if (now - last >= HEALTH_PROBE_MS && atomic_compare_exchange_strong(&api->probe_at, &last, now))
+            atomic_store(&api->probe_rc, qcd_store_check(s, 1, now));
+        rc = atomic_load(&api->probe_rc);
+    }
+    note_db_state(api, rc, s);
+    if (rc != QCD_OK) {
+        static const char *const h[] = {"Retry-After", "10", ARRAY_END};
+        char d[700];
+        if (rc == QCD_EGONE)
+            snprintf(d, sizeof d, "%s", qcd_store_errmsg(s));
+        else if (rc == QCD_BUSY)
+            snprintf(d, sizeof d, "the database stays locked: a write waited %d ms",
+                     QCD_STORE_BUSY_MS_REQUEST);
+        else
+            snprintf(d, sizeof d,
+                     "the database answers reads but a write failed (read-only, full, truncated "
+                     "or an I/O error: %s)",
+                     qcd_store_errmsg(s));
+        json_t *ext = json_object();
+        json_object_set_new(ext, "database", json_string(db_state_name(rc)));
+        return qcd_http_problem_ext(rq, 503, "unhealthy", NULL, d, NULL, ext, h);
     }
     json_t *j = json_object();
     int draining = atomic_load(&api->draining);

@@ -246,6 +246,11 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                 qc_buf_free(&b);
                 if (rrc == QCD_LOST)
                     lost_lease(c->id);
+                else if (rrc != QCD_OK)
+                    qcd_log(QCD_LOG_WARN,
+                            "job %s: not released (%s): it is requeued when its lease expires or "
+                            "at the next start on this host",
+                            c->id, qcd_store_strerror(rrc));
                 else
                     qcd_log(QCD_LOG_INFO,
                             "job %s: checkpointed at %ld/%ld simulations and released for the "

@@ -186,6 +186,13 @@ enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *t
                                  const char *title, const char *detail, json_t *errors,
                                  const char *const *headers)
 {
+    return qcd_http_problem_ext(rq, status, type, title, detail, errors, NULL, headers);
+}
+
+enum MHD_Result qcd_http_problem_ext(qcd_request *rq, unsigned status, const char *type,
+                                     const char *title, const char *detail, json_t *errors,
+                                     json_t *ext, const char *const *headers)
+{
     json_t *p = json_object();
     char turi[160];
     if (type)
@@ -208,6 +215,16 @@ enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *t
     json_object_set_new(p, "instance", json_string(text));
     if (errors)
         json_object_set_new(p, "errors", errors);
+    if (ext) {
+        const char *k;
+        json_t *v;
+        json_object_foreach(ext, k, v)
+        {
+            if (!json_object_get(p, k))
+                json_object_set(p, k, v);
+        }
+        json_decref(ext);
+    }
     char *s = qcd_json_dump(p);
     json_decref(p);
     if (!s)

@@ -88,6 +88,12 @@ enum MHD_Result qcd_http_problem(qcd_request *rq, unsigned status, const char *t
                                  const char *title, const char *detail, json_t *errors,
                                  const char *const *headers);
 
+/* qcd_http_problem with extension members: every member of ext (stolen,
+ * may be NULL) is added to the problem document (RFC 9457 section 3.2). */
+enum MHD_Result qcd_http_problem_ext(qcd_request *rq, unsigned status, const char *type,
+                                     const char *title, const char *detail, json_t *errors,
+                                     json_t *ext, const char *const *headers);
+
 /* Send an open file (fd taken, closed by MHD) of size bytes. */
 enum MHD_Result qcd_http_send_fd(qcd_request *rq, unsigned status, const char *content_type, int fd,
                                  size_t size, const char *const *headers);

@@ -89,6 +89,11 @@ int qcd_store_ping(qcd_store *s, int *version)
     return s->m->ping(s, version);
 }
 
+int qcd_store_check(qcd_store *s, int write, int64_t now)
+{
+    return s->m->check(s, write, now);
+}
+
 int qcd_store_schema_latest(const qcd_store *s)
 {
     return qcd_storex_newest(s->m->migrations, *s->m->nmigrations);
@@ -281,6 +286,8 @@ const char *qcd_store_strerror(int rc)
         return "out of memory";
     case QCD_EIO:
         return "the database cannot be written (read-only, full, or an I/O error)";
+    case QCD_EGONE:
+        return "the database file was deleted or replaced since qcard opened it";
     default:
         return "unknown store error";
     }

@@ -46,7 +46,9 @@ enum {
     QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
     QCD_EDB = -2,     /* any other database error (message in qcd_store_errmsg) */
     QCD_ENOMEM = -3,
-    QCD_EIO = -4 /* storage fault: read-only, disk full, I/O error, corrupt file */
+    QCD_EIO = -4,  /* storage fault: read-only, disk full, I/O error, corrupt file */
+    QCD_EGONE = -5 /* the SQLite file (or its -wal) was deleted or replaced since it was
+                      opened: writes would land in a file nobody will open again */
 };
 
 /* error_code of a job the store failed because it kept losing its lease
@@ -110,6 +112,14 @@ const char *qcd_store_sqlite_version(void);
 
 /* The database's schema version and a trivial query: the health check. */
 int qcd_store_ping(qcd_store *s, int *version);
+
+/* The health check beyond ping: QCD_OK when the database is still the one
+ * opened (SQLite: the path and its -wal name the same files, by device and
+ * inode, else QCD_EGONE) and, with write, when it takes a write (one row of
+ * qcar_probe upserted in its own transaction: a database that can be read
+ * but not written answers QCD_EIO, or QCD_BUSY). Every write transaction of
+ * the SQLite backend makes the identity check first, too. */
+int qcd_store_check(qcd_store *s, int write, int64_t now);
 
 /* The newest schema version this binary knows for s's backend (what ping
  * reports once the migrations ran). */

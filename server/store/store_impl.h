@@ -67,6 +67,7 @@ struct qcd_store_methods {
     const char *(*errmsg)(const qcd_store *s);
     int (*quick_check)(qcd_store *s, char *err, size_t errlen);
     int (*ping)(qcd_store *s, int *version);
+    int (*check)(qcd_store *s, int write, int64_t now);
 
     int (*submit)(qcd_store *s, const char *id, const char *name, const char *request,
                   const char *spec, int64_t now, long max_queue);

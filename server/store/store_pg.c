@@ -468,6 +468,24 @@ static int pg_ping(qcd_store *b, int *version)
     return rc;
 }
 
+/* A PostgreSQL database has no file of ours to lose; the write is the check
+ * (a standby promoted read-only, a full disk: 25006, 53xxx). */
+static int pg_check(qcd_store *b, int write, int64_t now)
+{
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
+    if (!write)
+        return QCD_OK;
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    rc = tx_exec(p,
+                 "INSERT INTO qcar_probe (id, at) VALUES (1, qcd_now_ms()) "
+                 "ON CONFLICT (id) DO UPDATE SET at = excluded.at",
+                 NULL, 0, NULL);
+    return end_tx(p, rc);
+}
+
 /* ---- jobs ------------------------------------------------------------------- */
 
 #define ROW_COLS                                                                                   \
@@ -1130,6 +1148,7 @@ const qcd_store_methods qcd_storex_pg_methods = {
     .errmsg = pg_errmsg,
     .quick_check = pg_quick_check,
     .ping = pg_ping,
+    .check = pg_check,
     .submit = pg_submit,
     .get = pg_get,
     .list = pg_list,

@@ -21,13 +21,22 @@
  *   from schema/sql at build time) and applied in order past PRAGMA
  *   user_version.
  * - No read transaction is held across calls (WAL checkpoints never starve).
+ * - The file's identity: each connection records the device and inode of the
+ *   database file and of its -wal at open, and compares them with what the
+ *   path names now before every write transaction and on each health check.
+ *   A database deleted or moved away (rm q.db q.db-wal q.db-shm, mv) keeps
+ *   working through the open descriptors, and everything written after that
+ *   would be gone at the next start: such writes are refused (QCD_EGONE)
+ *   instead.
  */
 #include "store_impl.h"
 #include "qcd_util.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <sqlite3.h>
 
@@ -63,6 +72,7 @@ enum {
     ST_RESULT_GET,
     ST_COUNTS,
     ST_PING,
+    ST_PROBE,
     ST_N
 };
 
@@ -169,12 +179,24 @@ static const char *const sql_text[ST_N] = {
     [ST_RESULT_GET] = "SELECT body, etag FROM results WHERE job_id = ?1",
     [ST_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
     [ST_PING] = "PRAGMA user_version",
+    [ST_PROBE] = "INSERT INTO qcar_probe (id, at) VALUES (1, ?1) "
+                 "ON CONFLICT (id) DO UPDATE SET at = excluded.at",
 };
+
+/* What a path names: device and inode, or none (seen = 0). */
+typedef struct file_id {
+    int seen;
+    dev_t dev;
+    ino_t ino;
+} file_id;
 
 typedef struct sq_store {
     qcd_store base; /* first: the front's handle (store_impl.h) */
     sqlite3 *db;
     sqlite3_stmt *st[ST_N];
+    char *path, *wal_path; /* NULL when the path is not a plain file name */
+    file_id file, wal;     /* as opened */
+    char gone[600];        /* why the file is not the one opened; "" while it is */
 } sq_store;
 
 #define SQ(b) ((sq_store *)(b))
@@ -182,7 +204,54 @@ typedef struct sq_store {
 static const char *sq_errmsg(const qcd_store *b)
 {
     const sq_store *s = (const sq_store *)b;
+    if (s->gone[0])
+        return s->gone;
     return s->db ? sqlite3_errmsg(s->db) : "no database";
+}
+
+static file_id file_id_of(const char *path)
+{
+    struct stat st;
+    file_id id = {0, 0, 0};
+    if (path && stat(path, &st) == 0) {
+        id.seen = 1;
+        id.dev = st.st_dev;
+        id.ino = st.st_ino;
+    }
+    return id;
+}
+
+/* QCD_OK while the path and its -wal still name the files this connection
+ * opened, else QCD_EGONE (sticky: the open descriptors stay on the old
+ * files). A -wal that did not exist at open is recorded when it appears. */
+static int same_file(sq_store *s)
+{
+    if (s->gone[0])
+        return QCD_EGONE;
+    if (!s->path)
+        return QCD_OK;
+    file_id now = file_id_of(s->path);
+    const char *what = NULL;
+    if (!now.seen)
+        what = errno == ENOENT ? "was deleted or moved away" : "cannot be examined";
+    else if (now.dev != s->file.dev || now.ino != s->file.ino)
+        what = "was replaced by another file";
+    if (!what) {
+        file_id w = file_id_of(s->wal_path);
+        if (!s->wal.seen)
+            s->wal = w;
+        else if (!w.seen)
+            what = "lost its -wal file (deleted or moved away)";
+        else if (w.dev != s->wal.dev || w.ino != s->wal.ino)
+            what = "has another -wal file than the one it opened";
+    }
+    if (!what)
+        return QCD_OK;
+    snprintf(s->gone, sizeof s->gone,
+             "the database file %s %s since qcard opened it; nothing can be stored until qcard "
+             "is restarted on the right file",
+             s->path, what);
+    return QCD_EGONE;
 }
 
 /* Map an SQLite result code to a store code. */
@@ -242,9 +311,12 @@ static int simple(sq_store *s, int which)
     return q ? exec_stmt(q) : map_rc(sqlite3_errcode(s->db));
 }
 
+/* Every write transaction starts here: on the file that was opened, or not
+ * at all. */
 static int begin(sq_store *s)
 {
-    return simple(s, ST_BEGIN);
+    int rc = same_file(s);
+    return rc == QCD_OK ? simple(s, ST_BEGIN) : rc;
 }
 
 /* Commit, or roll back when rc says the transaction failed. Returns rc, or
@@ -356,6 +428,8 @@ static void sq_close(qcd_store *b)
     for (int i = 0; i < ST_N; i++)
         sqlite3_finalize(s->st[i]);
     sqlite3_close(s->db);
+    free(s->path);
+    free(s->wal_path);
     free(s);
 }
 
@@ -390,6 +464,25 @@ static qcd_store *sq_open(const char *path, int migrate, int busy_ms, char *err,
     }
     if (migrate && migrate_db(s->db, err, errlen) != 0)
         goto explain;
+    /* The identity of what was opened (a plain file name; URIs and
+     * :memory: are not checked). */
+    if (strncmp(path, "file:", 5) != 0 && strcmp(path, ":memory:") != 0 && path[0]) {
+        size_t n = strlen(path);
+        s->path = strdup(path);
+        s->wal_path = malloc(n + 5);
+        if (!s->path || !s->wal_path) {
+            snprintf(err, errlen, "out of memory");
+            goto fail;
+        }
+        memcpy(s->wal_path, path, n);
+        memcpy(s->wal_path + n, "-wal", 5);
+        s->file = file_id_of(s->path);
+        s->wal = file_id_of(s->wal_path);
+        if (!s->file.seen) {
+            free(s->path);
+            s->path = NULL;
+        }
+    }
     return &s->base;
 explain:;
     /* Say what to do about the common causes. */
@@ -458,6 +551,26 @@ static int sq_ping(qcd_store *b, int *version)
         *version = sqlite3_column_int(q, 0);
     sqlite3_reset(q);
     return rc == SQLITE_ROW ? QCD_OK : map_rc(rc);
+}
+
+static int sq_check(qcd_store *b, int write, int64_t now)
+{
+    sq_store *s = SQ(b);
+    int rc = same_file(s);
+    if (rc != QCD_OK || !write)
+        return rc;
+    /* Drop this connection's cached pages first, so that the probe reads
+     * what is on disk (a WAL truncated under it shows up here, not only in
+     * the next write that misses the cache). */
+    sqlite3_db_release_memory(s->db);
+    rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_PROBE);
+    if (!q)
+        return end_tx(s, map_rc(sqlite3_errcode(s->db)));
+    sqlite3_bind_int64(q, 1, now);
+    return end_tx(s, exec_stmt(q));
 }
 
 static char *dup_col(sqlite3_stmt *q, int col)
@@ -1149,6 +1262,7 @@ const qcd_store_methods qcd_storex_sqlite_methods = {
     .errmsg = sq_errmsg,
     .quick_check = sq_quick_check,
     .ping = sq_ping,
+    .check = sq_check,
     .submit = sq_submit,
     .get = sq_get,
     .list = sq_list,

@@ -180,12 +180,18 @@ describe('storage faults while running', () => {
         refused++;
       }
       assert.ok(refused > 0, 'no submission hit the full disk');
-      assert.equal((await c.get('/api/v1/health')).status, 200, 'reads and health still work');
+      // Reads still work; health says the database takes no writes (issue
+      // 16, item 3: it said 200). Its write probe runs once a second.
       for (const id of ids.slice(0, 3)) assert.equal((await c.get(`/api/v1/jobs/${id}/result`)).status, 200);
-      await sleep(200);
+      await sleep(1100);
+      const h = await c.get('/api/v1/health');
+      isProblem(h, 503, /unhealthy/);
+      assert.equal(h.body.database, 'unwritable', h.text);
       fs.rmSync(filler);
       const r = await c.post('/api/v1/jobs', { json: ZDT });
       assert.equal(r.status, 202, r.text);
+      await sleep(1100);
+      assert.equal((await c.get('/api/v1/health')).status, 200, 'space back: healthy again');
       ids.push(r.body.id);
       for (const id of ids) assert.equal((await waitFor(c, id, terminal)).status, 'succeeded', id);
       assert.match(d.stderr, /database or disk is full/);
