@@ -334,6 +334,9 @@ paths:
       operationId: health
       tags: [service]
       summary: Liveness and a database check.
+      description: |
+        Also served, with /metrics and nothing else, on the --health-listen listener, whose
+        connection slots clients of the main listener cannot take.
       security: []
       responses:
         '200':

@@ -1168,3 +1168,19 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
         return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
     }
 }
+
+enum MHD_Result qcd_api_handle_health(void *ctx, qcd_request *rq)
+{
+    qcd_api *api = ctx;
+    qcd_match mt;
+    qcd_api_match(rq->method, rq->url, &mt);
+    rq->route = (int)mt.route;
+    if (mt.route != QCD_ROUTE_HEALTH && mt.route != QCD_ROUTE_METRICS)
+        return qcd_http_problem(rq, 404, "not-found", NULL,
+                                "this listener (--health-listen) serves /api/v1/health and "
+                                "/metrics only",
+                                NULL, NULL);
+    if (!mt.method_ok)
+        return method_not_allowed(rq, mt.allow);
+    return mt.route == QCD_ROUTE_HEALTH ? health(api, rq) : metrics(api, rq);
+}

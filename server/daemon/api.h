@@ -48,6 +48,12 @@ void qcd_api_set_draining(qcd_api *api);
 
 enum MHD_Result qcd_api_handle(void *api, qcd_request *rq);
 
+/* The handler of the --health-listen listener: GET/HEAD /api/v1/health and
+ * /metrics only (the same answers as on the main listener, no token needed
+ * for either); anything else 404. Its own connection slots keep health
+ * probes answerable while clients hold every slot of the main one. */
+enum MHD_Result qcd_api_handle_health(void *api, qcd_request *rq);
+
 /* The route template a path belongs to, as the transport's opaque route tag
  * (qcd_http_config.classify). */
 int qcd_api_route(const char *url);

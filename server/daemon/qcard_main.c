@@ -35,10 +35,17 @@
 #include <unistd.h>
 
 typedef struct config {
-    const char *listen, *db, *web, *schema_dir, *token, *token_read, *log_level, *instance;
-    long workers, threads, max_queue, http_threads, idle_timeout, lease_seconds;
+    const char *listen, *db, *web, *schema_dir, *token, *token_read, *log_level, *instance,
+        *health_listen;
+    long workers, threads, max_queue, http_threads, idle_timeout, lease_seconds, header_timeout,
+        body_timeout;
     int schema_dir_set;
 } config;
+
+/* The --health-listen listener's connection slots (a few probes and a
+ * scraper need no more). */
+#define HEALTH_CONNECTIONS        32
+#define HEALTH_CONNECTIONS_PER_IP 16
 
 typedef enum opt_type { OPT_STR, OPT_LONG } opt_type;
 
@@ -82,6 +89,13 @@ static const option options[] = {
      "HTTP server threads (default 2)"},
     {"--idle-timeout", "QCARD_IDLE_TIMEOUT", OPT_LONG, OFF(idle_timeout), 1, 3600,
      "seconds a connection may stay idle or half-sent before it is closed (default 30)"},
+    {"--header-timeout", "QCARD_HEADER_TIMEOUT", OPT_LONG, OFF(header_timeout), 1, 3600,
+     "seconds from a request's first byte to the end of its headers (default 10)"},
+    {"--body-timeout", "QCARD_BODY_TIMEOUT", OPT_LONG, OFF(body_timeout), 1, 3600,
+     "seconds from the end of a request's headers to the end of its body (default 60)"},
+    {"--health-listen", "QCARD_HEALTH_LISTEN", OPT_STR, OFF(health_listen), 0, 0,
+     "HOST:PORT of a second listener for /api/v1/health and /metrics only, with its own "
+     "connection slots (default: none)"},
 };
 #define NOPTIONS (sizeof options / sizeof options[0])
 
@@ -134,6 +148,9 @@ static int parse_config(config *c, int argc, char **argv)
                   .max_queue = 0,
                   .http_threads = 2,
                   .idle_timeout = 30,
+                  .header_timeout = 10,
+                  .body_timeout = 60,
+                  .health_listen = NULL,
                   .instance = NULL,
                   .lease_seconds = QCD_LEASE_MS / 1000};
     for (size_t i = 0; i < NOPTIONS; i++) {
@@ -308,6 +325,8 @@ int main(int argc, char **argv)
                           .connection_limit = 256,
                           .per_ip_limit = 64,
                           .timeout_s = (unsigned)c.idle_timeout,
+                          .header_timeout_s = (unsigned)c.header_timeout,
+                          .body_timeout_s = (unsigned)c.body_timeout,
                           .connection_memory = 64 * 1024,
                           .body_cap = QCD_BODY_CAP,
                           .handler = qcd_api_handle,
@@ -322,10 +341,37 @@ int main(int argc, char **argv)
         qc_pool_free(pool);
         return 1;
     }
+    /* Health probes and scrapes get slots of their own: a client (or one
+     * address behind a proxy) holding every slot of the main listener cannot
+     * make the service look dead. */
+    qcd_http *hhttp = NULL;
+    if (c.health_listen && *c.health_listen) {
+        qcd_http_config hh = hc;
+        hh.listen = c.health_listen;
+        hh.threads = 1;
+        hh.connection_limit = HEALTH_CONNECTIONS;
+        hh.per_ip_limit = HEALTH_CONNECTIONS_PER_IP;
+        hh.handler = qcd_api_handle_health;
+        hhttp = qcd_http_start(&hh, err, sizeof err);
+        if (!hhttp) {
+            qcd_log(QCD_LOG_ERROR, "--health-listen: %s", err);
+            qcd_http_stop(http);
+            qcd_workers_stop(workers);
+            qcd_api_free(api);
+            qc_pool_free(pool);
+            return 1;
+        }
+    }
     const char *h = qcd_http_host(http);
     int v6 = strchr(h, ':') != NULL;
     printf("qcard: listening on http://%s%s%s:%d\n", v6 ? "[" : "", h, v6 ? "]" : "",
            qcd_http_port(http));
+    if (hhttp) {
+        const char *hh = qcd_http_host(hhttp);
+        int hv6 = strchr(hh, ':') != NULL;
+        printf("qcard: health on http://%s%s%s:%d\n", hv6 ? "[" : "", hh, hv6 ? "]" : "",
+               qcd_http_port(hhttp));
+    }
     fflush(stdout);
     qcd_log(QCD_LOG_INFO,
             "qcard %s: %ld worker(s), %ld compute thread(s), web %s, schema %s, token %s%s",
@@ -352,6 +398,7 @@ int main(int argc, char **argv)
     qcd_api_set_draining(api);
     qcd_http_quiesce(http);
     qcd_http_stop(http);
+    qcd_http_stop(hhttp);
     qcd_workers_stop(workers);
     qcd_api_free(api);
     qc_pool_free(pool);

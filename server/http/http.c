@@ -14,6 +14,24 @@
  *      a body past the cap is dropped and remembered;
  *   3. final call: 413 if the body grew past the cap, else the handler.
  * Per-request state is freed in the completion callback only.
+ *
+ * Request deadlines (the watchdog). Each connection gets a watch record
+ * (MHD_OPTION_NOTIFY_CONNECTION: created when MHD accepts it, its socket
+ * context, freed when MHD closes it), in one list under h->wmu:
+ *   WAIT  ready for a request (accepted, or the previous one answered). The
+ *         kernel's count of bytes received on the socket (TCP_INFO) tells
+ *         when the next request's first byte came; from then on its headers
+ *         have header_timeout_s. An idle keep-alive connection sends nothing
+ *         and stays under MHD's idle timeout alone.
+ *   BODY  headers complete (the access handler's first call): the body has
+ *         body_timeout_s.
+ *   BUSY  the whole request is in (or was answered early): no deadline; the
+ *         answer is sent under MHD's idle timeout.
+ * Every WATCH_MS the watchdog closes the read side of the late ones
+ * (shutdown(2)): MHD sees end-of-file and closes the connection itself, on
+ * its own thread. The record is removed, under the same lock, before MHD
+ * closes the descriptor (MHD calls NOTIFY_CLOSED first), so the watchdog
+ * never touches a descriptor that was closed and reused.
  */
 #include "http.h"
 #include "jsonw.h"
@@ -21,15 +39,36 @@
 #include "qcd_util.h"
 
 #include <arpa/inet.h>
+#include <errno.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <linux/tcp.h> /* struct tcp_info with tcpi_bytes_received (glibc's lacks it) */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <limits.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
+
+#define WATCH_MS 200 /* the watchdog's period: deadlines hold to within this */
+
+typedef enum watch_phase { W_WAIT, W_BODY, W_BUSY } watch_phase;
+
+typedef struct watch {
+    struct watch *prev, *next;
+    int fd;
+    watch_phase phase;
+    unsigned long long base;   /* bytes received when the connection became ready (W_WAIT) */
+    double first;              /* when the watchdog first saw a byte past base; 0 = none yet */
+    double body_since;         /* W_BODY: when the headers were complete */
+    int closed;                /* the watchdog shut it down */
+} watch;
 
 struct qcd_http {
     struct MHD_Daemon *d;
@@ -38,7 +77,143 @@ struct qcd_http {
     char host[64];
     int loopback;
     MHD_socket quiesced; /* listen socket returned by MHD_quiesce_daemon */
+    /* the watchdog */
+    pthread_mutex_t wmu;
+    pthread_cond_t wcv;
+    watch *watches; /* under wmu */
+    int wstop;      /* under wmu */
+    pthread_t wth;
+    int wstarted;
+    atomic_long slow_closed;
 };
+
+/* Bytes the kernel received on a TCP socket so far. Where the kernel cannot
+ * say (before Linux 4.1, or not TCP), ULLONG_MAX: every wait then counts as
+ * a request under way, so the header deadline runs from the moment the
+ * connection became ready instead of from the first byte. */
+static unsigned long long bytes_received(int fd)
+{
+    struct tcp_info ti;
+    socklen_t len = sizeof ti;
+    memset(&ti, 0, sizeof ti);
+    if (fd < 0 || getsockopt(fd, IPPROTO_TCP, TCP_INFO, &ti, &len) != 0 ||
+        len < offsetof(struct tcp_info, tcpi_bytes_received) + sizeof ti.tcpi_bytes_received)
+        return ULLONG_MAX;
+    return (unsigned long long)ti.tcpi_bytes_received;
+}
+
+static watch *watch_of(struct MHD_Connection *conn)
+{
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    return ci ? ci->socket_context : NULL;
+}
+
+/* Move a connection's watch to phase (from the MHD thread that serves it). */
+static void watch_set(qcd_http *h, struct MHD_Connection *conn, watch_phase phase)
+{
+    watch *w = watch_of(conn);
+    if (!w)
+        return;
+    pthread_mutex_lock(&h->wmu);
+    w->phase = phase;
+    if (phase == W_BODY)
+        w->body_since = qcd_mono();
+    if (phase == W_WAIT) {
+        w->base = bytes_received(w->fd);
+        w->first = 0;
+    }
+    pthread_mutex_unlock(&h->wmu);
+}
+
+static void notify_cb(void *cls, struct MHD_Connection *conn, void **socket_context,
+                      enum MHD_ConnectionNotificationCode toe)
+{
+    qcd_http *h = cls;
+    if (toe == MHD_CONNECTION_NOTIFY_STARTED) {
+        watch *w = calloc(1, sizeof *w);
+        if (!w)
+            return; /* unwatched: MHD's idle timeout still applies */
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+        w->fd = ci ? ci->connect_fd : -1;
+        w->phase = W_WAIT;
+        pthread_mutex_lock(&h->wmu);
+        w->next = h->watches;
+        if (h->watches)
+            h->watches->prev = w;
+        h->watches = w;
+        pthread_mutex_unlock(&h->wmu);
+        *socket_context = w;
+    } else if (toe == MHD_CONNECTION_NOTIFY_CLOSED) {
+        watch *w = *socket_context;
+        if (!w)
+            return;
+        pthread_mutex_lock(&h->wmu);
+        if (w->prev)
+            w->prev->next = w->next;
+        else
+            h->watches = w->next;
+        if (w->next)
+            w->next->prev = w->prev;
+        pthread_mutex_unlock(&h->wmu);
+        free(w);
+        *socket_context = NULL;
+    }
+}
+
+static qcd_log_limit slow_log;
+
+static void *watchdog_main(void *arg)
+{
+    qcd_http *h = arg;
+    double hdr = h->cfg.header_timeout_s, body = h->cfg.body_timeout_s;
+    pthread_mutex_lock(&h->wmu);
+    while (!h->wstop) {
+        double now = qcd_mono();
+        long closed = 0;
+        for (watch *w = h->watches; w; w = w->next) {
+            if (w->closed || w->fd < 0)
+                continue;
+            int late = 0;
+            if (w->phase == W_WAIT && hdr > 0) {
+                if (w->first == 0 && (bytes_received(w->fd) > w->base || w->base == ULLONG_MAX))
+                    w->first = now;
+                late = w->first > 0 && now - w->first > hdr;
+            } else if (w->phase == W_BODY && body > 0) {
+                late = now - w->body_since > body;
+            }
+            if (late) {
+                shutdown(w->fd, SHUT_RDWR);
+                w->closed = 1;
+                closed++;
+            }
+        }
+        if (closed) {
+            atomic_fetch_add(&h->slow_closed, closed);
+            long skipped = 0;
+            if (qcd_log_limit_pass(&slow_log, 10000, &skipped))
+                qcd_log(QCD_LOG_WARN,
+                        "closed %ld connection(s) whose request did not arrive in time (headers "
+                        "%u s after their first byte, body %u s after the headers)%s",
+                        closed + skipped, h->cfg.header_timeout_s, h->cfg.body_timeout_s,
+                        skipped ? " in the last 10 s" : "");
+        }
+        struct timespec until;
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += WATCH_MS * 1000000L;
+        until.tv_sec += until.tv_nsec / 1000000000L;
+        until.tv_nsec %= 1000000000L;
+        pthread_cond_timedwait(&h->wcv, &h->wmu, &until);
+    }
+    pthread_mutex_unlock(&h->wmu);
+    return NULL;
+}
+
+long qcd_http_slow_closed(const qcd_http *h)
+{
+    return h ? atomic_load(&((qcd_http *)h)->slow_closed) : 0;
+}
 
 typedef struct req_state {
     char *buf;
@@ -305,6 +480,7 @@ static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const c
     if (!st->begun) {
         st->begun = 1;
         rq.started = st->started;
+        watch_set(h, conn, W_BODY); /* the headers are in: the body's deadline runs */
         if (st->url_too_long) {
             st->answered = 1;
             char d[128];
@@ -383,6 +559,7 @@ static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const c
         st->buf[st->len] = '\0';
         return MHD_YES;
     }
+    watch_set(h, conn, W_BUSY);
     if (st->too_big) {
         char d[128];
         snprintf(d, sizeof d, "the request body is larger than the limit of %zu bytes",
@@ -392,15 +569,15 @@ static enum MHD_Result access_cb(void *cls, struct MHD_Connection *conn, const c
     rq.body = st->buf ? st->buf : "";
     rq.body_len = st->len;
     rq.has_body = st->has_body;
+    watch_set(h, conn, W_BUSY);
     return h->cfg.handler(h->cfg.ctx, &rq);
 }
 
 static void completed_cb(void *cls, struct MHD_Connection *conn, void **con_cls,
                          enum MHD_RequestTerminationCode toe)
 {
-    (void)cls;
-    (void)conn;
     (void)toe;
+    watch_set(cls, conn, W_WAIT); /* ready for the next request on this connection */
     req_state *st = *con_cls;
     if (st && ((uintptr_t)st & URI_TAG) == 0) { /* not just uri_cb's flags */
         free(st->buf);
@@ -416,12 +593,38 @@ static void
 mhd_log(void *cls, const char *fmt, va_list ap)
 {
     (void)cls;
+    /* Some of MHD's messages come once per refused connection ("Server
+     * reached per-IP limit"): a client could fill the log at will. At most
+     * one line per message kind (its format string) every 10 s, with the
+     * count of those held back. */
+    static struct {
+        _Atomic(const char *) fmt;
+        qcd_log_limit limit;
+    } kinds[32];
+    qcd_log_limit *lim = NULL;
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0] && !lim; i++) {
+        const char *k = atomic_load(&kinds[i].fmt);
+        if (k == fmt)
+            lim = &kinds[i].limit;
+        else if (!k) {
+            const char *expect = NULL;
+            if (atomic_compare_exchange_strong(&kinds[i].fmt, &expect, fmt) || expect == fmt)
+                lim = &kinds[i].limit;
+        }
+    }
+    long skipped = 0;
+    if (lim && !qcd_log_limit_pass(lim, 10000, &skipped))
+        return;
     char msg[512];
     vsnprintf(msg, sizeof msg, fmt, ap);
     size_t n = strlen(msg);
     while (n > 0 && (msg[n - 1] == '\n' || msg[n - 1] == '\r'))
         msg[--n] = '\0';
-    qcd_log(QCD_LOG_WARN, "libmicrohttpd: %s", msg);
+    if (skipped)
+        qcd_log(QCD_LOG_WARN, "libmicrohttpd: %s (and %ld more like it in the last 10 s)", msg,
+                skipped);
+    else
+        qcd_log(QCD_LOG_WARN, "libmicrohttpd: %s", msg);
 }
 
 /* Split "host:port" / "[v6]:port" and resolve it (numeric or a name). */
@@ -483,6 +686,9 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
         free(h);
         return NULL;
     }
+    pthread_mutex_init(&h->wmu, NULL);
+    pthread_cond_init(&h->wcv, NULL);
+    atomic_init(&h->slow_closed, 0);
     unsigned flags =
         MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC | MHD_USE_ERROR_LOG;
     if (ss.ss_family == AF_INET6)
@@ -494,13 +700,19 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
         MHD_OPTION_PER_IP_CONNECTION_LIMIT, cfg->per_ip_limit, MHD_OPTION_CONNECTION_TIMEOUT,
         cfg->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT, cfg->connection_memory,
         MHD_OPTION_STRICT_FOR_CLIENT, (int)1, MHD_OPTION_NOTIFY_COMPLETED, &completed_cb, (void *)h,
-        MHD_OPTION_URI_LOG_CALLBACK, &uri_cb, (void *)h, MHD_OPTION_END);
+        MHD_OPTION_NOTIFY_CONNECTION, &notify_cb, (void *)h, MHD_OPTION_URI_LOG_CALLBACK, &uri_cb,
+        (void *)h, MHD_OPTION_END);
     if (!h->d) {
         snprintf(err, errlen, "cannot listen on %s (in use, or not an address of this host)",
                  cfg->listen);
+        pthread_cond_destroy(&h->wcv);
+        pthread_mutex_destroy(&h->wmu);
         free(h);
         return NULL;
     }
+    if ((cfg->header_timeout_s || cfg->body_timeout_s) &&
+        pthread_create(&h->wth, NULL, watchdog_main, h) == 0)
+        h->wstarted = 1;
     const union MHD_DaemonInfo *info = MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
     h->port = info ? info->port : 0;
     if (ss.ss_family == AF_INET6) {
@@ -540,8 +752,17 @@ void qcd_http_stop(qcd_http *h)
 {
     if (!h)
         return;
+    if (h->wstarted) {
+        pthread_mutex_lock(&h->wmu);
+        h->wstop = 1;
+        pthread_cond_signal(&h->wcv);
+        pthread_mutex_unlock(&h->wmu);
+        pthread_join(h->wth, NULL);
+    }
     if (h->d)
-        MHD_stop_daemon(h->d);
+        MHD_stop_daemon(h->d); /* frees every watch (NOTIFY_CLOSED) */
+    pthread_cond_destroy(&h->wcv);
+    pthread_mutex_destroy(&h->wmu);
     if (h->quiesced != MHD_INVALID_SOCKET)
         close(h->quiesced); /* only after MHD_stop_daemon (microhttpd.h) */
     free(h);

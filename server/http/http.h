@@ -3,7 +3,13 @@
  *
  * qcd_http_start() runs MHD with its own epoll thread pool and every limit
  * set explicitly (connections, per-IP connections, timeout, per-connection
- * memory, request body cap). The layer reads the request body (answering 413
+ * memory, request body cap), plus what MHD 0.9.75 lacks: a bound on the
+ * time a request may take to arrive. MHD's timeout is an idle timeout,
+ * restarted by every byte, so a client that trickles one header byte just
+ * under it holds its connection (and a per-address slot) for ever; a
+ * watchdog thread closes a connection whose request headers are not complete
+ * header_timeout_s after their first byte came, or whose body is not
+ * complete body_timeout_s after the headers. The layer reads the request body (answering 413
  * before reading when Content-Length is past the cap, or after draining a
  * chunked body that grows past it, and 400 on malformed framing), then calls
  * the handler once per request with the whole body. The handler answers with
@@ -44,7 +50,9 @@ typedef struct qcd_http_config {
     int threads;        /* MHD thread pool size */
     unsigned connection_limit;
     unsigned per_ip_limit;
-    unsigned timeout_s;
+    unsigned timeout_s;        /* idle (MHD's connection timeout) */
+    unsigned header_timeout_s; /* first byte of a request -> end of its headers; 0 = none */
+    unsigned body_timeout_s;   /* end of the headers -> end of the body; 0 = none */
     size_t connection_memory;
     size_t body_cap;
     qcd_http_handler handler;
@@ -65,6 +73,9 @@ int qcd_http_port(const qcd_http *h);
 const char *qcd_http_host(const qcd_http *h);
 /* Non-zero when the bound address is a loopback one (127.0.0.0/8, ::1). */
 int qcd_http_loopback(const qcd_http *h);
+/* Connections closed so far because their request came too slowly (the
+ * header or body deadline). */
+long qcd_http_slow_closed(const qcd_http *h);
 /* Stop accepting new connections (in-flight requests finish). */
 void qcd_http_quiesce(qcd_http *h);
 /* Stop MHD (joins its threads) and free. NULL is fine. */
