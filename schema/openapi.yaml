@@ -15,7 +15,8 @@ info:
     - 400: a malformed request (JSON syntax, duplicate keys, bad query parameters or cursor) or a
       document that breaks the job schema (unknown field, wrong type, out of range): then
       `errors` lists every problem with its JSON pointer;
-      413: body over 1 MiB (answered before reading it when Content-Length says so);
+      413: body over 1 MiB (answered before reading it when Content-Length says so), or a
+      job whose stored form (request + normalised spec) would pass 2 MiB (job-too-large);
       415: a body that is not `application/json`; 405 carries `Allow`;
       409: the job's status does not allow the operation; 429: `--max-queue` reached;
       503: database busy, its storage unavailable (read-only, full or damaged:
@@ -523,7 +524,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     TooLarge:
-      description: The request body is larger than 1 MiB.
+      description: The request body is larger than 1 MiB (body-too-large), or the job's stored form would be larger than 2 MiB (job-too-large).
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -533,7 +534,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     QueueFull:
-      description: --max-queue jobs are queued already.
+      description: --max-queue jobs (1000 by default) are queued already.
       headers:
         Retry-After: {schema: {type: integer}}
       content:

@@ -471,6 +471,17 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         free(spec);
         return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
     }
+    size_t stored = strlen(request) + strlen(spec);
+    if (stored > QCD_JOB_STORED_MAX) {
+        free(request);
+        free(spec);
+        char d[200];
+        snprintf(d, sizeof d,
+                 "the job would take %zu bytes to store (the request and its normalised spec); "
+                 "the limit is %d",
+                 stored, QCD_JOB_STORED_MAX);
+        return qcd_http_problem(rq, 413, "job-too-large", NULL, d, NULL, NULL);
+    }
     qcd_store *s = thread_store(api);
     if (!s) {
         free(request);

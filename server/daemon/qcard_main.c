@@ -38,7 +38,7 @@ typedef struct config {
     const char *listen, *db, *web, *schema_dir, *token, *token_read, *log_level, *instance,
         *health_listen;
     long workers, threads, max_queue, http_threads, idle_timeout, lease_seconds, header_timeout,
-        body_timeout;
+        body_timeout, retain_finished;
     int schema_dir_set;
 } config;
 
@@ -82,7 +82,10 @@ static const option options[] = {
     {"--token-read", "QCARD_TOKEN_READ", OPT_STR, OFF(token_read), 0, 0,
      "also require a token (this one or --token) for reads but health and the contracts"},
     {"--max-queue", "QCARD_MAX_QUEUE", OPT_LONG, OFF(max_queue), 0, 100000000,
-     "refuse submissions (429) when this many jobs are queued (default 0 = no limit)"},
+     "refuse submissions (429) when this many jobs are queued (default 1000; 0 = no limit)"},
+    {"--retain-finished", "QCARD_RETAIN_FINISHED", OPT_LONG, OFF(retain_finished), 0, 1000000000,
+     "keep only this many finished jobs, newest first, with their results and events; older "
+     "ones are deleted (default 0 = keep every one)"},
     {"--log-level", "QCARD_LOG_LEVEL", OPT_STR, OFF(log_level), 0, 0,
      "error, warn, info (default) or debug (one line per request)"},
     {"--http-threads", "QCARD_HTTP_THREADS", OPT_LONG, OFF(http_threads), 1, 64,
@@ -145,7 +148,8 @@ static int parse_config(config *c, int argc, char **argv)
                   .log_level = "info",
                   .workers = 1,
                   .threads = 0,
-                  .max_queue = 0,
+                  .max_queue = QCD_MAX_QUEUE_DEFAULT,
+                  .retain_finished = 0,
                   .http_threads = 2,
                   .idle_timeout = 30,
                   .header_timeout = 10,
@@ -296,6 +300,7 @@ int main(int argc, char **argv)
                              .instance = instance,
                              .lease_ms = c.lease_seconds * 1000,
                              .workers = (int)c.workers,
+                             .retain_finished = c.retain_finished,
                              .pool = pool};
     qcd_workers *workers = qcd_workers_start(&wc, err, sizeof err);
     if (!workers) {

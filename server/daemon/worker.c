@@ -410,6 +410,17 @@ static void *keeper_main(void *arg)
                 if (rq)
                     qcd_workers_wake(w);
             }
+            /* Retention: a bounded batch per tick, so that a large backlog
+             * (a first start with --retain-finished) never holds the write
+             * lock for long. */
+            int pruned = 0;
+            if (w->cfg.retain_finished > 0 &&
+                qcd_store_prune(st, w->cfg.retain_finished, QCD_PRUNE_BATCH, &pruned) == QCD_OK &&
+                pruned > 0)
+                qcd_log(QCD_LOG_INFO,
+                        "retention: deleted %d finished job(s) past the newest %ld "
+                        "(--retain-finished)",
+                        pruned, w->cfg.retain_finished);
             next_reap = now + (w->cfg.lease_ms < QCD_REAP_MS ? w->cfg.lease_ms : QCD_REAP_MS);
         }
         struct timespec until;

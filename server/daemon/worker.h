@@ -34,6 +34,7 @@
 #define QCD_REAP_MS      5000  /* reaper period */
 #define QCD_PROGRESS_S   1.0   /* progress stored at most this often */
 #define QCD_CHECKPOINT_S 2.0   /* checkpoint at most this often (and at phase changes) */
+#define QCD_PRUNE_BATCH  500   /* finished jobs deleted per reaper tick at most (--retain-finished) */
 #define QCD_MAX_ATTEMPTS 5     /* claims in a row without progress before the reaper fails a job */
 
 typedef struct qcd_workers qcd_workers;
@@ -44,7 +45,8 @@ typedef struct qcd_workers_config {
     const char *instance; /* lease owners are "INSTANCE/wN"; NULL = "host:pid" */
     long lease_ms;        /* lease length; 0 = QCD_LEASE_MS; at least QCD_LEASE_MIN_MS */
     int workers;
-    qc_pool *pool; /* borrowed; outlives the workers */
+    long retain_finished; /* > 0: the reaper deletes finished jobs past this many (newest kept) */
+    qc_pool *pool;        /* borrowed; outlives the workers */
 } qcd_workers_config;
 
 /* Requeue this host's orphans, then start the threads. NULL + err on failure. */

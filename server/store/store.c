@@ -203,6 +203,14 @@ int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int m
     return s->m->requeue_orphans(s, host, now, max_attempts, requeued);
 }
 
+int qcd_store_prune(qcd_store *s, long keep, int max_delete, int *deleted)
+{
+    *deleted = 0;
+    if (keep < 0 || max_delete <= 0)
+        return QCD_OK;
+    return s->m->prune(s, keep, max_delete, deleted);
+}
+
 int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64])
 {
     *body = NULL;

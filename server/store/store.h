@@ -250,6 +250,11 @@ int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, const int64_t *k
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
                               int *requeued);
 
+/* Retention: delete the finished jobs (succeeded, failed, cancelled) past
+ * the `keep` most recently finished, at most max_delete of them per call,
+ * with their results, checkpoints and events. *deleted counts them. */
+int qcd_store_prune(qcd_store *s, long keep, int max_delete, int *deleted);
+
 /* The stored result: *body malloc'd (free()), etag copied into etag[64]. */
 int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64]);
 

@@ -98,6 +98,7 @@ struct qcd_store_methods {
     int (*requeue_orphans)(qcd_store *s, const char *host, int64_t now, int max_attempts,
                            int *requeued);
 
+    int (*prune)(qcd_store *s, long keep, int max_delete, int *deleted);
     int (*result)(qcd_store *s, const char *id, char **body, size_t *len, char etag[64]);
     int (*counts)(qcd_store *s, long counts[QCD_NSTATUS]);
 };

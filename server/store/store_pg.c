@@ -1123,6 +1123,32 @@ static int pg_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
     return rc;
 }
 
+static int pg_prune(qcd_store *b, long keep, int max_delete, int *deleted)
+{
+    pg_store *p = PG(b);
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_i64(&q, keep);
+    p_i64(&q, max_delete);
+    PGresult *r;
+    rc = tx_exec(p,
+                 "DELETE FROM jobs WHERE id IN (SELECT id FROM jobs "
+                 "WHERE status IN ('succeeded', 'failed', 'cancelled') "
+                 "ORDER BY finished_at DESC, id DESC OFFSET $1 LIMIT $2 FOR UPDATE SKIP LOCKED)",
+                 &q, 0, &r);
+    int n = 0;
+    if (rc == QCD_OK) {
+        n = (int)affected(r);
+        PQclear(r);
+    }
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK)
+        *deleted = n;
+    return rc;
+}
+
 static int pg_counts(qcd_store *b, long counts[QCD_NSTATUS])
 {
     pg_store *p = PG(b);
@@ -1164,6 +1190,7 @@ const qcd_store_methods qcd_storex_pg_methods = {
     .release = pg_release,
     .reap = pg_reap,
     .requeue_orphans = pg_requeue_orphans,
+    .prune = pg_prune,
     .result = pg_result,
     .counts = pg_counts,
 };

@@ -73,6 +73,7 @@ enum {
     ST_COUNTS,
     ST_PING,
     ST_PROBE,
+    ST_PRUNE,
     ST_N
 };
 
@@ -179,6 +180,9 @@ static const char *const sql_text[ST_N] = {
     [ST_RESULT_GET] = "SELECT body, etag FROM results WHERE job_id = ?1",
     [ST_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
     [ST_PING] = "PRAGMA user_version",
+    [ST_PRUNE] = "DELETE FROM jobs WHERE id IN (SELECT id FROM jobs "
+                 "WHERE status IN ('succeeded', 'failed', 'cancelled') "
+                 "ORDER BY finished_at DESC, id DESC LIMIT ?2 OFFSET ?1)",
     [ST_PROBE] = "INSERT INTO qcar_probe (id, at) VALUES (1, ?1) "
                  "ON CONFLICT (id) DO UPDATE SET at = excluded.at",
 };
@@ -1206,6 +1210,25 @@ static int sq_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
     return rc;
 }
 
+static int sq_prune(qcd_store *b, long keep, int max_delete, int *deleted)
+{
+    sq_store *s = SQ(b);
+    int rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_PRUNE);
+    if (!q)
+        return end_tx(s, QCD_EDB);
+    sqlite3_bind_int64(q, 1, keep);
+    sqlite3_bind_int(q, 2, max_delete);
+    rc = exec_stmt(q);
+    int n = rc == QCD_OK ? sqlite3_changes(s->db) : 0;
+    rc = end_tx(s, rc);
+    if (rc == QCD_OK)
+        *deleted = n;
+    return rc;
+}
+
 static int sq_result(qcd_store *b, const char *id, char **body, size_t *len, char etag[64])
 {
     sq_store *s = SQ(b);
@@ -1278,6 +1301,7 @@ const qcd_store_methods qcd_storex_sqlite_methods = {
     .release = sq_release,
     .reap = sq_reap,
     .requeue_orphans = sq_requeue_orphans,
+    .prune = sq_prune,
     .result = sq_result,
     .counts = sq_counts,
 };

@@ -510,6 +510,39 @@ static void test_reap_progress(void)
     qcd_store_close(s);
 }
 
+/* Retention: the finished jobs past the newest `keep` go, queued and
+ * running ones never. */
+static void test_prune(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[6][33];
+    submit_n(s, 6, 7000000, ids);
+    for (int i = 0; i < 5; i++) {
+        qcd_claim c;
+        qcd_store_claim(s, "testhost:1/w0", 7100000 + i * 1000, 30000, &c);
+        if (i == 4) { /* the fifth stays running */
+            qcd_claim_clear(&c);
+            break;
+        }
+        if (B.db_clock)
+            nap(5); /* distinct finished_at on the database clock */
+        qcd_store_finish(s, c.id, c.token, 7100500 + i * 1000, NULL, 0.1, "{}", 2, "\"e\"");
+        qcd_claim_clear(&c);
+    }
+    int n = -1;
+    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 2, "prune: 2 of 4 finished deleted (%d)",
+           n);
+    qcd_job_row r;
+    for (int i = 0; i < 6; i++) {
+        int rc = qcd_store_get(s, ids[i], 0, &r);
+        bcheck((i < 2) == (rc == QCD_NOTFOUND), "prune: job %d %s", i, i < 2 ? "gone" : "kept");
+        qcd_job_row_clear(&r);
+    }
+    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 0, "prune again: nothing (%d)", n);
+    qcd_store_close(s);
+}
+
 static void test_orphans(void)
 {
     wipe();
@@ -631,6 +664,7 @@ static void contract(void)
     test_queue_protocol();
     test_fail_and_reap();
     test_reap_progress();
+    test_prune();
     test_orphans();
     test_concurrent_claims();
 }
