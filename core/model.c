@@ -23,8 +23,13 @@
 
 int qc_model_init(qc_model *m, const qc_job *job, qc_error *err)
 {
+    return qc_model_init_exec(m, job, NULL, err);
+}
+
+int qc_model_init_exec(qc_model *m, const qc_job *job, const qc_exec *exec, qc_error *err)
+{
     memset(m, 0, sizeof *m);
-    int rc = qc_road_build(job, &m->road, err);
+    int rc = qc_road_build_exec(job, exec, &m->road, err);
     if (rc != QC_OK)
         return rc;
     m->nsteps = m->road.nsteps;

@@ -50,6 +50,9 @@ typedef struct qc_history {
 } qc_history;
 
 int qc_model_init(qc_model *m, const qc_job *job, qc_error *err);
+/* qc_model_init whose road build polls exec's cancel callback
+ * (qc_road_build_exec): QC_ECANCELLED, with *m empty, when it fired. */
+int qc_model_init_exec(qc_model *m, const qc_job *job, const qc_exec *exec, qc_error *err);
 void qc_model_free(qc_model *m);
 
 /* Static offset s of the working space for x (0 for "equilibrium"). */

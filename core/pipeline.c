@@ -415,7 +415,7 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
                            QC_MAX_MC_SAMPLES, QC_MAX_BINS);
         }
         p->z_r = qc_normal_ppf(job->reliability);
-        int rc = qc_model_init(&p->model, &p->job, err);
+        int rc = qc_model_init_exec(&p->model, &p->job, exec, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;

@@ -48,13 +48,17 @@ void qc_road_synthesise(const qc_road_spec *s, qc_road_line *lines)
  * over a block is independent work the compiler can vectorise. */
 #define LB 8
 
-static void lines_to_signal(const qc_road_line *lines, size_t m, double v, double dt, long nsteps,
-                            double *xi, double *xidot)
+/* QC_OK, or QC_ECANCELLED when exec's cancel callback fired (polled once per
+ * block of LB lines; the sum is then incomplete). */
+static int lines_to_signal(const qc_road_line *lines, size_t m, double v, double dt, long nsteps,
+                           double *xi, double *xidot, const qc_exec *exec)
 {
     long npts = nsteps + 1;
     memset(xi, 0, (size_t)npts * sizeof *xi);
     memset(xidot, 0, (size_t)npts * sizeof *xidot);
     for (size_t i0 = 0; i0 < m; i0 += LB) {
+        if (qc_exec_cancelled(exec))
+            return QC_ECANCELLED;
         double a[LB], aom[LB], om[LB], ph[LB], cr[LB], sr[LB], s[LB], c[LB];
         for (int l = 0; l < LB; l++) {
             size_t i = i0 + (size_t)l < m ? i0 + (size_t)l : m - 1;
@@ -86,6 +90,7 @@ static void lines_to_signal(const qc_road_line *lines, size_t m, double v, doubl
             }
         }
     }
+    return QC_OK;
 }
 
 static void profile_to_signal(const qc_road_spec *s, double dt, long nsteps, double *xi,
@@ -114,6 +119,11 @@ static void profile_to_signal(const qc_road_spec *s, double dt, long nsteps, dou
 
 int qc_road_build(const qc_job *job, qc_road *road, qc_error *err)
 {
+    return qc_road_build_exec(job, NULL, road, err);
+}
+
+int qc_road_build_exec(const qc_job *job, const qc_exec *exec, qc_road *road, qc_error *err)
+{
     const qc_road_spec *s = &job->road;
     memset(road, 0, sizeof *road);
     long nsteps = qc_job_steps(job);
@@ -137,7 +147,11 @@ int qc_road_build(const qc_job *job, qc_road *road, qc_error *err)
         }
         profile_to_signal(s, road->dt, nsteps, road->xi, road->xidot);
     } else if (s->lines) {
-        lines_to_signal(s->lines, s->nlines, s->speed, road->dt, nsteps, road->xi, road->xidot);
+        if (lines_to_signal(s->lines, s->nlines, s->speed, road->dt, nsteps, road->xi, road->xidot,
+                            exec) != QC_OK) {
+            qc_road_free(road);
+            return qc_fail(err, QC_ECANCELLED, NULL, "cancelled while building the road");
+        }
     } else {
         if (s->psd.lines < 1 || s->psd.lines > QC_MAX_LINES) {
             qc_road_free(road);
@@ -149,9 +163,13 @@ int qc_road_build(const qc_job *job, qc_road *road, qc_error *err)
             return qc_fail(err, QC_ENOMEM, NULL, "no memory for the road lines");
         }
         qc_road_synthesise(s, lines);
-        lines_to_signal(lines, (size_t)s->psd.lines, s->speed, road->dt, nsteps, road->xi,
-                        road->xidot);
+        int rc = lines_to_signal(lines, (size_t)s->psd.lines, s->speed, road->dt, nsteps,
+                                 road->xi, road->xidot, exec);
         free(lines);
+        if (rc != QC_OK) {
+            qc_road_free(road);
+            return qc_fail(err, QC_ECANCELLED, NULL, "cancelled while building the road");
+        }
     }
     for (long k = 0; k <= nsteps; k++) {
         if (!isfinite(road->xi[k]) || !isfinite(road->xidot[k])) {

@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 
+#include "exec.h"
 #include "job.h"
 #include "qc_error.h"
 
@@ -31,6 +32,13 @@ void qc_road_synthesise(const qc_road_spec *spec, qc_road_line *lines);
  * or synthesised lines, in that order of precedence). On success *road owns
  * its arrays (qc_road_free). QC_EINVAL / QC_ELIMIT / QC_ENOMEM on failure. */
 int qc_road_build(const qc_job *job, qc_road *road, qc_error *err);
+
+/* qc_road_build that can be interrupted: exec's cancel callback (exec.h;
+ * exec may be NULL, and only its cancel callback is used) is polled between
+ * blocks of 8 spectral lines, every ~1.6 million sine updates at the largest
+ * road (a 20,000-line, 200,000-step road takes seconds). QC_ECANCELLED when
+ * it fired, with *road empty. */
+int qc_road_build_exec(const qc_job *job, const qc_exec *exec, qc_road *road, qc_error *err);
 
 void qc_road_free(qc_road *road);
 

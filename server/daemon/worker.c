@@ -136,6 +136,39 @@ static void lost_lease(const char *id)
     qcd_metrics_lease_lost();
 }
 
+/* The job's setup (qc_pipeline_create or _load: the road is built there)
+ * answered QC_ECANCELLED: a cancel, shutdown, or a lost lease came first.
+ * Shutdown releases the job with its stored checkpoint (if any) kept. */
+static void setup_interrupted(slot *s, qcd_store *st, const qcd_claim *c, double run)
+{
+    int rc;
+    if (atomic_load(&s->lost)) {
+        lost_lease(c->id);
+    } else if (atomic_load(&s->cancel)) {
+        RETRY_BUSY(rc, qcd_store_mark_cancelled(st, c->id, c->token, qcd_now_ms(), run));
+        if (rc == QCD_LOST)
+            lost_lease(c->id);
+        else if (rc == QCD_OK) {
+            qcd_metrics_job_finished(QCD_CANCELLED, run);
+            qcd_log(QCD_LOG_INFO, "job %s: cancelled while its road was being built", c->id);
+        }
+    } else {
+        /* The progress as stored (a resumed job keeps its checkpoint's). */
+        qcd_job_row row;
+        int have = qcd_store_get(st, c->id, 0, &row) == QCD_OK;
+        RETRY_BUSY(rc, qcd_store_release(st, c->id, c->token, qcd_now_ms(),
+                                         have ? &row.progress : NULL, run, NULL, 0));
+        if (have)
+            qcd_job_row_clear(&row);
+        if (rc == QCD_LOST)
+            lost_lease(c->id);
+        else
+            qcd_log(rc == QCD_OK ? QCD_LOG_INFO : QCD_LOG_WARN,
+                    "job %s: interrupted while its road was being built; %s", c->id,
+                    rc == QCD_OK ? "released for the next start" : qcd_store_strerror(rc));
+    }
+}
+
 /* Run one claimed job to an end (or to a release at shutdown). */
 static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
 {
@@ -158,16 +191,26 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
     void *ck = NULL;
     size_t cklen = 0;
     int resumed = 0;
+    int brc = QC_OK; /* the setup's answer (the road is built there: it can take seconds) */
     if (qcd_store_checkpoint(st, c->id, &ck, &cklen) == QCD_OK) {
-        if (qc_pipeline_load(&job, &ex, ck, cklen, &p, &err) == QC_OK)
+        brc = qc_pipeline_load(&job, &ex, ck, cklen, &p, &err);
+        if (brc == QC_OK)
             resumed = 1;
-        else
+        else if (brc != QC_ECANCELLED)
             qcd_log(QCD_LOG_WARN, "job %s: checkpoint unusable (%s); starting over", c->id,
                     err.message);
         free(ck);
     }
     double run0 = c->run_seconds, t0 = qcd_mono();
-    if (!p && qc_pipeline_create(&job, &ex, &p, &err) != QC_OK) {
+    if (!p && brc != QC_ECANCELLED)
+        brc = qc_pipeline_create(&job, &ex, &p, &err);
+    if (brc == QC_ECANCELLED) {
+        /* Interrupted while building the road, before any step: nothing was
+         * computed that a checkpoint could keep. */
+        setup_interrupted(s, st, c, run0);
+        goto out;
+    }
+    if (!p) {
         RETRY_BUSY(wrc,
                    qcd_store_fail(st, c->id, c->token, qcd_now_ms(), err.code, err.message, 0));
         qcd_metrics_job_finished(QCD_FAILED, 0);

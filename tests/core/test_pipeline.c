@@ -170,10 +170,21 @@ static void test_checkpoints(const qc_job *job)
     qc_buf_free(&b);
     qc_job_clear(&other);
 
+    /* Cancel while the road is built (before the first step): create
+     * answers QC_ECANCELLED and leaves nothing behind. */
+    {
+        cancel_ctx cc = {0, 1};
+        qc_exec cex = qc_pool_exec(pool, cancel_cb, &cc);
+        qc_pipeline *c = NULL;
+        int rc = qc_pipeline_create(job, &cex, &c, &err);
+        check(rc == QC_ECANCELLED && c == NULL && cc.calls >= 1,
+              "a cancel during the road build: create answers QC_ECANCELLED (%d)", rc);
+    }
+
     /* Cancel inside a step: QC_ECANCELLED, state unchanged, then resume. */
     int cancelled_ok = 1;
     for (int fire = 1; fire <= 3; fire++) {
-        cancel_ctx cc = {0, fire};
+        cancel_ctx cc = {0, 1 << 30}; /* not during create: the road build polls it too */
         qc_exec cex = qc_pool_exec(pool, cancel_cb, &cc);
         qc_pipeline_create(job, &cex, &p, &err);
         int rc;
