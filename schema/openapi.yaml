@@ -58,7 +58,22 @@ paths:
       operationId: submitJob
       tags: [jobs]
       summary: Validate, store and enqueue a job.
+      description: |
+        With `Idempotency-Key`, a submission that is sent again (its 202 was lost) answers the
+        job the first one created instead of creating a second: same key and the same job
+        document (compared by its normalised spec, so `{}` and `{"seed": 1}` are the same)
+        within 24 hours of the first use give 202 with that job, its `Location` and
+        `Idempotent-Replayed: true`, even when the queue is full; the same key with another
+        document is 422 idempotency-key-reused, and nothing is created. Keys are global (not
+        per client): use a random one (a UUID) per job. Deleting the job frees its key; after
+        24 hours the key names nothing and its next use creates a new job.
       security: [{}, {bearer: []}]
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          required: false
+          description: 1 to 255 visible ASCII characters (0x21-0x7E); anything else is 400 bad-idempotency-key.
+          schema: {type: string, minLength: 1, maxLength: 255, pattern: '^[!-~]+$'}
       requestBody:
         required: true
         content:
@@ -78,13 +93,16 @@ paths:
                   monte_carlo: {samples: 200}
       responses:
         '202':
-          description: Accepted and queued. `Location` is the job's status URL.
+          description: Accepted and queued (or, with a replayed Idempotency-Key, the job the first submission created, in its current state). `Location` is the job's status URL.
           headers:
             Location:
               schema: {type: string}
               description: /api/v1/jobs/{id}
             Retry-After:
               schema: {type: integer}
+            Idempotent-Replayed:
+              schema: {type: string, enum: ['true']}
+              description: present when the Idempotency-Key named an existing job
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
@@ -92,6 +110,11 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422':
+          description: The Idempotency-Key was used in the last 24 hours for another job document (idempotency-key-reused).
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
         '429': {$ref: '#/components/responses/QueueFull'}
         '503': {$ref: '#/components/responses/Unavailable'}
         '403': {$ref: '#/components/responses/Forbidden'}

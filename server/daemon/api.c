@@ -437,9 +437,51 @@ static enum MHD_Result unauthorized(qcd_request *rq, int status)
 
 /* ---- handlers ----------------------------------------------------------- */
 
+/* Idempotency-Key: 1-QCD_IDEMPOTENCY_KEY_MAX visible ASCII characters. */
+#define QCD_IDEMPOTENCY_KEY_MAX 255
+
+static int valid_idempotency_key(const char *k)
+{
+    size_t n = 0;
+    for (; k[n]; n++)
+        if ((unsigned char)k[n] < 0x21 || (unsigned char)k[n] > 0x7e)
+            return 0;
+    return n >= 1 && n <= QCD_IDEMPOTENCY_KEY_MAX;
+}
+
+/* The answer to a submission: 202 with the job resource and its Location
+ * (replayed: the job an earlier submission with the same Idempotency-Key
+ * created). */
+static enum MHD_Result accepted(qcd_api *api, qcd_request *rq, qcd_store *s, const char *id,
+                                int replayed)
+{
+    qcd_job_row row;
+    int rc = qcd_store_get(s, id, 1, &row);
+    /* Wake a runner after reading the row back: the 202 shows the job as
+     * submitted, not already claimed. */
+    if (!replayed)
+        qcd_workers_wake(api->cfg.workers);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    char loc[64];
+    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
+    const char *h[] = {"Location", loc, "Retry-After", "1",
+                       replayed ? "Idempotent-Replayed" : NULL, "true", ARRAY_END};
+    json_t *j = job_json(&row, 1);
+    qcd_job_row_clear(&row);
+    return qcd_http_send_json(rq, 202, j, h);
+}
+
 static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
 {
     enum MHD_Result ret;
+    const char *key = qcd_http_header(rq, "Idempotency-Key");
+    if (key && !valid_idempotency_key(key)) {
+        char d[160];
+        snprintf(d, sizeof d, "Idempotency-Key must be 1 to %d visible ASCII characters",
+                 QCD_IDEMPOTENCY_KEY_MAX);
+        return qcd_http_problem(rq, 400, "bad-idempotency-key", NULL, d, NULL, NULL);
+    }
     json_t *doc = parse_body(rq, &ret);
     if (!doc)
         return ret;
@@ -495,9 +537,22 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         return qcd_http_problem(rq, 500, "internal", NULL, "no randomness for a job id", NULL,
                                 NULL);
     }
-    int rc = qcd_store_submit(s, id, name, request, spec, qcd_now_ms(), api->cfg.max_queue);
+    int64_t now = qcd_now_ms();
+    char existing[33] = "";
+    int rc = key ? qcd_store_submit_idem(s, key, now - QCD_IDEMPOTENCY_TTL_MS, id, name, request,
+                                         spec, now, api->cfg.max_queue, existing)
+                 : qcd_store_submit(s, id, name, request, spec, now, api->cfg.max_queue);
     free(request);
     free(spec);
+    if (rc == QCD_REPLAY) {
+        qcd_log(QCD_LOG_INFO, "job %s: submitted again with its Idempotency-Key", existing);
+        return accepted(api, rq, s, existing, 1);
+    }
+    if (rc == QCD_CONFLICT)
+        return qcd_http_problem(rq, 422, "idempotency-key-reused", NULL,
+                                "this Idempotency-Key was used in the last 24 hours for another "
+                                "job document; use a new key for a new job",
+                                NULL, NULL);
     if (rc == QCD_FULL) {
         static const char *const h[] = {"Retry-After", "10", ARRAY_END};
         char d[128];
@@ -509,19 +564,7 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         return store_problem(rq, rc, s);
     qcd_metrics_job_submitted();
     qcd_log(QCD_LOG_INFO, "job %s: submitted", id);
-    qcd_job_row row;
-    rc = qcd_store_get(s, id, 1, &row);
-    /* Wake a runner after reading the row back: the 202 shows the job as
-     * submitted, not already claimed. */
-    qcd_workers_wake(api->cfg.workers);
-    if (rc != QCD_OK)
-        return store_problem(rq, rc, s);
-    char loc[64];
-    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
-    const char *h[] = {"Location", loc, "Retry-After", "1", ARRAY_END};
-    json_t *j = job_json(&row, 1);
-    qcd_job_row_clear(&row);
-    return qcd_http_send_json(rq, 202, j, h);
+    return accepted(api, rq, s, id, 0);
 }
 
 typedef struct arg_check {

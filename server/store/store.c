@@ -107,6 +107,15 @@ int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char 
     return s->m->submit(s, id, name, request, spec, now, max_queue);
 }
 
+int qcd_store_submit_idem(qcd_store *s, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    existing[0] = '\0';
+    return s->m->submit_idem(s, key, not_before, id, name, request, spec, now, max_queue,
+                             existing);
+}
+
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
 {
     memset(out, 0, sizeof *out);
@@ -286,6 +295,8 @@ const char *qcd_store_strerror(int rc)
         return "the queue is full";
     case QCD_EMPTY:
         return "nothing queued";
+    case QCD_REPLAY:
+        return "the idempotency key names a job already";
     case QCD_BUSY:
         return "the database is busy";
     case QCD_EDB:

@@ -43,6 +43,7 @@ enum {
     QCD_LOST = 3,     /* the lease token no longer matches */
     QCD_FULL = 4,     /* --max-queue queued jobs already */
     QCD_EMPTY = 5,    /* nothing to claim */
+    QCD_REPLAY = 6,   /* submit_idem: the key names an existing job with the same spec */
     QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
     QCD_EDB = -2,     /* any other database error (message in qcd_store_errmsg) */
     QCD_ENOMEM = -3,
@@ -162,6 +163,22 @@ void qcd_job_row_clear(qcd_job_row *r);
  * max_queue > 0, refuses with QCD_FULL when that many jobs are queued. */
 int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
                      const char *spec, int64_t now, long max_queue);
+
+/* How long an idempotency key names its job (qcd_store_submit_idem). */
+#define QCD_IDEMPOTENCY_TTL_MS (24LL * 3600 * 1000)
+
+/* qcd_store_submit under an idempotency key (any text; the API takes 1-255
+ * visible ASCII characters), in one transaction: when key names a job
+ * whose key was recorded at or after not_before (now - QCD_IDEMPOTENCY_TTL_MS)
+ * that job's id goes into existing and the answer is QCD_REPLAY when its
+ * stored spec equals spec, QCD_CONFLICT when it does not; nothing is
+ * inserted either way (and the queue cap does not apply). Otherwise the job
+ * is submitted as by qcd_store_submit (QCD_FULL past max_queue) and the key
+ * recorded for it (an expired record of the key is replaced). A deleted job
+ * takes its key with it. */
+int qcd_store_submit_idem(qcd_store *s, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33]);
 
 /* Read a job. with_text: also request and spec. */
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out);

@@ -524,14 +524,12 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     return QCD_OK;
 }
 
-static int pg_submit(qcd_store *b, const char *id, const char *name, const char *request,
-                     const char *spec, int64_t now, long max_queue)
+/* The insert of a submission inside the current transaction: the queue cap,
+ * the row, its event. */
+static int insert_job(pg_store *p, const char *id, const char *name, const char *request,
+                      const char *spec, long max_queue)
 {
-    pg_store *p = PG(b);
-    (void)now; /* the database clock */
-    int rc = begin_tx(p);
-    if (rc != QCD_OK)
-        return rc;
+    int rc;
     if (max_queue > 0) {
         /* The cap is checked under a transaction-scoped lock so that
          * instances submitting at once cannot overshoot it together. */
@@ -540,11 +538,11 @@ static int pg_submit(qcd_store *b, const char *id, const char *name, const char 
         if (rc == QCD_OK)
             rc = tx_exec(p, "SELECT count(*) FROM jobs WHERE status = 'queued'", NULL, 0, &r);
         if (rc != QCD_OK)
-            return end_tx(p, rc);
+            return rc;
         long queued = (long)i64(r, 0, 0);
         PQclear(r);
         if (queued >= max_queue)
-            return end_tx(p, QCD_FULL);
+            return QCD_FULL;
     }
     params q = {0};
     p_text(&q, id);
@@ -557,6 +555,71 @@ static int pg_submit(qcd_store *b, const char *id, const char *name, const char 
                  &q, 0, NULL);
     if (rc == QCD_OK)
         rc = event(p, id, "submitted", NULL);
+    return rc;
+}
+
+static int pg_submit(qcd_store *b, const char *id, const char *name, const char *request,
+                     const char *spec, int64_t now, long max_queue)
+{
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    rc = insert_job(p, id, name, request, spec, max_queue);
+    if (rc == QCD_FULL)
+        return end_tx(p, rc);
+    return end_tx_at(p, rc, QCD_CRASH_SUBMIT);
+}
+
+static int pg_submit_idem(qcd_store *b, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    pg_store *p = PG(b);
+    (void)now, (void)not_before; /* the database clock decides what expired */
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    /* Two submissions with one key at once, on any instances: the second
+     * waits for the first here (a transaction-scoped lock on the key), then
+     * sees its row. */
+    params k = {0};
+    p_text(&k, key);
+    rc = tx_exec(p, "SELECT pg_advisory_xact_lock(hashtextextended($1, 16))", &k, 0, NULL);
+    PGresult *r = NULL;
+    if (rc == QCD_OK) {
+        params q = {0};
+        p_text(&q, key);
+        p_i64(&q, QCD_IDEMPOTENCY_TTL_MS);
+        rc = tx_exec(p,
+                     "SELECT k.job_id, j.spec FROM idempotency k JOIN jobs j ON j.id = k.job_id "
+                     "WHERE k.key = $1 AND k.created_at >= qcd_now_ms() - $2",
+                     &q, 0, &r);
+    }
+    if (rc != QCD_OK)
+        return end_tx(p, rc);
+    if (PQntuples(r) == 1) {
+        snprintf(existing, 33, "%s", v(r, 0, 0) ? v(r, 0, 0) : "");
+        rc = v(r, 0, 1) && strcmp(v(r, 0, 1), spec) == 0 ? QCD_REPLAY : QCD_CONFLICT;
+        PQclear(r);
+        end_tx(p, QCD_CONFLICT); /* nothing written: roll back */
+        return rc;
+    }
+    PQclear(r);
+    rc = insert_job(p, id, name, request, spec, max_queue);
+    if (rc == QCD_OK) {
+        params q = {0};
+        p_text(&q, key);
+        p_text(&q, id);
+        rc = tx_exec(p,
+                     "INSERT INTO idempotency (key, job_id, created_at) "
+                     "VALUES ($1, $2, qcd_now_ms()) ON CONFLICT (key) DO UPDATE SET "
+                     "job_id = excluded.job_id, created_at = excluded.created_at",
+                     &q, 0, NULL);
+    }
+    if (rc == QCD_FULL)
+        return end_tx(p, rc);
     return end_tx_at(p, rc, QCD_CRASH_SUBMIT);
 }
 
@@ -1176,6 +1239,7 @@ const qcd_store_methods qcd_storex_pg_methods = {
     .ping = pg_ping,
     .check = pg_check,
     .submit = pg_submit,
+    .submit_idem = pg_submit_idem,
     .get = pg_get,
     .list = pg_list,
     .cancel = pg_cancel,

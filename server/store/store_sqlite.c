@@ -74,6 +74,8 @@ enum {
     ST_PING,
     ST_PROBE,
     ST_PRUNE,
+    ST_IDEM_GET,
+    ST_IDEM_PUT,
     ST_N
 };
 
@@ -180,6 +182,11 @@ static const char *const sql_text[ST_N] = {
     [ST_RESULT_GET] = "SELECT body, etag FROM results WHERE job_id = ?1",
     [ST_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
     [ST_PING] = "PRAGMA user_version",
+    [ST_IDEM_GET] = "SELECT k.job_id, j.spec FROM idempotency k JOIN jobs j ON j.id = k.job_id "
+                    "WHERE k.key = ?1 AND k.created_at >= ?2",
+    [ST_IDEM_PUT] = "INSERT INTO idempotency (key, job_id, created_at) VALUES (?1, ?2, ?3) "
+                    "ON CONFLICT (key) DO UPDATE SET job_id = excluded.job_id, "
+                    "created_at = excluded.created_at",
     [ST_PRUNE] = "DELETE FROM jobs WHERE id IN (SELECT id FROM jobs "
                  "WHERE status IN ('succeeded', 'failed', 'cancelled') "
                  "ORDER BY finished_at DESC, id DESC LIMIT ?2 OFFSET ?1)",
@@ -632,6 +639,37 @@ nomem:
     return QCD_ENOMEM;
 }
 
+/* The insert of a submission inside the current transaction: the queue cap,
+ * the row, its event. */
+static int insert_job(sq_store *s, const char *id, const char *name, const char *request,
+                      const char *spec, int64_t now, long max_queue)
+{
+    if (max_queue > 0) {
+        sqlite3_stmt *q = stmt(s, ST_COUNT_QUEUED);
+        if (!q)
+            return QCD_EDB;
+        int r = sqlite3_step(q);
+        long queued = r == SQLITE_ROW ? (long)sqlite3_column_int64(q, 0) : 0;
+        sqlite3_reset(q);
+        if (r != SQLITE_ROW)
+            return map_rc(r);
+        if (queued >= max_queue)
+            return QCD_FULL;
+    }
+    sqlite3_stmt *q = stmt(s, ST_SUBMIT);
+    if (!q)
+        return QCD_EDB;
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, name ? name : "", -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, request, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, spec, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 5, now);
+    int rc = exec_stmt(q);
+    if (rc == QCD_OK)
+        rc = event(s, id, now, "submitted", NULL);
+    return rc;
+}
+
 static int sq_submit(qcd_store *b, const char *id, const char *name, const char *request,
                      const char *spec, int64_t now, long max_queue)
 {
@@ -639,29 +677,50 @@ static int sq_submit(qcd_store *b, const char *id, const char *name, const char 
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
-    if (max_queue > 0) {
-        sqlite3_stmt *q = stmt(s, ST_COUNT_QUEUED);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        int r = sqlite3_step(q);
-        long queued = r == SQLITE_ROW ? (long)sqlite3_column_int64(q, 0) : 0;
-        sqlite3_reset(q);
-        if (r != SQLITE_ROW)
-            return end_tx(s, map_rc(r));
-        if (queued >= max_queue)
-            return end_tx(s, QCD_FULL);
-    }
-    sqlite3_stmt *q = stmt(s, ST_SUBMIT);
+    rc = insert_job(s, id, name, request, spec, now, max_queue);
+    if (rc == QCD_FULL)
+        return end_tx(s, rc);
+    return end_tx_at(s, rc, QCD_CRASH_SUBMIT);
+}
+
+static int sq_submit_idem(qcd_store *b, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    sq_store *s = SQ(b);
+    int rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_IDEM_GET);
     if (!q)
         return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 2, name ? name : "", -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 3, request, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 4, spec, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 5, now);
-    rc = exec_stmt(q);
-    if (rc == QCD_OK)
-        rc = event(s, id, now, "submitted", NULL);
+    sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, not_before);
+    int r = sqlite3_step(q);
+    if (r == SQLITE_ROW) {
+        const unsigned char *jid = sqlite3_column_text(q, 0);
+        const unsigned char *jspec = sqlite3_column_text(q, 1);
+        snprintf(existing, 33, "%s", jid ? (const char *)jid : "");
+        rc = jspec && strcmp((const char *)jspec, spec) == 0 ? QCD_REPLAY : QCD_CONFLICT;
+        sqlite3_reset(q);
+        end_tx(s, QCD_CONFLICT); /* nothing written: roll back */
+        return rc;
+    }
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE)
+        return end_tx(s, map_rc(r));
+    rc = insert_job(s, id, name, request, spec, now, max_queue);
+    if (rc == QCD_OK) {
+        q = stmt(s, ST_IDEM_PUT);
+        if (!q)
+            return end_tx(s, QCD_EDB);
+        sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 2, id, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 3, now);
+        rc = exec_stmt(q);
+    }
+    if (rc == QCD_FULL)
+        return end_tx(s, rc);
     return end_tx_at(s, rc, QCD_CRASH_SUBMIT);
 }
 
@@ -1287,6 +1346,7 @@ const qcd_store_methods qcd_storex_sqlite_methods = {
     .ping = sq_ping,
     .check = sq_check,
     .submit = sq_submit,
+    .submit_idem = sq_submit_idem,
     .get = sq_get,
     .list = sq_list,
     .cancel = sq_cancel,

@@ -543,6 +543,41 @@ static void test_prune(void)
     qcd_store_close(s);
 }
 
+/* Idempotency keys: the same key and spec answer the first job, another
+ * spec is a conflict, nothing is inserted either way; an expired key (SQLite:
+ * a later not_before) names nothing. */
+static void test_idempotency(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ex[33];
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a01", "a", "{}",
+                                 "{\"s\":1}", 6000000, 0, ex) == QCD_OK &&
+               ex[0] == '\0',
+           "idem: a new key submits");
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a02", "a", "{}",
+                                 "{\"s\":1}", 6000001, 0, ex) == QCD_REPLAY &&
+               strcmp(ex, "00000000000000000000000000000a01") == 0,
+           "idem: the same key and spec answer the first job (%s)", ex);
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a03", "a", "{}",
+                                 "{\"s\":2}", 6000002, 0, ex) == QCD_CONFLICT,
+           "idem: the same key with another spec is a conflict");
+    qcd_job_row r;
+    bcheck(qcd_store_get(s, "00000000000000000000000000000a02", 0, &r) == QCD_NOTFOUND &&
+               qcd_store_get(s, "00000000000000000000000000000a03", 0, &r) == QCD_NOTFOUND,
+           "idem: nothing inserted by a replay or a conflict");
+    if (!B.db_clock) {
+        bcheck(qcd_store_submit_idem(s, "key-1", 6000001, "00000000000000000000000000000a04", "a",
+                                     "{}", "{\"s\":2}", 6000005, 0, ex) == QCD_OK,
+               "idem: an expired key is taken over by its next use");
+    }
+    bcheck(qcd_store_delete(s, "00000000000000000000000000000a01") == QCD_OK, "idem: delete");
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a05", "a", "{}",
+                                 "{\"s\":1}", 6000009, 0, ex) == (B.db_clock ? QCD_OK : QCD_CONFLICT),
+           "idem: a deleted job frees its key (SQLite: the key names a04 now)");
+    qcd_store_close(s);
+}
+
 static void test_orphans(void)
 {
     wipe();
@@ -665,6 +700,7 @@ static void contract(void)
     test_fail_and_reap();
     test_reap_progress();
     test_prune();
+    test_idempotency();
     test_orphans();
     test_concurrent_claims();
 }
