@@ -136,6 +136,52 @@ static void lost_lease(const char *id)
     qcd_metrics_lease_lost();
 }
 
+/* Store a finished job's result. A write that fails for a reason that may
+ * pass (a busy database, a full disk, an I/O error) is tried again, 0.5 s
+ * doubling to 5 s apart, for as long as this process holds the lease and
+ * runs: the alternative, giving up, left the job to its lease and a rerun of
+ * the whole computation. The slot stays active meanwhile, so the keeper
+ * renews the lease (and the reaper does not take it back). At shutdown the
+ * finished state is released as a checkpoint instead: the next start resumes
+ * it and only writes the result. Returns the last write's answer, or
+ * RESULT_RELEASED. */
+#define RESULT_RELEASED 100 /* store_result: not stored, released for the next start */
+
+static int store_result(slot *s, qcd_store *st, const qcd_claim *c, qc_pipeline *p,
+                        const qcd_progress *qp, double run, const char *body, size_t len,
+                        const char *etag)
+{
+    double delay = 0.5;
+    for (int attempt = 1;; attempt++) {
+        int rc;
+        RETRY_BUSY(rc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), qp, run, body, len, etag));
+        if (rc == QCD_OK || rc == QCD_LOST || rc == QCD_EGONE || atomic_load(&s->lost))
+            return atomic_load(&s->lost) && rc != QCD_OK ? QCD_LOST : rc;
+        if (atomic_load(&s->w->stop)) {
+            qc_buf b;
+            qc_buf_init(&b);
+            int ok = qc_pipeline_save(p, &b) == QC_OK && !b.failed;
+            int rrc;
+            RETRY_BUSY(rrc, qcd_store_release(st, c->id, c->token, qcd_now_ms(), qp, run,
+                                              ok ? b.data : NULL, ok ? b.len : 0));
+            qc_buf_free(&b);
+            qcd_log(QCD_LOG_WARN, "job %s: result not stored (%s); %s", c->id,
+                    qcd_store_strerror(rc),
+                    rrc == QCD_OK ? "released with its finished state: the next start stores it"
+                                  : "not released either: it reruns from its last checkpoint");
+            return rrc == QCD_OK ? RESULT_RELEASED : rc;
+        }
+        if (attempt == 1 || attempt % 10 == 0)
+            qcd_log(QCD_LOG_WARN,
+                    "job %s: storing the result failed (%s, %s); trying again, every 5 s at "
+                    "most (attempt %d)",
+                    c->id, qcd_store_strerror(rc), qcd_store_errmsg(st), attempt);
+        for (double t = 0; t < delay && !atomic_load(&s->w->stop); t += 0.1)
+            nap_100ms();
+        delay = delay * 2 > 5 ? 5 : delay * 2;
+    }
+}
+
 /* The job's setup (qc_pipeline_create or _load: the road is built there)
  * answered QC_ECANCELLED: a cancel, shutdown, or a lost lease came first.
  * Shutdown releases the job with its stored checkpoint (if any) kept. */
@@ -251,12 +297,12 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             size_t len = strlen(body);
             char etag[64];
             snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qc_hash64(body, len));
-            int frc;
-            RETRY_BUSY(frc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), &qp, run, body, len,
-                                             etag));
+            int frc = store_result(s, st, c, p, &qp, run, body, len, etag);
             free(body);
             if (frc == QCD_LOST) {
                 lost_lease(c->id);
+            } else if (frc == RESULT_RELEASED) {
+                /* logged by store_result */
             } else if (frc != QCD_OK) {
                 qcd_log(QCD_LOG_ERROR, "job %s: storing the result: %s (%s)", c->id,
                         qcd_store_strerror(frc), qcd_store_errmsg(st));

@@ -202,6 +202,52 @@ describe('storage faults while running', () => {
   });
 });
 
+describe('a full disk at the result write (issue 16, item 7)', () => {
+  // The result write failed once and gave up: the job waited for its lease
+  // and was computed again. Now the write is tried again until space is back.
+  it('the result write is retried; the job is not computed twice', async (t) => {
+    const mnt = tmpdir('tmpfs-result');
+    const m = spawnSync('mount', ['-t', 'tmpfs', '-o', 'size=3m', 'tmpfs', mnt], { encoding: 'utf8' });
+    if (m.status !== 0) {
+      t.skip(`mount tmpfs is not possible here (${m.stderr.trim()}); full disk not simulated`);
+      return;
+    }
+    let d;
+    const filler = path.join(mnt, 'filler');
+    try {
+      d = await startDaemon({ dir: mnt, db: path.join(mnt, 'qcar.db'), args: ['--workers', '1', '--lease-seconds', '3'] });
+      const c = client(d);
+      // A few seconds of computing, then a 100 KB result (new pages to write).
+      const job = { road: { duration: 2 }, robust: { particles: 20, budget: 1000000 },
+        deterministic: { particles: 20, budget: 20000 }, monte_carlo: { samples: 2000, bins: 400 } };
+      const r = await c.post('/api/v1/jobs', { json: job });
+      assert.equal(r.status, 202);
+      await waitFor(c, r.body.id, (j) => terminal(j) || (j.status === 'running' && j.progress.simulations > 0), 60000, 20);
+      const fd = fs.openSync(filler, 'w');
+      const block = Buffer.alloc(64 * 1024, 1);
+      for (let b = block; b.length >= 1;) {
+        try { fs.writeSync(fd, b); } catch { b = b.subarray(0, b.length >> 1); }
+      }
+      fs.closeSync(fd);
+      const t0 = Date.now();
+      while (!/storing the result/.test(d.stderr)) {
+        assert.ok(Date.now() - t0 < 60000, `the job never reached its result write:\n${d.stderr}`);
+        await sleep(100);
+      }
+      await sleep(4500); // past the 3 s lease
+      fs.rmSync(filler);
+      const done = await waitFor(c, r.body.id, terminal, 60000);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      assert.equal(done.attempts, 1, 'the job was computed again');
+      assert.match(d.stderr, /storing the result failed .*trying again/);
+    } finally {
+      fs.rmSync(filler, { force: true });
+      if (d) assert.equal((await d.stop()).code, 0, d?.stderr);
+      spawnSync('umount', [mnt]);
+    }
+  });
+});
+
 describe('what is stored', () => {
   it('a job is stored no larger than it came (shortest reals, not 17 digits)', async () => {
     // 50,001 profile points of short decimals: 17-digit re-serialisation
