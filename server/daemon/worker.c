@@ -269,6 +269,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
     long last_sims = pr.simulations;
     qc_phase last_phase = pr.phase;
     double last_prog = 0, last_ckpt = t0; /* progress written after the first step */
+    double ckpt_every = QCD_CHECKPOINT_S;  /* grows with the checkpoint's size */
     qcd_progress qp;
     for (;;) {
         int rc = qc_pipeline_step(p, &err);
@@ -365,7 +366,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
         }
         int phase_changed = pr.phase != last_phase;
         if (phase_changed || now - last_prog >= QCD_PROGRESS_S) {
-            int with_ckpt = phase_changed || now - last_ckpt >= QCD_CHECKPOINT_S;
+            int with_ckpt = phase_changed || now - last_ckpt >= ckpt_every;
             qc_buf b;
             qc_buf_init(&b);
             if (with_ckpt && (qc_pipeline_save(p, &b) != QC_OK || b.failed))
@@ -374,6 +375,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             int hrc =
                 qcd_store_heartbeat(st, c->id, c->token, qcd_now_ms(), w->cfg.lease_ms, &qp, run,
                                     with_ckpt ? b.data : NULL, with_ckpt ? b.len : 0, &cancel);
+            size_t b_len = b.len;
             qc_buf_free(&b);
             if (hrc == QCD_LOST) {
                 lost_lease(c->id);
@@ -382,8 +384,14 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             if (hrc == QCD_OK) {
                 last_prog = now;
                 last_phase = pr.phase;
-                if (with_ckpt)
+                if (with_ckpt) {
                     last_ckpt = now;
+                    ckpt_every = (double)b_len / QCD_CHECKPOINT_RATE;
+                    if (ckpt_every < QCD_CHECKPOINT_S)
+                        ckpt_every = QCD_CHECKPOINT_S;
+                    qcd_log(QCD_LOG_DEBUG, "job %s: checkpoint of %zu bytes; the next in %.1f s",
+                            c->id, b_len, ckpt_every);
+                }
                 if (cancel)
                     atomic_store(&s->cancel, 1);
             } else {

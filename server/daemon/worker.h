@@ -5,7 +5,8 @@
  * A runner claims the oldest queued job (store.h), builds its pipeline (from
  * the stored checkpoint when there is one), and steps it. Between steps it
  * stores progress (at most every second) and a checkpoint (at most every
- * QCD_CHECKPOINT_S seconds and at every phase change). The lease keeper
+ * QCD_CHECKPOINT_S seconds, spaced further by its size: QCD_CHECKPOINT_RATE,
+ * and at every phase change). The lease keeper
  * renews the leases of every job this process runs every lease/3 (at most
  * every second), reads their cancel flags from the database (a cancel from
  * another process) and reaps expired leases every few seconds, never one
@@ -34,6 +35,12 @@
 #define QCD_REAP_MS      5000  /* reaper period */
 #define QCD_PROGRESS_S   1.0   /* progress stored at most this often */
 #define QCD_CHECKPOINT_S 2.0   /* checkpoint at most this often (and at phase changes) */
+/* ... and at most this many checkpoint bytes per second of computing: after
+ * a checkpoint of n bytes the next waits n / QCD_CHECKPOINT_RATE s (phase
+ * changes aside). The Monte Carlo phase's checkpoint grows with the samples
+ * done (16 bytes a sample per design: 41 MB into a 10^6-sample job), and one
+ * every 2 s wrote 20 MB/s and held the write lock for each. */
+#define QCD_CHECKPOINT_RATE (2.0 * 1024 * 1024)
 #define QCD_PRUNE_BATCH  500   /* finished jobs deleted per reaper tick at most (--retain-finished) */
 #define QCD_MAX_ATTEMPTS 5     /* claims in a row without progress before the reaper fails a job */
 
