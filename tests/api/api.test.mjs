@@ -115,7 +115,7 @@ describe('qcard', () => {
       const r = await c.get('/api/v1/health');
       assert.equal(r.status, 200);
       assert.equal(r.body.database, 'ok');
-      assert.equal(r.body.schema_version, 2);
+      assert.equal(r.body.schema_version, 6);
       assert.equal(r.body.workers, 1);
       assert.equal(r.body.threads, 2);
     });

@@ -18,7 +18,7 @@
 import { describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import net from 'node:net';
-import { startDaemon, sleep } from './lib.mjs';
+import { startDaemon, sleep, PG_URL } from './lib.mjs';
 
 function freePort() {
   return new Promise((resolve) => {
@@ -67,7 +67,8 @@ function trickle(rec, text, everyMs) {
 
 const SETTINGS = { QCARD_IDLE_TIMEOUT: '3', QCARD_HEADER_TIMEOUT: '2', QCARD_BODY_TIMEOUT: '2' };
 
-describe('slow clients (issue 16, item 2)', () => {
+// HTTP only: on PostgreSQL (tests/pg runs this suite again) it would only repeat itself.
+describe('slow clients (issue 16, item 2)', { skip: PG_URL ? 'the transport, not the database' : false }, () => {
   it('64 header tricklers: closed at the header deadline; health answers on --health-listen throughout', async () => {
     const hport = await freePort();
     const d = await startDaemon({ env: { ...SETTINGS, QCARD_HEALTH_LISTEN: `127.0.0.1:${hport}` } });
@@ -137,7 +138,7 @@ describe('slow clients (issue 16, item 2)', () => {
   });
 });
 
-describe('the log (issue 16, item 7)', () => {
+describe('the log (issue 16, item 7)', { skip: PG_URL ? 'the transport, not the database' : false }, () => {
   it('a %0A in a URL cannot forge a log line at debug level', async () => {
     const d = await startDaemon({ logLevel: 'debug' });
     try {
