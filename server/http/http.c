@@ -84,7 +84,6 @@ struct qcd_http {
     int wstop;      /* under wmu */
     pthread_t wth;
     int wstarted;
-    atomic_long slow_closed;
 };
 
 /* Bytes the kernel received on a TCP socket so far. Where the kernel cannot
@@ -190,7 +189,6 @@ static void *watchdog_main(void *arg)
             }
         }
         if (closed) {
-            atomic_fetch_add(&h->slow_closed, closed);
             long skipped = 0;
             if (qcd_log_limit_pass(&slow_log, 10000, &skipped))
                 qcd_log(QCD_LOG_WARN,
@@ -210,10 +208,6 @@ static void *watchdog_main(void *arg)
     return NULL;
 }
 
-long qcd_http_slow_closed(const qcd_http *h)
-{
-    return h ? atomic_load(&((qcd_http *)h)->slow_closed) : 0;
-}
 
 typedef struct req_state {
     char *buf;
@@ -688,7 +682,6 @@ qcd_http *qcd_http_start(const qcd_http_config *cfg, char *err, size_t errlen)
     }
     pthread_mutex_init(&h->wmu, NULL);
     pthread_cond_init(&h->wcv, NULL);
-    atomic_init(&h->slow_closed, 0);
     unsigned flags =
         MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ITC | MHD_USE_ERROR_LOG;
     if (ss.ss_family == AF_INET6)

@@ -73,9 +73,6 @@ int qcd_http_port(const qcd_http *h);
 const char *qcd_http_host(const qcd_http *h);
 /* Non-zero when the bound address is a loopback one (127.0.0.0/8, ::1). */
 int qcd_http_loopback(const qcd_http *h);
-/* Connections closed so far because their request came too slowly (the
- * header or body deadline). */
-long qcd_http_slow_closed(const qcd_http *h);
 /* Stop accepting new connections (in-flight requests finish). */
 void qcd_http_quiesce(qcd_http *h);
 /* Stop MHD (joins its threads) and free. NULL is fine. */

@@ -80,7 +80,7 @@ describe('several instances on one PostgreSQL database', () => {
       startDaemon({ db, args: [...ARGS, '--instance', name, '--lease-seconds', '3'] })
         .then((d) => ({ name, d }))));
     inst.push(...started);
-    assert.equal(sql(db, 'SELECT string_agg(version::text, \',\' ORDER BY version) FROM qcar_schema'), '1,2');
+    assert.equal(sql(db, 'SELECT string_agg(version::text, \',\' ORDER BY version) FROM qcar_schema'), '1,2,3,4,5,6');
   });
   after(async () => {
     // A clean SIGTERM exit (0) for every instance (under ASan: no leak).
@@ -92,7 +92,7 @@ describe('several instances on one PostgreSQL database', () => {
     for (const { name, d } of inst) {
       const h = await client(d).get('/api/v1/health');
       assert.equal(h.status, 200);
-      assert.equal(h.body.schema_version, 2);
+      assert.equal(h.body.schema_version, 6);
       const m = await client(d).get('/metrics', { validate: false });
       assert.match(m.text, new RegExp(`^qcar_instance_info\\{instance="${name}"\\} 1$`, 'm'));
     }
