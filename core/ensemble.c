@@ -26,6 +26,11 @@
 
 int qc_ens_init(qc_ensemble *e, const qc_job *job, qc_error *err)
 {
+    return qc_ens_init_exec(e, job, NULL, err);
+}
+
+int qc_ens_init_exec(qc_ensemble *e, const qc_job *job, const qc_exec *exec, qc_error *err)
+{
     memset(e, 0, sizeof *e);
     e->evaluation = job->evaluation;
     e->spread_seed = qc_rng_stream_seed(job->seed, QC_STREAM_ROAD_SPREAD);
@@ -48,12 +53,12 @@ int qc_ens_init(qc_ensemble *e, const qc_job *job, qc_error *err)
     for (int r = 0; r < k; r++) {
         int rc;
         if (r == 0) {
-            rc = qc_model_init(&e->roads[0], job, err);
+            rc = qc_model_init_exec(&e->roads[0], job, exec, err);
         } else {
             /* A shallow copy is enough: a synthesised road owns no arrays. */
             qc_job jr = *job;
             jr.road.seed = qc_road_seed(job->road.seed, r);
-            rc = qc_model_init(&e->roads[r], &jr, err);
+            rc = qc_model_init_exec(&e->roads[r], &jr, exec, err);
         }
         if (rc != QC_OK) {
             qc_ens_free(e);

@@ -55,6 +55,9 @@ typedef struct qc_ensemble {
 /* Build the roads or the spectral lines of a validated job. On success *e
  * owns them (qc_ens_free, safe on a zeroed ensemble). */
 int qc_ens_init(qc_ensemble *e, const qc_job *job, qc_error *err);
+/* The same, polling exec's cancel callback while the roads are built
+ * (QC_ECANCELLED; exec may be NULL). */
+int qc_ens_init_exec(qc_ensemble *e, const qc_job *job, const qc_exec *exec, qc_error *err);
 void qc_ens_free(qc_ensemble *e);
 
 /* Simulations one evaluation of one point costs: K, or 1 for spectral. */

@@ -49,7 +49,7 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         return qc_fail(err, QC_ELIMIT, "/monte_carlo/samples", "samples must be 0..%d",
                        QC_MAX_MC_SAMPLES);
     qc_ensemble e;
-    int rc = qc_ens_init(&e, job, err);
+    int rc = qc_ens_init_exec(&e, job, exec, err);
     if (rc != QC_OK)
         return rc;
     size_t slots = qc_ens_slots(&e);

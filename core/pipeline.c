@@ -544,7 +544,7 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
         p->z_r = qc_normal_ppf(job->reliability);
         int rc = check_validation(job, err);
         if (rc == QC_OK)
-            rc = qc_ens_init(&p->ens, &p->job, err);
+            rc = qc_ens_init_exec(&p->ens, &p->job, exec, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;

@@ -15,11 +15,13 @@ info:
     - 400: a malformed request (JSON syntax, duplicate keys, bad query parameters or cursor) or a
       document that breaks the job schema (unknown field, wrong type, out of range): then
       `errors` lists every problem with its JSON pointer;
-      413: body over 1 MiB (answered before reading it when Content-Length says so);
+      413: body over 1 MiB (answered before reading it when Content-Length says so), or a
+      job whose stored form (request + normalised spec) would pass 2 MiB (job-too-large);
       415: a body that is not `application/json`; 405 carries `Allow`;
       409: the job's status does not allow the operation; 429: `--max-queue` reached;
       503: database busy, its storage unavailable (read-only, full or damaged:
-      type storage-unavailable) or the daemon shutting down (with `Retry-After`);
+      type storage-unavailable), the SQLite file deleted or replaced under a running
+      qcard (type database-replaced) or the daemon shutting down (with `Retry-After`);
       401/403: with --token, writes need `Authorization: Bearer TOKEN`; with --token-read,
       reads need the read or the write token, and the read token on a write is 403;
       414: a request target over 8 KiB.
@@ -56,7 +58,22 @@ paths:
       operationId: submitJob
       tags: [jobs]
       summary: Validate, store and enqueue a job.
+      description: |
+        With `Idempotency-Key`, a submission that is sent again (its 202 was lost) answers the
+        job the first one created instead of creating a second: same key and the same job
+        document (compared by its normalised spec, so `{}` and `{"seed": 1}` are the same)
+        within 24 hours of the first use give 202 with that job, its `Location` and
+        `Idempotent-Replayed: true`, even when the queue is full; the same key with another
+        document is 422 idempotency-key-reused, and nothing is created. Keys are global (not
+        per client): use a random one (a UUID) per job. Deleting the job frees its key; after
+        24 hours the key names nothing and its next use creates a new job.
       security: [{}, {bearer: []}]
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          required: false
+          description: 1 to 255 visible ASCII characters (0x21-0x7E); anything else is 400 bad-idempotency-key.
+          schema: {type: string, minLength: 1, maxLength: 255, pattern: '^[!-~]+$'}
       requestBody:
         required: true
         content:
@@ -76,13 +93,16 @@ paths:
                   monte_carlo: {samples: 200}
       responses:
         '202':
-          description: Accepted and queued. `Location` is the job's status URL.
+          description: Accepted and queued (or, with a replayed Idempotency-Key, the job the first submission created, in its current state). `Location` is the job's status URL.
           headers:
             Location:
               schema: {type: string}
               description: /api/v1/jobs/{id}
             Retry-After:
               schema: {type: integer}
+            Idempotent-Replayed:
+              schema: {type: string, enum: ['true']}
+              description: present when the Idempotency-Key named an existing job
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
@@ -90,6 +110,11 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422':
+          description: The Idempotency-Key was used in the last 24 hours for another job document (idempotency-key-reused).
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
         '429': {$ref: '#/components/responses/QueueFull'}
         '503': {$ref: '#/components/responses/Unavailable'}
         '403': {$ref: '#/components/responses/Forbidden'}
@@ -341,6 +366,9 @@ paths:
       operationId: health
       tags: [service]
       summary: Liveness and a database check.
+      description: |
+        Also served, with /metrics and nothing else, on the --health-listen listener, whose
+        connection slots clients of the main listener cannot take.
       security: []
       responses:
         '200':
@@ -349,7 +377,13 @@ paths:
             application/json:
               schema: {$ref: '#/components/schemas/Health'}
         '503':
-          description: Draining (shutting down) or the database does not answer.
+          description: |
+            Draining (shutting down: the Health document), or the database is not fit to
+            serve (a problem of type unhealthy whose `database` member says why: busy,
+            unreachable (reads fail), replaced (the SQLite file or its -wal was deleted, moved
+            or replaced since qcard opened it: nothing can be stored until a restart), or
+            unwritable (reads work, a write fails: full disk, truncated WAL, read-only).
+            The write check is one committed row, at most once a second per process.
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Health'}
@@ -521,7 +555,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     TooLarge:
-      description: The request body is larger than 1 MiB.
+      description: The request body is larger than 1 MiB (body-too-large), or the job's stored form would be larger than 2 MiB (job-too-large).
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -531,14 +565,14 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     QueueFull:
-      description: --max-queue jobs are queued already.
+      description: --max-queue jobs (1000 by default) are queued already.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Unavailable:
-      description: The database is busy or its storage unavailable (storage-unavailable), or the daemon is shutting down.
+      description: The database is busy or its storage unavailable (storage-unavailable), its file deleted or replaced since qcard opened it (database-replaced), or the daemon is shutting down.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
@@ -571,6 +605,9 @@ components:
         errors:
           type: array
           items: {$ref: '#/components/schemas/FieldError'}
+        database:
+          description: on /api/v1/health only, what is wrong with the database
+          enum: [busy, unreachable, replaced, unwritable]
     ValidationProblem:
       allOf:
         - $ref: '#/components/schemas/Problem'
@@ -623,7 +660,7 @@ components:
         finished_at:
           oneOf: [{$ref: '#/components/schemas/Timestamp'}, {type: 'null'}]
         updated_at: {$ref: '#/components/schemas/Timestamp'}
-        attempts: {type: integer, minimum: 0, description: claims that did not end in a clean release}
+        attempts: {type: integer, minimum: 0, description: 'claims that did not end in a clean release (the lease_expired error counts only those in a row that stored no checkpoint)'}
         instance:
           oneOf: [{type: string}, {type: 'null'}]
           description: |

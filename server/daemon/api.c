@@ -51,6 +51,11 @@ struct qcd_api {
     pthread_key_t store_key;
     pthread_mutex_t eval_mu; /* one evaluate at a time */
     atomic_int draining;
+    /* health: the last write probe (when, its answer) and the last state
+     * logged */
+    _Atomic int64_t probe_at;
+    atomic_int probe_rc;
+    atomic_int db_state;
 };
 
 #define ARRAY_END NULL
@@ -127,6 +132,9 @@ qcd_api *qcd_api_create(const qcd_api_config *cfg, char *err, size_t errlen)
         read_contract(cfg->schema_dir, "result.schema.json", &api->result_schema_len);
     pthread_mutex_init(&api->eval_mu, NULL);
     atomic_init(&api->draining, 0);
+    atomic_init(&api->probe_at, 0);
+    atomic_init(&api->probe_rc, QCD_OK);
+    atomic_init(&api->db_state, QCD_OK);
     return api;
 }
 
@@ -169,6 +177,11 @@ static enum MHD_Result store_problem(qcd_request *rq, int rc, qcd_store *s)
     }
     qcd_log(QCD_LOG_ERROR, "%s %s: store: %s (%s)", rq->method, rq->url, qcd_store_strerror(rc),
             s ? qcd_store_errmsg(s) : "no connection");
+    if (rc == QCD_EGONE) { /* nothing was stored, and nothing will be until a restart */
+        static const char *const h[] = {"Retry-After", "60", ARRAY_END};
+        return qcd_http_problem(rq, 503, "database-replaced", NULL,
+                                s ? qcd_store_errmsg(s) : qcd_store_strerror(rc), NULL, h);
+    }
     if (rc == QCD_EIO) { /* nothing was stored: say so, and that it may pass */
         static const char *const h[] = {"Retry-After", "10", ARRAY_END};
         char d[300];
@@ -436,9 +449,51 @@ static enum MHD_Result unauthorized(qcd_request *rq, int status)
 
 /* ---- handlers ----------------------------------------------------------- */
 
+/* Idempotency-Key: 1-QCD_IDEMPOTENCY_KEY_MAX visible ASCII characters. */
+#define QCD_IDEMPOTENCY_KEY_MAX 255
+
+static int valid_idempotency_key(const char *k)
+{
+    size_t n = 0;
+    for (; k[n]; n++)
+        if ((unsigned char)k[n] < 0x21 || (unsigned char)k[n] > 0x7e)
+            return 0;
+    return n >= 1 && n <= QCD_IDEMPOTENCY_KEY_MAX;
+}
+
+/* The answer to a submission: 202 with the job resource and its Location
+ * (replayed: the job an earlier submission with the same Idempotency-Key
+ * created). */
+static enum MHD_Result accepted(qcd_api *api, qcd_request *rq, qcd_store *s, const char *id,
+                                int replayed)
+{
+    qcd_job_row row;
+    int rc = qcd_store_get(s, id, 1, &row);
+    /* Wake a runner after reading the row back: the 202 shows the job as
+     * submitted, not already claimed. */
+    if (!replayed)
+        qcd_workers_wake(api->cfg.workers);
+    if (rc != QCD_OK)
+        return store_problem(rq, rc, s);
+    char loc[64];
+    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
+    const char *h[] = {"Location", loc, "Retry-After", "1",
+                       replayed ? "Idempotent-Replayed" : NULL, "true", ARRAY_END};
+    json_t *j = job_json(&row, 1);
+    qcd_job_row_clear(&row);
+    return qcd_http_send_json(rq, 202, j, h);
+}
+
 static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
 {
     enum MHD_Result ret;
+    const char *key = qcd_http_header(rq, "Idempotency-Key");
+    if (key && !valid_idempotency_key(key)) {
+        char d[160];
+        snprintf(d, sizeof d, "Idempotency-Key must be 1 to %d visible ASCII characters",
+                 QCD_IDEMPOTENCY_KEY_MAX);
+        return qcd_http_problem(rq, 400, "bad-idempotency-key", NULL, d, NULL, NULL);
+    }
     json_t *doc = parse_body(rq, &ret);
     if (!doc)
         return ret;
@@ -470,6 +525,17 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         free(spec);
         return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
     }
+    size_t stored = strlen(request) + strlen(spec);
+    if (stored > QCD_JOB_STORED_MAX) {
+        free(request);
+        free(spec);
+        char d[200];
+        snprintf(d, sizeof d,
+                 "the job would take %zu bytes to store (the request and its normalised spec); "
+                 "the limit is %d",
+                 stored, QCD_JOB_STORED_MAX);
+        return qcd_http_problem(rq, 413, "job-too-large", NULL, d, NULL, NULL);
+    }
     qcd_store *s = thread_store(api);
     if (!s) {
         free(request);
@@ -483,9 +549,22 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         return qcd_http_problem(rq, 500, "internal", NULL, "no randomness for a job id", NULL,
                                 NULL);
     }
-    int rc = qcd_store_submit(s, id, name, request, spec, qcd_now_ms(), api->cfg.max_queue);
+    int64_t now = qcd_now_ms();
+    char existing[33] = "";
+    int rc = key ? qcd_store_submit_idem(s, key, now - QCD_IDEMPOTENCY_TTL_MS, id, name, request,
+                                         spec, now, api->cfg.max_queue, existing)
+                 : qcd_store_submit(s, id, name, request, spec, now, api->cfg.max_queue);
     free(request);
     free(spec);
+    if (rc == QCD_REPLAY) {
+        qcd_log(QCD_LOG_INFO, "job %s: submitted again with its Idempotency-Key", existing);
+        return accepted(api, rq, s, existing, 1);
+    }
+    if (rc == QCD_CONFLICT)
+        return qcd_http_problem(rq, 422, "idempotency-key-reused", NULL,
+                                "this Idempotency-Key was used in the last 24 hours for another "
+                                "job document; use a new key for a new job",
+                                NULL, NULL);
     if (rc == QCD_FULL) {
         static const char *const h[] = {"Retry-After", "10", ARRAY_END};
         char d[128];
@@ -497,19 +576,7 @@ static enum MHD_Result submit(qcd_api *api, qcd_request *rq)
         return store_problem(rq, rc, s);
     qcd_metrics_job_submitted();
     qcd_log(QCD_LOG_INFO, "job %s: submitted", id);
-    qcd_job_row row;
-    rc = qcd_store_get(s, id, 1, &row);
-    /* Wake a runner after reading the row back: the 202 shows the job as
-     * submitted, not already claimed. */
-    qcd_workers_wake(api->cfg.workers);
-    if (rc != QCD_OK)
-        return store_problem(rq, rc, s);
-    char loc[64];
-    snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
-    const char *h[] = {"Location", loc, "Retry-After", "1", ARRAY_END};
-    json_t *j = job_json(&row, 1);
-    qcd_job_row_clear(&row);
-    return qcd_http_send_json(rq, 202, j, h);
+    return accepted(api, rq, s, id, 0);
 }
 
 typedef struct arg_check {
@@ -842,6 +909,40 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
     return qcd_http_send_json(rq, 200, out, NULL);
 }
 
+/* The write probe of the health check runs at most once a second per
+ * process (it is one committed transaction: with synchronous=FULL an fsync);
+ * the checks in between report its last answer. */
+#define HEALTH_PROBE_MS 1000
+
+static const char *db_state_name(int rc)
+{
+    switch (rc) {
+    case QCD_OK:
+        return "ok";
+    case QCD_EGONE:
+        return "replaced";
+    case QCD_BUSY:
+        return "busy";
+    case QCD_EIO:
+        return "unwritable";
+    default:
+        return "error";
+    }
+}
+
+/* Log when the database's health changes (not at every check). */
+static void note_db_state(qcd_api *api, int rc, qcd_store *s)
+{
+    int was = atomic_exchange(&api->db_state, rc);
+    if (was == rc || rc == QCD_BUSY || (was == QCD_BUSY && rc == QCD_OK))
+        return;
+    if (rc == QCD_OK)
+        qcd_log(QCD_LOG_INFO, "health: the database takes writes again");
+    else
+        qcd_log(QCD_LOG_ERROR, "health: the database is %s: %s (%s)", db_state_name(rc),
+                qcd_store_strerror(rc), s ? qcd_store_errmsg(s) : "no connection");
+}
+
 static enum MHD_Result health(qcd_api *api, qcd_request *rq)
 {
     qcd_store *s = thread_store(api);
@@ -849,9 +950,38 @@ static enum MHD_Result health(qcd_api *api, qcd_request *rq)
     int rc = s ? qcd_store_ping(s, &version) : QCD_EDB;
     if (rc != QCD_OK) {
         static const char *const h[] = {"Retry-After", "1", ARRAY_END};
-        return qcd_http_problem(
+        json_t *ext = json_object();
+        json_object_set_new(ext, "database", json_string(rc == QCD_BUSY ? "busy" : "unreachable"));
+        return qcd_http_problem_ext(
             rq, 503, "unhealthy", NULL,
-            rc == QCD_BUSY ? "the database is busy" : "the database does not answer", NULL, h);
+            rc == QCD_BUSY ? "the database is busy" : "the database does not answer", NULL, ext, h);
+    }
+    /* The file is still the one opened (every time), and takes a write (at
+     * most once a second; else the last probe's answer). */
+    rc = qcd_store_check(s, 0, 0);
+    if (rc == QCD_OK) {
+        int64_t now = qcd_now_ms(), last = atomic_load(&api->probe_at);
+        if (now - last >= HEALTH_PROBE_MS && atomic_compare_exchange_strong(&api->probe_at, &last, now))
+            atomic_store(&api->probe_rc, qcd_store_check(s, 1, now));
+        rc = atomic_load(&api->probe_rc);
+    }
+    note_db_state(api, rc, s);
+    if (rc != QCD_OK) {
+        static const char *const h[] = {"Retry-After", "10", ARRAY_END};
+        char d[700];
+        if (rc == QCD_EGONE)
+            snprintf(d, sizeof d, "%s", qcd_store_errmsg(s));
+        else if (rc == QCD_BUSY)
+            snprintf(d, sizeof d, "the database stays locked: a write waited %d ms",
+                     QCD_STORE_BUSY_MS_REQUEST);
+        else
+            snprintf(d, sizeof d,
+                     "the database answers reads but a write failed (read-only, full, truncated "
+                     "or an I/O error: %s)",
+                     qcd_store_errmsg(s));
+        json_t *ext = json_object();
+        json_object_set_new(ext, "database", json_string(db_state_name(rc)));
+        return qcd_http_problem_ext(rq, 503, "unhealthy", NULL, d, NULL, ext, h);
     }
     json_t *j = json_object();
     int draining = atomic_load(&api->draining);
@@ -1115,4 +1245,20 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
     default:
         return qcd_http_problem(rq, 404, "not-found", NULL, "no such resource", NULL, NULL);
     }
+}
+
+enum MHD_Result qcd_api_handle_health(void *ctx, qcd_request *rq)
+{
+    qcd_api *api = ctx;
+    qcd_match mt;
+    qcd_api_match(rq->method, rq->url, &mt);
+    rq->route = (int)mt.route;
+    if (mt.route != QCD_ROUTE_HEALTH && mt.route != QCD_ROUTE_METRICS)
+        return qcd_http_problem(rq, 404, "not-found", NULL,
+                                "this listener (--health-listen) serves /api/v1/health and "
+                                "/metrics only",
+                                NULL, NULL);
+    if (!mt.method_ok)
+        return method_not_allowed(rq, mt.allow);
+    return mt.route == QCD_ROUTE_HEALTH ? health(api, rq) : metrics(api, rq);
 }

@@ -20,6 +20,12 @@
 #include "worker.h"
 
 #define QCD_BODY_CAP      (1024 * 1024) /* request body, bytes */
+/* A job's stored form: the request as stored plus its normalised spec
+ * (every default written out, numbers re-serialised), bytes. A 1 MiB body
+ * can come to about 2.3 MiB stored (a 200,000-point profile); past this it
+ * is refused with 413 job-too-large. */
+#define QCD_JOB_STORED_MAX (2 * 1024 * 1024)
+#define QCD_MAX_QUEUE_DEFAULT 1000 /* --max-queue when not given */
 #define QCD_LIST_DEFAULT  50
 #define QCD_LIST_MAX      500
 
@@ -47,6 +53,12 @@ void qcd_api_free(qcd_api *api);
 void qcd_api_set_draining(qcd_api *api);
 
 enum MHD_Result qcd_api_handle(void *api, qcd_request *rq);
+
+/* The handler of the --health-listen listener: GET/HEAD /api/v1/health and
+ * /metrics only (the same answers as on the main listener, no token needed
+ * for either); anything else 404. Its own connection slots keep health
+ * probes answerable while clients hold every slot of the main one. */
+enum MHD_Result qcd_api_handle_health(void *api, qcd_request *rq);
 
 /* The route template a path belongs to, as the transport's opaque route tag
  * (qcd_http_config.classify). */

@@ -7,7 +7,9 @@
  *   lost flags are atomics read by the exec cancel callback from compute
  *   threads.
  * - The lease keeper owns its own connection. It copies (id, token) of the
- *   active slots under w->mu, then renews each lease without the lock held.
+ *   active slots under w->mu, then renews each lease without the lock held,
+ *   every lease/3 (at most every QCD_KEEPER_MS), and passes the same tokens
+ *   to the reaper as the leases it must not take back.
  * - w->stop is set once by qcd_workers_stop; the runners see it in the cancel
  *   callback (so a running step ends early) and between claims.
  *
@@ -134,6 +136,86 @@ static void lost_lease(const char *id)
     qcd_metrics_lease_lost();
 }
 
+/* Store a finished job's result. A write that fails for a reason that may
+ * pass (a busy database, a full disk, an I/O error) is tried again, 0.5 s
+ * doubling to 5 s apart, for as long as this process holds the lease and
+ * runs: the alternative, giving up, left the job to its lease and a rerun of
+ * the whole computation. The slot stays active meanwhile, so the keeper
+ * renews the lease (and the reaper does not take it back). At shutdown the
+ * finished state is released as a checkpoint instead: the next start resumes
+ * it and only writes the result. Returns the last write's answer, or
+ * RESULT_RELEASED. */
+#define RESULT_RELEASED 100 /* store_result: not stored, released for the next start */
+
+static int store_result(slot *s, qcd_store *st, const qcd_claim *c, qc_pipeline *p,
+                        const qcd_progress *qp, double run, const char *body, size_t len,
+                        const char *etag, int nwarn)
+{
+    double delay = 0.5;
+    for (int attempt = 1;; attempt++) {
+        int rc;
+        RETRY_BUSY(rc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), qp, run, body, len, etag,
+                                        nwarn));
+        if (rc == QCD_OK || rc == QCD_LOST || rc == QCD_EGONE || atomic_load(&s->lost))
+            return atomic_load(&s->lost) && rc != QCD_OK ? QCD_LOST : rc;
+        if (atomic_load(&s->w->stop)) {
+            qc_buf b;
+            qc_buf_init(&b);
+            int ok = qc_pipeline_save(p, &b) == QC_OK && !b.failed;
+            int rrc;
+            RETRY_BUSY(rrc, qcd_store_release(st, c->id, c->token, qcd_now_ms(), qp, run,
+                                              ok ? b.data : NULL, ok ? b.len : 0));
+            qc_buf_free(&b);
+            qcd_log(QCD_LOG_WARN, "job %s: result not stored (%s); %s", c->id,
+                    qcd_store_strerror(rc),
+                    rrc == QCD_OK ? "released with its finished state: the next start stores it"
+                                  : "not released either: it reruns from its last checkpoint");
+            return rrc == QCD_OK ? RESULT_RELEASED : rc;
+        }
+        if (attempt == 1 || attempt % 10 == 0)
+            qcd_log(QCD_LOG_WARN,
+                    "job %s: storing the result failed (%s, %s); trying again, every 5 s at "
+                    "most (attempt %d)",
+                    c->id, qcd_store_strerror(rc), qcd_store_errmsg(st), attempt);
+        for (double t = 0; t < delay && !atomic_load(&s->w->stop); t += 0.1)
+            nap_100ms();
+        delay = delay * 2 > 5 ? 5 : delay * 2;
+    }
+}
+
+/* The job's setup (qc_pipeline_create or _load: the road is built there)
+ * answered QC_ECANCELLED: a cancel, shutdown, or a lost lease came first.
+ * Shutdown releases the job with its stored checkpoint (if any) kept. */
+static void setup_interrupted(slot *s, qcd_store *st, const qcd_claim *c, double run)
+{
+    int rc;
+    if (atomic_load(&s->lost)) {
+        lost_lease(c->id);
+    } else if (atomic_load(&s->cancel)) {
+        RETRY_BUSY(rc, qcd_store_mark_cancelled(st, c->id, c->token, qcd_now_ms(), run));
+        if (rc == QCD_LOST)
+            lost_lease(c->id);
+        else if (rc == QCD_OK) {
+            qcd_metrics_job_finished(QCD_CANCELLED, run);
+            qcd_log(QCD_LOG_INFO, "job %s: cancelled while its road was being built", c->id);
+        }
+    } else {
+        /* The progress as stored (a resumed job keeps its checkpoint's). */
+        qcd_job_row row;
+        int have = qcd_store_get(st, c->id, 0, &row) == QCD_OK;
+        RETRY_BUSY(rc, qcd_store_release(st, c->id, c->token, qcd_now_ms(),
+                                         have ? &row.progress : NULL, run, NULL, 0));
+        if (have)
+            qcd_job_row_clear(&row);
+        if (rc == QCD_LOST)
+            lost_lease(c->id);
+        else
+            qcd_log(rc == QCD_OK ? QCD_LOG_INFO : QCD_LOG_WARN,
+                    "job %s: interrupted while its road was being built; %s", c->id,
+                    rc == QCD_OK ? "released for the next start" : qcd_store_strerror(rc));
+    }
+}
+
 /* Run one claimed job to an end (or to a release at shutdown). */
 static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
 {
@@ -156,16 +238,26 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
     void *ck = NULL;
     size_t cklen = 0;
     int resumed = 0;
+    int brc = QC_OK; /* the setup's answer (the road is built there: it can take seconds) */
     if (qcd_store_checkpoint(st, c->id, &ck, &cklen) == QCD_OK) {
-        if (qc_pipeline_load(&job, &ex, ck, cklen, &p, &err) == QC_OK)
+        brc = qc_pipeline_load(&job, &ex, ck, cklen, &p, &err);
+        if (brc == QC_OK)
             resumed = 1;
-        else
+        else if (brc != QC_ECANCELLED)
             qcd_log(QCD_LOG_WARN, "job %s: checkpoint unusable (%s); starting over", c->id,
                     err.message);
         free(ck);
     }
     double run0 = c->run_seconds, t0 = qcd_mono();
-    if (!p && qc_pipeline_create(&job, &ex, &p, &err) != QC_OK) {
+    if (!p && brc != QC_ECANCELLED)
+        brc = qc_pipeline_create(&job, &ex, &p, &err);
+    if (brc == QC_ECANCELLED) {
+        /* Interrupted while building the road, before any step: nothing was
+         * computed that a checkpoint could keep. */
+        setup_interrupted(s, st, c, run0);
+        goto out;
+    }
+    if (!p) {
         RETRY_BUSY(wrc,
                    qcd_store_fail(st, c->id, c->token, qcd_now_ms(), err.code, err.message, 0));
         qcd_metrics_job_finished(QCD_FAILED, 0);
@@ -178,6 +270,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
     long last_sims = pr.simulations;
     qc_phase last_phase = pr.phase;
     double last_prog = 0, last_ckpt = t0; /* progress written after the first step */
+    double ckpt_every = QCD_CHECKPOINT_S;  /* grows with the checkpoint's size */
     qcd_progress qp;
     for (;;) {
         int rc = qc_pipeline_step(p, &err);
@@ -209,12 +302,12 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             size_t len = strlen(body);
             char etag[64];
             snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qc_hash64(body, len));
-            int frc;
-            RETRY_BUSY(frc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), &qp, run, body, len,
-                                             etag, nwarn));
+            int frc = store_result(s, st, c, p, &qp, run, body, len, etag, nwarn);
             free(body);
             if (frc == QCD_LOST) {
                 lost_lease(c->id);
+            } else if (frc == RESULT_RELEASED) {
+                /* logged by store_result */
             } else if (frc != QCD_OK) {
                 qcd_log(QCD_LOG_ERROR, "job %s: storing the result: %s (%s)", c->id,
                         qcd_store_strerror(frc), qcd_store_errmsg(st));
@@ -248,6 +341,11 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                 qc_buf_free(&b);
                 if (rrc == QCD_LOST)
                     lost_lease(c->id);
+                else if (rrc != QCD_OK)
+                    qcd_log(QCD_LOG_WARN,
+                            "job %s: not released (%s): it is requeued when its lease expires or "
+                            "at the next start on this host",
+                            c->id, qcd_store_strerror(rrc));
                 else
                     qcd_log(QCD_LOG_INFO,
                             "job %s: checkpointed at %ld/%ld simulations and released for the "
@@ -273,7 +371,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
         }
         int phase_changed = pr.phase != last_phase;
         if (phase_changed || now - last_prog >= QCD_PROGRESS_S) {
-            int with_ckpt = phase_changed || now - last_ckpt >= QCD_CHECKPOINT_S;
+            int with_ckpt = phase_changed || now - last_ckpt >= ckpt_every;
             qc_buf b;
             qc_buf_init(&b);
             if (with_ckpt && (qc_pipeline_save(p, &b) != QC_OK || b.failed))
@@ -282,6 +380,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             int hrc =
                 qcd_store_heartbeat(st, c->id, c->token, qcd_now_ms(), w->cfg.lease_ms, &qp, run,
                                     with_ckpt ? b.data : NULL, with_ckpt ? b.len : 0, &cancel);
+            size_t b_len = b.len;
             qc_buf_free(&b);
             if (hrc == QCD_LOST) {
                 lost_lease(c->id);
@@ -290,8 +389,14 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             if (hrc == QCD_OK) {
                 last_prog = now;
                 last_phase = pr.phase;
-                if (with_ckpt)
+                if (with_ckpt) {
                     last_ckpt = now;
+                    ckpt_every = (double)b_len / QCD_CHECKPOINT_RATE;
+                    if (ckpt_every < QCD_CHECKPOINT_S)
+                        ckpt_every = QCD_CHECKPOINT_S;
+                    qcd_log(QCD_LOG_DEBUG, "job %s: checkpoint of %zu bytes; the next in %.1f s",
+                            c->id, b_len, ckpt_every);
+                }
                 if (cancel)
                     atomic_store(&s->cancel, 1);
             } else {
@@ -350,11 +455,20 @@ static void *runner_main(void *arg)
     return NULL;
 }
 
+/* The keeper's period: a lease gets three renewals before it expires. */
+static long keeper_period_ms(long lease_ms)
+{
+    return lease_ms / 3 < QCD_KEEPER_MS ? lease_ms / 3 : QCD_KEEPER_MS;
+}
+
 static void *keeper_main(void *arg)
 {
     qcd_workers *w = arg;
     char err[512];
-    qcd_store *st = qcd_store_open(w->db_path, 0, QCD_STORE_BUSY_MS_WORKER, err, sizeof err);
+    long period = keeper_period_ms(w->cfg.lease_ms);
+    /* A renewal waits for a lock at most one period, then tries again at the
+     * next tick rather than letting the next renewals queue behind it. */
+    qcd_store *st = qcd_store_open(w->db_path, 0, (int)period, err, sizeof err);
     if (!st) {
         qcd_log(QCD_LOG_ERROR, "lease keeper: %s", err);
         return NULL;
@@ -390,18 +504,30 @@ static void *keeper_main(void *arg)
         int64_t now = qcd_now_ms();
         if (now >= next_reap) {
             int rq = 0, fl = 0;
-            int rc = qcd_store_reap(st, now, QCD_MAX_ATTEMPTS, &rq, &fl);
+            /* tokens[0..k): the leases this process holds (live runners). */
+            int rc = qcd_store_reap(st, now, QCD_MAX_ATTEMPTS, tokens, k, &rq, &fl);
             if (rc == QCD_OK && (rq || fl)) {
                 qcd_log(QCD_LOG_WARN, "reaper: %d expired lease(s) requeued, %d failed", rq, fl);
                 qcd_metrics_requeued(rq);
                 if (rq)
                     qcd_workers_wake(w);
             }
+            /* Retention: a bounded batch per tick, so that a large backlog
+             * (a first start with --retain-finished) never holds the write
+             * lock for long. */
+            int pruned = 0;
+            if (w->cfg.retain_finished > 0 &&
+                qcd_store_prune(st, w->cfg.retain_finished, QCD_PRUNE_BATCH, &pruned) == QCD_OK &&
+                pruned > 0)
+                qcd_log(QCD_LOG_INFO,
+                        "retention: deleted %d finished job(s) past the newest %ld "
+                        "(--retain-finished)",
+                        pruned, w->cfg.retain_finished);
             next_reap = now + (w->cfg.lease_ms < QCD_REAP_MS ? w->cfg.lease_ms : QCD_REAP_MS);
         }
         struct timespec until;
         clock_gettime(CLOCK_REALTIME, &until);
-        until.tv_nsec += QCD_KEEPER_MS * 1000000L;
+        until.tv_nsec += period * 1000000L;
         until.tv_sec += until.tv_nsec / 1000000000L;
         until.tv_nsec %= 1000000000L;
         pthread_mutex_lock(&w->mu);
@@ -433,6 +559,8 @@ qcd_workers *qcd_workers_start(const qcd_workers_config *cfg, char *err, size_t 
         qcd_default_instance(w->instance, sizeof w->instance);
     if (w->cfg.lease_ms <= 0)
         w->cfg.lease_ms = QCD_LEASE_MS;
+    if (w->cfg.lease_ms < QCD_LEASE_MIN_MS)
+        w->cfg.lease_ms = QCD_LEASE_MIN_MS;
     w->cfg.instance = w->instance;
     w->cfg.host = w->host;
     w->cfg.db_path = w->db_path;

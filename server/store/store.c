@@ -89,6 +89,11 @@ int qcd_store_ping(qcd_store *s, int *version)
     return s->m->ping(s, version);
 }
 
+int qcd_store_check(qcd_store *s, int write, int64_t now)
+{
+    return s->m->check(s, write, now);
+}
+
 int qcd_store_schema_latest(const qcd_store *s)
 {
     return qcd_storex_newest(s->m->migrations, *s->m->nmigrations);
@@ -100,6 +105,15 @@ int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char 
                      const char *spec, int64_t now, long max_queue)
 {
     return s->m->submit(s, id, name, request, spec, now, max_queue);
+}
+
+int qcd_store_submit_idem(qcd_store *s, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    existing[0] = '\0';
+    return s->m->submit_idem(s, key, not_before, id, name, request, spec, now, max_queue,
+                             existing);
 }
 
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)
@@ -184,10 +198,11 @@ int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
     return s->m->release(s, id, token, now, p, run_seconds, ckpt, ckpt_len);
 }
 
-int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed)
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     *requeued = *failed = 0;
-    return s->m->reap(s, now, max_attempts, requeued, failed);
+    return s->m->reap(s, now, max_attempts, keep, nkeep > 0 ? nkeep : 0, requeued, failed);
 }
 
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
@@ -195,6 +210,14 @@ int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int m
 {
     *requeued = 0;
     return s->m->requeue_orphans(s, host, now, max_attempts, requeued);
+}
+
+int qcd_store_prune(qcd_store *s, long keep, int max_delete, int *deleted)
+{
+    *deleted = 0;
+    if (keep < 0 || max_delete <= 0)
+        return QCD_OK;
+    return s->m->prune(s, keep, max_delete, deleted);
 }
 
 int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64])
@@ -272,6 +295,8 @@ const char *qcd_store_strerror(int rc)
         return "the queue is full";
     case QCD_EMPTY:
         return "nothing queued";
+    case QCD_REPLAY:
+        return "the idempotency key names a job already";
     case QCD_BUSY:
         return "the database is busy";
     case QCD_EDB:
@@ -280,6 +305,8 @@ const char *qcd_store_strerror(int rc)
         return "out of memory";
     case QCD_EIO:
         return "the database cannot be written (read-only, full, or an I/O error)";
+    case QCD_EGONE:
+        return "the database file was deleted or replaced since qcard opened it";
     default:
         return "unknown store error";
     }
@@ -295,6 +322,21 @@ void qcd_storex_count_busy(void)
 long qcd_store_busy_count(void)
 {
     return atomic_load(&busy_total);
+}
+
+char *qcd_storex_token_list(const int64_t *tokens, int n, char open, char close)
+{
+    size_t cap = 3 + (size_t)(n > 0 ? n : 0) * 21;
+    char *t = malloc(cap);
+    if (!t)
+        return NULL;
+    size_t k = 0;
+    t[k++] = open;
+    for (int i = 0; i < n; i++)
+        k += (size_t)snprintf(t + k, cap - k, "%s%lld", i ? "," : "", (long long)tokens[i]);
+    t[k++] = close;
+    t[k] = '\0';
+    return t;
 }
 
 /* ---- schema versions ------------------------------------------------------ */

@@ -43,16 +43,20 @@ enum {
     QCD_LOST = 3,     /* the lease token no longer matches */
     QCD_FULL = 4,     /* --max-queue queued jobs already */
     QCD_EMPTY = 5,    /* nothing to claim */
+    QCD_REPLAY = 6,   /* submit_idem: the key names an existing job with the same spec */
     QCD_BUSY = -1,    /* the database stayed locked past the busy timeout */
     QCD_EDB = -2,     /* any other database error (message in qcd_store_errmsg) */
     QCD_ENOMEM = -3,
-    QCD_EIO = -4 /* storage fault: read-only, disk full, I/O error, corrupt file */
+    QCD_EIO = -4,  /* storage fault: read-only, disk full, I/O error, corrupt file */
+    QCD_EGONE = -5 /* the SQLite file (or its -wal) was deleted or replaced since it was
+                      opened: writes would land in a file nobody will open again */
 };
 
-/* error_code of a job the store failed because it kept losing its lease:
- * reaped, or orphaned by a dead process, when it already had max_attempts
- * claims (qcd_store_reap, qcd_store_requeue_orphans). Stored in the jobs
- * table and named "lease_expired" by the API: never renumber. */
+/* error_code of a job the store failed because it kept losing its lease
+ * without getting anywhere: reaped, or orphaned by a dead process, for the
+ * max_attempts-th claim in a row that stored no checkpoint
+ * (qcd_store_reap, qcd_store_requeue_orphans). Stored in the jobs table and
+ * named "lease_expired" by the API: never renumber. */
 #define QCD_ERR_LEASE (-1000)
 
 /* Busy timeouts (qcd_store_open's busy_ms): how long one call waits for a
@@ -110,6 +114,14 @@ const char *qcd_store_sqlite_version(void);
 /* The database's schema version and a trivial query: the health check. */
 int qcd_store_ping(qcd_store *s, int *version);
 
+/* The health check beyond ping: QCD_OK when the database is still the one
+ * opened (SQLite: the path and its -wal name the same files, by device and
+ * inode, else QCD_EGONE) and, with write, when it takes a write (one row of
+ * qcar_probe upserted in its own transaction: a database that can be read
+ * but not written answers QCD_EIO, or QCD_BUSY). Every write transaction of
+ * the SQLite backend makes the identity check first, too. */
+int qcd_store_check(qcd_store *s, int write, int64_t now);
+
 /* The newest schema version this binary knows for s's backend (what ping
  * reports once the migrations ran). */
 int qcd_store_schema_latest(const qcd_store *s);
@@ -154,6 +166,22 @@ void qcd_job_row_clear(qcd_job_row *r);
 int qcd_store_submit(qcd_store *s, const char *id, const char *name, const char *request,
                      const char *spec, int64_t now, long max_queue);
 
+/* How long an idempotency key names its job (qcd_store_submit_idem). */
+#define QCD_IDEMPOTENCY_TTL_MS (24LL * 3600 * 1000)
+
+/* qcd_store_submit under an idempotency key (any text; the API takes 1-255
+ * visible ASCII characters), in one transaction: when key names a job
+ * whose key was recorded at or after not_before (now - QCD_IDEMPOTENCY_TTL_MS)
+ * that job's id goes into existing and the answer is QCD_REPLAY when its
+ * stored spec equals spec, QCD_CONFLICT when it does not; nothing is
+ * inserted either way (and the queue cap does not apply). Otherwise the job
+ * is submitted as by qcd_store_submit (QCD_FULL past max_queue) and the key
+ * recorded for it (an expired record of the key is replaced). A deleted job
+ * takes its key with it. */
+int qcd_store_submit_idem(qcd_store *s, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33]);
+
 /* Read a job. with_text: also request and spec. */
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out);
 
@@ -194,7 +222,8 @@ int qcd_store_claim(qcd_store *s, const char *owner, int64_t now, int64_t lease_
 int qcd_store_checkpoint(qcd_store *s, const char *id, void **data, size_t *len);
 
 /* Renew the lease and store progress (and, when ckpt != NULL, replace the
- * checkpoint), fenced by token. *cancel receives cancel_requested. */
+ * checkpoint: this claim then counts as one that made progress), fenced by
+ * token. *cancel receives cancel_requested. */
 int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                         const qcd_progress *p, double run_seconds, const void *ckpt,
                         size_t ckpt_len, int *cancel);
@@ -226,16 +255,26 @@ int qcd_store_mark_cancelled(qcd_store *s, const char *id, int64_t token, int64_
 int qcd_store_release(qcd_store *s, const char *id, int64_t token, int64_t now,
                       const qcd_progress *p, double run_seconds, const void *ckpt, size_t ckpt_len);
 
-/* Requeue running jobs whose lease expired before now; jobs that already had
- * max_attempts attempts fail instead (error QCD_ERR_LEASE). *requeued and
- * *failed count them. */
-int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, int *requeued, int *failed);
+/* Requeue running jobs whose lease expired before now, except those whose
+ * lease token is one of keep[0..nkeep) (the caller's own live runs: a
+ * process never takes back a lease it still holds, even when a lock kept it
+ * from renewing in time). A claim that ends this way without having stored a
+ * checkpoint counts as a stall; a job at its max_attempts-th stall in a row
+ * fails instead (error QCD_ERR_LEASE, "... N times in a row without
+ * progress"). *requeued and *failed count them. */
+int qcd_store_reap(qcd_store *s, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed);
 
 /* At start: requeue running jobs held by this host ("host:pid/..." owners)
- * whose process is gone (or is this process); jobs that already had
- * max_attempts attempts fail instead (error QCD_ERR_LEASE). */
+ * whose process is gone (or is this process); stalls are counted as by
+ * qcd_store_reap. */
 int qcd_store_requeue_orphans(qcd_store *s, const char *host, int64_t now, int max_attempts,
                               int *requeued);
+
+/* Retention: delete the finished jobs (succeeded, failed, cancelled) past
+ * the `keep` most recently finished, at most max_delete of them per call,
+ * with their results, checkpoints and events. *deleted counts them. */
+int qcd_store_prune(qcd_store *s, long keep, int max_delete, int *deleted);
 
 /* The stored result: *body malloc'd (free()), etag copied into etag[64]. */
 int qcd_store_result(qcd_store *s, const char *id, char **body, size_t *len, char etag[64]);

@@ -50,6 +50,10 @@
 
 #include <libpq-fe.h>
 
+/* The stall count after a claim ends without a clean end (reap, orphan);
+ * see NEW_STALLS in store_sqlite.c and schema/sql/pg/003_progress.sql. */
+#define NEW_STALLS "(CASE WHEN progressed = 1 THEN 0 ELSE stalls + 1 END)"
+
 /* pg_advisory_xact_lock keys: the migrations, the --max-queue check. */
 #define MIGRATION_LOCK "1903387506"
 #define QUEUE_CAP_LOCK "1903387507"
@@ -464,6 +468,24 @@ static int pg_ping(qcd_store *b, int *version)
     return rc;
 }
 
+/* A PostgreSQL database has no file of ours to lose; the write is the check
+ * (a standby promoted read-only, a full disk: 25006, 53xxx). */
+static int pg_check(qcd_store *b, int write, int64_t now)
+{
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
+    if (!write)
+        return QCD_OK;
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    rc = tx_exec(p,
+                 "INSERT INTO qcar_probe (id, at) VALUES (1, qcd_now_ms()) "
+                 "ON CONFLICT (id) DO UPDATE SET at = excluded.at",
+                 NULL, 0, NULL);
+    return end_tx(p, rc);
+}
+
 /* ---- jobs ------------------------------------------------------------------- */
 
 #define ROW_COLS                                                                                   \
@@ -503,14 +525,12 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     return QCD_OK;
 }
 
-static int pg_submit(qcd_store *b, const char *id, const char *name, const char *request,
-                     const char *spec, int64_t now, long max_queue)
+/* The insert of a submission inside the current transaction: the queue cap,
+ * the row, its event. */
+static int insert_job(pg_store *p, const char *id, const char *name, const char *request,
+                      const char *spec, long max_queue)
 {
-    pg_store *p = PG(b);
-    (void)now; /* the database clock */
-    int rc = begin_tx(p);
-    if (rc != QCD_OK)
-        return rc;
+    int rc;
     if (max_queue > 0) {
         /* The cap is checked under a transaction-scoped lock so that
          * instances submitting at once cannot overshoot it together. */
@@ -519,11 +539,11 @@ static int pg_submit(qcd_store *b, const char *id, const char *name, const char 
         if (rc == QCD_OK)
             rc = tx_exec(p, "SELECT count(*) FROM jobs WHERE status = 'queued'", NULL, 0, &r);
         if (rc != QCD_OK)
-            return end_tx(p, rc);
+            return rc;
         long queued = (long)i64(r, 0, 0);
         PQclear(r);
         if (queued >= max_queue)
-            return end_tx(p, QCD_FULL);
+            return QCD_FULL;
     }
     params q = {0};
     p_text(&q, id);
@@ -536,6 +556,71 @@ static int pg_submit(qcd_store *b, const char *id, const char *name, const char 
                  &q, 0, NULL);
     if (rc == QCD_OK)
         rc = event(p, id, "submitted", NULL);
+    return rc;
+}
+
+static int pg_submit(qcd_store *b, const char *id, const char *name, const char *request,
+                     const char *spec, int64_t now, long max_queue)
+{
+    pg_store *p = PG(b);
+    (void)now; /* the database clock */
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    rc = insert_job(p, id, name, request, spec, max_queue);
+    if (rc == QCD_FULL)
+        return end_tx(p, rc);
+    return end_tx_at(p, rc, QCD_CRASH_SUBMIT);
+}
+
+static int pg_submit_idem(qcd_store *b, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    pg_store *p = PG(b);
+    (void)now, (void)not_before; /* the database clock decides what expired */
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    /* Two submissions with one key at once, on any instances: the second
+     * waits for the first here (a transaction-scoped lock on the key), then
+     * sees its row. */
+    params k = {0};
+    p_text(&k, key);
+    rc = tx_exec(p, "SELECT pg_advisory_xact_lock(hashtextextended($1, 16))", &k, 0, NULL);
+    PGresult *r = NULL;
+    if (rc == QCD_OK) {
+        params q = {0};
+        p_text(&q, key);
+        p_i64(&q, QCD_IDEMPOTENCY_TTL_MS);
+        rc = tx_exec(p,
+                     "SELECT k.job_id, j.spec FROM idempotency k JOIN jobs j ON j.id = k.job_id "
+                     "WHERE k.key = $1 AND k.created_at >= qcd_now_ms() - $2",
+                     &q, 0, &r);
+    }
+    if (rc != QCD_OK)
+        return end_tx(p, rc);
+    if (PQntuples(r) == 1) {
+        snprintf(existing, 33, "%s", v(r, 0, 0) ? v(r, 0, 0) : "");
+        rc = v(r, 0, 1) && strcmp(v(r, 0, 1), spec) == 0 ? QCD_REPLAY : QCD_CONFLICT;
+        PQclear(r);
+        end_tx(p, QCD_CONFLICT); /* nothing written: roll back */
+        return rc;
+    }
+    PQclear(r);
+    rc = insert_job(p, id, name, request, spec, max_queue);
+    if (rc == QCD_OK) {
+        params q = {0};
+        p_text(&q, key);
+        p_text(&q, id);
+        rc = tx_exec(p,
+                     "INSERT INTO idempotency (key, job_id, created_at) "
+                     "VALUES ($1, $2, qcd_now_ms()) ON CONFLICT (key) DO UPDATE SET "
+                     "job_id = excluded.job_id, created_at = excluded.created_at",
+                     &q, 0, NULL);
+    }
+    if (rc == QCD_FULL)
+        return end_tx(p, rc);
     return end_tx_at(p, rc, QCD_CRASH_SUBMIT);
 }
 
@@ -691,7 +776,7 @@ static int pg_claim(qcd_store *b, const char *owner, const char *instance, int64
                  "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = $1, "
                  "lease_token = $2, lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
                  "started_at = coalesce(started_at, qcd_now_ms()), updated_at = qcd_now_ms(), "
-                 "row_version = row_version + 1, instance = $4 "
+                 "row_version = row_version + 1, instance = $4, progressed = 0 "
                  "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
                  "ORDER BY created_at, id LIMIT 1 FOR UPDATE SKIP LOCKED) "
                  "RETURNING id, request, attempts, run_seconds, cancel_requested",
@@ -818,11 +903,13 @@ static int pg_heartbeat(qcd_store *b, const char *id, int64_t token, int64_t now
     p_i64(&q, lease_ms);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, ckpt != NULL);
     int c = 0;
     rc = fenced(p,
                 "UPDATE jobs SET lease_until = qcd_now_ms() + $3, heartbeat_at = qcd_now_ms(), "
                 "updated_at = qcd_now_ms(), phase = $4, fraction = $5, simulations = $6, "
-                "budget = $7, run_seconds = $8, row_version = row_version + 1 "
+                "budget = $7, run_seconds = $8, progressed = greatest(progressed, $9::integer), "
+                "row_version = row_version + 1 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
                 "RETURNING cancel_requested",
                 &q, &c);
@@ -970,11 +1057,14 @@ static int pg_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     p_i64(&q, token);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
+    p_i64(&q, ckpt != NULL);
     rc = fenced(p,
                 "UPDATE jobs SET status = 'queued', attempts = greatest(attempts - 1, 0), "
                 "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
                 "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
-                "lease_until = NULL, row_version = row_version + 1 "
+                "lease_until = NULL, row_version = row_version + 1, "
+                "stalls = CASE WHEN progressed = 1 OR $8::integer = 1 THEN 0 ELSE stalls END, "
+                "progressed = 0 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK && ckpt)
@@ -984,35 +1074,46 @@ static int pg_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     return end_tx(p, rc);
 }
 
-static int pg_reap(qcd_store *b, int64_t now, int max_attempts, int *requeued, int *failed)
+static int pg_reap(qcd_store *b, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     pg_store *p = PG(b);
     (void)now; /* the database clock */
+    char *keep_arr = qcd_storex_token_list(keep, nkeep, '{', '}');
+    if (!keep_arr)
+        return QCD_ENOMEM;
     int rc = begin_tx(p);
-    if (rc != QCD_OK)
+    if (rc != QCD_OK) {
+        free(keep_arr);
         return rc;
+    }
     params q = {0};
     p_i64(&q, max_attempts);
     p_i64(&q, QCD_ERR_LEASE);
     p_text(&q, QCD_STOREX_WHY_LEASE);
     p_text(&q, QCD_STOREX_EVENT_LEASE);
+    p_text(&q, keep_arr);
     PGresult *r;
-    /* Expired on the database clock; the events go in the same statement. */
+    /* Expired on the database clock, not one of ours; the events go in the
+     * same statement. */
     rc = tx_exec(p,
                  "WITH r AS (UPDATE jobs SET "
-                 "status = CASE WHEN attempts >= $1 THEN 'failed' ELSE 'queued' END, "
-                 "error_code = CASE WHEN attempts >= $1 THEN $2::integer END, "
-                 "error_message = CASE WHEN attempts >= $1 THEN "
-                 "$3::text || ' ' || attempts || ' times' END, "
-                 "finished_at = CASE WHEN attempts >= $1 THEN qcd_now_ms() END, "
+                 "status = CASE WHEN " NEW_STALLS " >= $1 THEN 'failed' ELSE 'queued' END, "
+                 "error_code = CASE WHEN " NEW_STALLS " >= $1 THEN $2::integer END, "
+                 "error_message = CASE WHEN " NEW_STALLS " >= $1 THEN "
+                 "$3::text || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                 "finished_at = CASE WHEN " NEW_STALLS " >= $1 THEN qcd_now_ms() END, "
+                 "stalls = " NEW_STALLS ", progressed = 0, "
                  "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                  "updated_at = qcd_now_ms(), row_version = row_version + 1 "
                  "WHERE status = 'running' AND lease_until < qcd_now_ms() "
+                 "AND NOT (lease_token = ANY ($5::bigint[])) "
                  "RETURNING id, status) "
                  "INSERT INTO events (job_id, at, kind, detail) "
                  "SELECT id, qcd_now_ms(), CASE WHEN status = 'failed' THEN 'failed' "
                  "ELSE 'requeued' END, $4::text FROM r RETURNING kind",
                  &q, 0, &r);
+    free(keep_arr);
     int rq = 0, fl = 0;
     if (rc == QCD_OK) {
         for (int i = 0; i < PQntuples(r); i++)
@@ -1058,11 +1159,12 @@ static int pg_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
         PGresult *u;
         rc = tx_exec(p,
                      "UPDATE jobs SET "
-                     "status = CASE WHEN attempts >= $3 THEN 'failed' ELSE 'queued' END, "
-                     "error_code = CASE WHEN attempts >= $3 THEN $4::integer END, "
-                     "error_message = CASE WHEN attempts >= $3 THEN "
-                     "$5::text || ' ' || attempts || ' times' END, "
-                     "finished_at = CASE WHEN attempts >= $3 THEN qcd_now_ms() END, "
+                     "status = CASE WHEN " NEW_STALLS " >= $3 THEN 'failed' ELSE 'queued' END, "
+                     "error_code = CASE WHEN " NEW_STALLS " >= $3 THEN $4::integer END, "
+                     "error_message = CASE WHEN " NEW_STALLS " >= $3 THEN "
+                     "$5::text || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                     "finished_at = CASE WHEN " NEW_STALLS " >= $3 THEN qcd_now_ms() END, "
+                     "stalls = " NEW_STALLS ", progressed = 0, "
                      "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                      "updated_at = qcd_now_ms(), row_version = row_version + 1 "
                      "WHERE id = $1 AND lease_token = $2 AND status = 'running' "
@@ -1083,6 +1185,32 @@ static int pg_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
     rc = end_tx(p, rc);
     if (rc == QCD_OK)
         *requeued = n;
+    return rc;
+}
+
+static int pg_prune(qcd_store *b, long keep, int max_delete, int *deleted)
+{
+    pg_store *p = PG(b);
+    int rc = begin_tx(p);
+    if (rc != QCD_OK)
+        return rc;
+    params q = {0};
+    p_i64(&q, keep);
+    p_i64(&q, max_delete);
+    PGresult *r;
+    rc = tx_exec(p,
+                 "DELETE FROM jobs WHERE id IN (SELECT id FROM jobs "
+                 "WHERE status IN ('succeeded', 'failed', 'cancelled') "
+                 "ORDER BY finished_at DESC, id DESC OFFSET $1 LIMIT $2 FOR UPDATE SKIP LOCKED)",
+                 &q, 0, &r);
+    int n = 0;
+    if (rc == QCD_OK) {
+        n = (int)affected(r);
+        PQclear(r);
+    }
+    rc = end_tx(p, rc);
+    if (rc == QCD_OK)
+        *deleted = n;
     return rc;
 }
 
@@ -1111,7 +1239,9 @@ const qcd_store_methods qcd_storex_pg_methods = {
     .errmsg = pg_errmsg,
     .quick_check = pg_quick_check,
     .ping = pg_ping,
+    .check = pg_check,
     .submit = pg_submit,
+    .submit_idem = pg_submit_idem,
     .get = pg_get,
     .list = pg_list,
     .cancel = pg_cancel,
@@ -1126,6 +1256,7 @@ const qcd_store_methods qcd_storex_pg_methods = {
     .release = pg_release,
     .reap = pg_reap,
     .requeue_orphans = pg_requeue_orphans,
+    .prune = pg_prune,
     .result = pg_result,
     .counts = pg_counts,
 };

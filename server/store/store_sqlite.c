@@ -21,13 +21,22 @@
  *   from schema/sql at build time) and applied in order past PRAGMA
  *   user_version.
  * - No read transaction is held across calls (WAL checkpoints never starve).
+ * - The file's identity: each connection records the device and inode of the
+ *   database file and of its -wal at open, and compares them with what the
+ *   path names now before every write transaction and on each health check.
+ *   A database deleted or moved away (rm q.db q.db-wal q.db-shm, mv) keeps
+ *   working through the open descriptors, and everything written after that
+ *   would be gone at the next start: such writes are refused (QCD_EGONE)
+ *   instead.
  */
 #include "store_impl.h"
 #include "qcd_util.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <sqlite3.h>
 
@@ -63,8 +72,18 @@ enum {
     ST_RESULT_GET,
     ST_COUNTS,
     ST_PING,
+    ST_PROBE,
+    ST_PRUNE,
+    ST_IDEM_GET,
+    ST_IDEM_PUT,
     ST_N
 };
+
+/* The stall count after a claim ends without a clean end (reap, orphan):
+ * back to 0 when the claim stored a checkpoint, else one more
+ * (schema/sql/003_progress.sql). SET expressions see the row before the
+ * update, so this is the same value everywhere in one statement. */
+#define NEW_STALLS "(CASE WHEN progressed = 1 THEN 0 ELSE stalls + 1 END)"
 
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
@@ -95,7 +114,7 @@ static const char *const sql_text[ST_N] = {
     [ST_CLAIM] = "UPDATE jobs SET status = 'running', attempts = attempts + 1, lease_owner = ?1, "
                  "lease_token = ?2, lease_until = ?3, heartbeat_at = ?4, "
                  "started_at = coalesce(started_at, ?4), updated_at = ?4, "
-                 "row_version = row_version + 1, instance = ?5 "
+                 "row_version = row_version + 1, instance = ?5, progressed = 0 "
                  "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' "
                  "ORDER BY created_at, id LIMIT 1) "
                  "RETURNING id, request, attempts, run_seconds, cancel_requested",
@@ -106,7 +125,8 @@ static const char *const sql_text[ST_N] = {
                     "simulations = excluded.simulations, saved_at = excluded.saved_at",
     [ST_HEARTBEAT] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4, updated_at = ?4, "
                      "phase = ?5, fraction = ?6, simulations = ?7, budget = ?8, "
-                     "run_seconds = ?9, row_version = row_version + 1 "
+                     "run_seconds = ?9, progressed = max(progressed, ?10), "
+                     "row_version = row_version + 1 "
                      "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
                      "RETURNING cancel_requested",
     [ST_RENEW] = "UPDATE jobs SET lease_until = ?3, heartbeat_at = ?4 "
@@ -131,25 +151,30 @@ static const char *const sql_text[ST_N] = {
     [ST_RELEASE] = "UPDATE jobs SET status = 'queued', attempts = max(attempts - 1, 0), "
                    "updated_at = ?3, phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, "
                    "run_seconds = ?8, lease_owner = NULL, lease_token = NULL, "
-                   "lease_until = NULL, row_version = row_version + 1 "
+                   "lease_until = NULL, row_version = row_version + 1, "
+                   "stalls = CASE WHEN progressed = 1 OR ?9 = 1 THEN 0 ELSE stalls END, "
+                   "progressed = 0 "
                    "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
     [ST_REAP] = "UPDATE jobs SET "
-                "status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END, "
-                "error_code = CASE WHEN attempts >= ?2 THEN ?3 END, "
-                "error_message = CASE WHEN attempts >= ?2 THEN "
-                "?4 || ' ' || attempts || ' times' END, "
-                "finished_at = CASE WHEN attempts >= ?2 THEN ?1 END, "
+                "status = CASE WHEN " NEW_STALLS " >= ?2 THEN 'failed' ELSE 'queued' END, "
+                "error_code = CASE WHEN " NEW_STALLS " >= ?2 THEN ?3 END, "
+                "error_message = CASE WHEN " NEW_STALLS " >= ?2 THEN "
+                "?4 || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                "finished_at = CASE WHEN " NEW_STALLS " >= ?2 THEN ?1 END, "
+                "stalls = " NEW_STALLS ", progressed = 0, "
                 "lease_owner = NULL, lease_token = NULL, lease_until = NULL, updated_at = ?1, "
                 "row_version = row_version + 1 "
-                "WHERE status = 'running' AND lease_until < ?1 RETURNING id, status",
+                "WHERE status = 'running' AND lease_until < ?1 "
+                "AND lease_token NOT IN (SELECT value FROM json_each(?5)) RETURNING id, status",
     [ST_RUNNING_OWNERS] = "SELECT id, lease_owner, lease_token FROM jobs "
                           "WHERE status = 'running'",
     [ST_REQUEUE_ONE] = "UPDATE jobs SET "
-                       "status = CASE WHEN attempts >= ?3 THEN 'failed' ELSE 'queued' END, "
-                       "error_code = CASE WHEN attempts >= ?3 THEN ?5 END, "
-                       "error_message = CASE WHEN attempts >= ?3 THEN "
-                       "?6 || ' ' || attempts || ' times' END, "
-                       "finished_at = CASE WHEN attempts >= ?3 THEN ?4 END, "
+                       "status = CASE WHEN " NEW_STALLS " >= ?3 THEN 'failed' ELSE 'queued' END, "
+                       "error_code = CASE WHEN " NEW_STALLS " >= ?3 THEN ?5 END, "
+                       "error_message = CASE WHEN " NEW_STALLS " >= ?3 THEN "
+                       "?6 || ' ' || " NEW_STALLS " || ' times in a row without progress' END, "
+                       "finished_at = CASE WHEN " NEW_STALLS " >= ?3 THEN ?4 END, "
+                       "stalls = " NEW_STALLS ", progressed = 0, "
                        "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
                        "updated_at = ?4, row_version = row_version + 1 "
                        "WHERE id = ?1 AND lease_token = ?2 AND status = 'running' "
@@ -157,12 +182,32 @@ static const char *const sql_text[ST_N] = {
     [ST_RESULT_GET] = "SELECT body, etag FROM results WHERE job_id = ?1",
     [ST_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
     [ST_PING] = "PRAGMA user_version",
+    [ST_IDEM_GET] = "SELECT k.job_id, j.spec FROM idempotency k JOIN jobs j ON j.id = k.job_id "
+                    "WHERE k.key = ?1 AND k.created_at >= ?2",
+    [ST_IDEM_PUT] = "INSERT INTO idempotency (key, job_id, created_at) VALUES (?1, ?2, ?3) "
+                    "ON CONFLICT (key) DO UPDATE SET job_id = excluded.job_id, "
+                    "created_at = excluded.created_at",
+    [ST_PRUNE] = "DELETE FROM jobs WHERE id IN (SELECT id FROM jobs "
+                 "WHERE status IN ('succeeded', 'failed', 'cancelled') "
+                 "ORDER BY finished_at DESC, id DESC LIMIT ?2 OFFSET ?1)",
+    [ST_PROBE] = "INSERT INTO qcar_probe (id, at) VALUES (1, ?1) "
+                 "ON CONFLICT (id) DO UPDATE SET at = excluded.at",
 };
+
+/* What a path names: device and inode, or none (seen = 0). */
+typedef struct file_id {
+    int seen;
+    dev_t dev;
+    ino_t ino;
+} file_id;
 
 typedef struct sq_store {
     qcd_store base; /* first: the front's handle (store_impl.h) */
     sqlite3 *db;
     sqlite3_stmt *st[ST_N];
+    char *path, *wal_path; /* NULL when the path is not a plain file name */
+    file_id file, wal;     /* as opened */
+    char gone[600];        /* why the file is not the one opened; "" while it is */
 } sq_store;
 
 #define SQ(b) ((sq_store *)(b))
@@ -170,7 +215,54 @@ typedef struct sq_store {
 static const char *sq_errmsg(const qcd_store *b)
 {
     const sq_store *s = (const sq_store *)b;
+    if (s->gone[0])
+        return s->gone;
     return s->db ? sqlite3_errmsg(s->db) : "no database";
+}
+
+static file_id file_id_of(const char *path)
+{
+    struct stat st;
+    file_id id = {0, 0, 0};
+    if (path && stat(path, &st) == 0) {
+        id.seen = 1;
+        id.dev = st.st_dev;
+        id.ino = st.st_ino;
+    }
+    return id;
+}
+
+/* QCD_OK while the path and its -wal still name the files this connection
+ * opened, else QCD_EGONE (sticky: the open descriptors stay on the old
+ * files). A -wal that did not exist at open is recorded when it appears. */
+static int same_file(sq_store *s)
+{
+    if (s->gone[0])
+        return QCD_EGONE;
+    if (!s->path)
+        return QCD_OK;
+    file_id now = file_id_of(s->path);
+    const char *what = NULL;
+    if (!now.seen)
+        what = errno == ENOENT ? "was deleted or moved away" : "cannot be examined";
+    else if (now.dev != s->file.dev || now.ino != s->file.ino)
+        what = "was replaced by another file";
+    if (!what) {
+        file_id w = file_id_of(s->wal_path);
+        if (!s->wal.seen)
+            s->wal = w;
+        else if (!w.seen)
+            what = "lost its -wal file (deleted or moved away)";
+        else if (w.dev != s->wal.dev || w.ino != s->wal.ino)
+            what = "has another -wal file than the one it opened";
+    }
+    if (!what)
+        return QCD_OK;
+    snprintf(s->gone, sizeof s->gone,
+             "the database file %s %s since qcard opened it; nothing can be stored until qcard "
+             "is restarted on the right file",
+             s->path, what);
+    return QCD_EGONE;
 }
 
 /* Map an SQLite result code to a store code. */
@@ -230,9 +322,12 @@ static int simple(sq_store *s, int which)
     return q ? exec_stmt(q) : map_rc(sqlite3_errcode(s->db));
 }
 
+/* Every write transaction starts here: on the file that was opened, or not
+ * at all. */
 static int begin(sq_store *s)
 {
-    return simple(s, ST_BEGIN);
+    int rc = same_file(s);
+    return rc == QCD_OK ? simple(s, ST_BEGIN) : rc;
 }
 
 /* Commit, or roll back when rc says the transaction failed. Returns rc, or
@@ -344,6 +439,8 @@ static void sq_close(qcd_store *b)
     for (int i = 0; i < ST_N; i++)
         sqlite3_finalize(s->st[i]);
     sqlite3_close(s->db);
+    free(s->path);
+    free(s->wal_path);
     free(s);
 }
 
@@ -378,6 +475,25 @@ static qcd_store *sq_open(const char *path, int migrate, int busy_ms, char *err,
     }
     if (migrate && migrate_db(s->db, err, errlen) != 0)
         goto explain;
+    /* The identity of what was opened (a plain file name; URIs and
+     * :memory: are not checked). */
+    if (strncmp(path, "file:", 5) != 0 && strcmp(path, ":memory:") != 0 && path[0]) {
+        size_t n = strlen(path);
+        s->path = strdup(path);
+        s->wal_path = malloc(n + 5);
+        if (!s->path || !s->wal_path) {
+            snprintf(err, errlen, "out of memory");
+            goto fail;
+        }
+        memcpy(s->wal_path, path, n);
+        memcpy(s->wal_path + n, "-wal", 5);
+        s->file = file_id_of(s->path);
+        s->wal = file_id_of(s->wal_path);
+        if (!s->file.seen) {
+            free(s->path);
+            s->path = NULL;
+        }
+    }
     return &s->base;
 explain:;
     /* Say what to do about the common causes. */
@@ -448,6 +564,26 @@ static int sq_ping(qcd_store *b, int *version)
     return rc == SQLITE_ROW ? QCD_OK : map_rc(rc);
 }
 
+static int sq_check(qcd_store *b, int write, int64_t now)
+{
+    sq_store *s = SQ(b);
+    int rc = same_file(s);
+    if (rc != QCD_OK || !write)
+        return rc;
+    /* Drop this connection's cached pages first, so that the probe reads
+     * what is on disk (a WAL truncated under it shows up here, not only in
+     * the next write that misses the cache). */
+    sqlite3_db_release_memory(s->db);
+    rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_PROBE);
+    if (!q)
+        return end_tx(s, map_rc(sqlite3_errcode(s->db)));
+    sqlite3_bind_int64(q, 1, now);
+    return end_tx(s, exec_stmt(q));
+}
+
 static char *dup_col(sqlite3_stmt *q, int col)
 {
     const unsigned char *t = sqlite3_column_text(q, col);
@@ -504,6 +640,37 @@ nomem:
     return QCD_ENOMEM;
 }
 
+/* The insert of a submission inside the current transaction: the queue cap,
+ * the row, its event. */
+static int insert_job(sq_store *s, const char *id, const char *name, const char *request,
+                      const char *spec, int64_t now, long max_queue)
+{
+    if (max_queue > 0) {
+        sqlite3_stmt *q = stmt(s, ST_COUNT_QUEUED);
+        if (!q)
+            return QCD_EDB;
+        int r = sqlite3_step(q);
+        long queued = r == SQLITE_ROW ? (long)sqlite3_column_int64(q, 0) : 0;
+        sqlite3_reset(q);
+        if (r != SQLITE_ROW)
+            return map_rc(r);
+        if (queued >= max_queue)
+            return QCD_FULL;
+    }
+    sqlite3_stmt *q = stmt(s, ST_SUBMIT);
+    if (!q)
+        return QCD_EDB;
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, name ? name : "", -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, request, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, spec, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 5, now);
+    int rc = exec_stmt(q);
+    if (rc == QCD_OK)
+        rc = event(s, id, now, "submitted", NULL);
+    return rc;
+}
+
 static int sq_submit(qcd_store *b, const char *id, const char *name, const char *request,
                      const char *spec, int64_t now, long max_queue)
 {
@@ -511,29 +678,50 @@ static int sq_submit(qcd_store *b, const char *id, const char *name, const char 
     int rc = begin(s);
     if (rc != QCD_OK)
         return rc;
-    if (max_queue > 0) {
-        sqlite3_stmt *q = stmt(s, ST_COUNT_QUEUED);
-        if (!q)
-            return end_tx(s, QCD_EDB);
-        int r = sqlite3_step(q);
-        long queued = r == SQLITE_ROW ? (long)sqlite3_column_int64(q, 0) : 0;
-        sqlite3_reset(q);
-        if (r != SQLITE_ROW)
-            return end_tx(s, map_rc(r));
-        if (queued >= max_queue)
-            return end_tx(s, QCD_FULL);
-    }
-    sqlite3_stmt *q = stmt(s, ST_SUBMIT);
+    rc = insert_job(s, id, name, request, spec, now, max_queue);
+    if (rc == QCD_FULL)
+        return end_tx(s, rc);
+    return end_tx_at(s, rc, QCD_CRASH_SUBMIT);
+}
+
+static int sq_submit_idem(qcd_store *b, const char *key, int64_t not_before, const char *id,
+                          const char *name, const char *request, const char *spec, int64_t now,
+                          long max_queue, char existing[33])
+{
+    sq_store *s = SQ(b);
+    int rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_IDEM_GET);
     if (!q)
         return end_tx(s, QCD_EDB);
-    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 2, name ? name : "", -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 3, request, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 4, spec, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 5, now);
-    rc = exec_stmt(q);
-    if (rc == QCD_OK)
-        rc = event(s, id, now, "submitted", NULL);
+    sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, not_before);
+    int r = sqlite3_step(q);
+    if (r == SQLITE_ROW) {
+        const unsigned char *jid = sqlite3_column_text(q, 0);
+        const unsigned char *jspec = sqlite3_column_text(q, 1);
+        snprintf(existing, 33, "%s", jid ? (const char *)jid : "");
+        rc = jspec && strcmp((const char *)jspec, spec) == 0 ? QCD_REPLAY : QCD_CONFLICT;
+        sqlite3_reset(q);
+        end_tx(s, QCD_CONFLICT); /* nothing written: roll back */
+        return rc;
+    }
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE)
+        return end_tx(s, map_rc(r));
+    rc = insert_job(s, id, name, request, spec, now, max_queue);
+    if (rc == QCD_OK) {
+        q = stmt(s, ST_IDEM_PUT);
+        if (!q)
+            return end_tx(s, QCD_EDB);
+        sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 2, id, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 3, now);
+        rc = exec_stmt(q);
+    }
+    if (rc == QCD_FULL)
+        return end_tx(s, rc);
     return end_tx_at(s, rc, QCD_CRASH_SUBMIT);
 }
 
@@ -775,6 +963,7 @@ static int sq_heartbeat(qcd_store *b, const char *id, int64_t token, int64_t now
     sqlite3_bind_int64(q, 4, now);
     bind_progress(q, 5, p);
     sqlite3_bind_double(q, 9, run_seconds);
+    sqlite3_bind_int(q, 10, ckpt != NULL);
     int r = sqlite3_step(q);
     if (r == SQLITE_ROW) {
         if (cancel)
@@ -931,6 +1120,7 @@ static int sq_release(qcd_store *b, const char *id, int64_t token, int64_t now,
     sqlite3_bind_int64(q, 3, now);
     bind_progress(q, 4, p);
     sqlite3_bind_double(q, 8, run_seconds);
+    sqlite3_bind_int(q, 9, ckpt != NULL);
     rc = fenced(s, q);
     if (rc == QCD_OK && ckpt)
         rc = put_checkpoint(s, id, now, p, ckpt, ckpt_len);
@@ -972,19 +1162,28 @@ static void idlist_free(idlist *l)
     free(l->status);
 }
 
-static int sq_reap(qcd_store *b, int64_t now, int max_attempts, int *requeued, int *failed)
+static int sq_reap(qcd_store *b, int64_t now, int max_attempts, const int64_t *keep, int nkeep,
+                   int *requeued, int *failed)
 {
     sq_store *s = SQ(b);
+    char *keep_json = qcd_storex_token_list(keep, nkeep, '[', ']');
+    if (!keep_json)
+        return QCD_ENOMEM;
     int rc = begin(s);
-    if (rc != QCD_OK)
+    if (rc != QCD_OK) {
+        free(keep_json);
         return rc;
+    }
     sqlite3_stmt *q = stmt(s, ST_REAP);
-    if (!q)
+    if (!q) {
+        free(keep_json);
         return end_tx(s, QCD_EDB);
+    }
     sqlite3_bind_int64(q, 1, now);
     sqlite3_bind_int(q, 2, max_attempts);
     sqlite3_bind_int(q, 3, QCD_ERR_LEASE);
     sqlite3_bind_text(q, 4, QCD_STOREX_WHY_LEASE, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 5, keep_json, -1, free);
     idlist l = {0};
     int r;
     while (rc == QCD_OK && (r = sqlite3_step(q)) == SQLITE_ROW)
@@ -1072,6 +1271,25 @@ static int sq_requeue_orphans(qcd_store *b, const char *host, int64_t now, int m
     return rc;
 }
 
+static int sq_prune(qcd_store *b, long keep, int max_delete, int *deleted)
+{
+    sq_store *s = SQ(b);
+    int rc = begin(s);
+    if (rc != QCD_OK)
+        return rc;
+    sqlite3_stmt *q = stmt(s, ST_PRUNE);
+    if (!q)
+        return end_tx(s, QCD_EDB);
+    sqlite3_bind_int64(q, 1, keep);
+    sqlite3_bind_int(q, 2, max_delete);
+    rc = exec_stmt(q);
+    int n = rc == QCD_OK ? sqlite3_changes(s->db) : 0;
+    rc = end_tx(s, rc);
+    if (rc == QCD_OK)
+        *deleted = n;
+    return rc;
+}
+
 static int sq_result(qcd_store *b, const char *id, char **body, size_t *len, char etag[64])
 {
     sq_store *s = SQ(b);
@@ -1128,7 +1346,9 @@ const qcd_store_methods qcd_storex_sqlite_methods = {
     .errmsg = sq_errmsg,
     .quick_check = sq_quick_check,
     .ping = sq_ping,
+    .check = sq_check,
     .submit = sq_submit,
+    .submit_idem = sq_submit_idem,
     .get = sq_get,
     .list = sq_list,
     .cancel = sq_cancel,
@@ -1143,6 +1363,7 @@ const qcd_store_methods qcd_storex_sqlite_methods = {
     .release = sq_release,
     .reap = sq_reap,
     .requeue_orphans = sq_requeue_orphans,
+    .prune = sq_prune,
     .result = sq_result,
     .counts = sq_counts,
 };

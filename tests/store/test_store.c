@@ -423,11 +423,11 @@ static void test_fail_and_reap(void)
         int64_t t = 8200000 + attempt * 100000;
         qcd_store_claim(s, "otherhost:42/w0", B.db_clock ? INT64_MAX / 4 : t, B.lease_ms, &c);
         bcheck(c.attempts == attempt, "reap loop: attempt %d", c.attempts);
-        qcd_store_reap(s, B.db_clock ? INT64_MAX / 2 : t + B.lease_ms - 1, 3, &rq, &fl);
+        qcd_store_reap(s, B.db_clock ? INT64_MAX / 2 : t + B.lease_ms - 1, 3, NULL, 0, &rq, &fl);
         bcheck(rq == 0 && fl == 0, "lease not yet expired: nothing reaped");
         if (B.db_clock)
             nap((int)B.lease_ms + 150);
-        qcd_store_reap(s, t + B.lease_ms + 1, 3, &rq, &fl);
+        qcd_store_reap(s, t + B.lease_ms + 1, 3, NULL, 0, &rq, &fl);
         if (attempt < 3)
             bcheck(rq == 1 && fl == 0, "expired lease requeued (attempt %d)", attempt);
         else
@@ -440,9 +440,142 @@ static void test_fail_and_reap(void)
     }
     qcd_store_get(s, ids[1], 0, &r);
     bcheck(r.status == QCD_FAILED && r.has_error && r.error_code == QCD_ERR_LEASE &&
-               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times") == 0,
+               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") == 0,
            "reaped job failed with a lease error (%s)", r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
+    qcd_store_close(s);
+}
+
+/* The lease policy counts stalls, not claims: a claim that stored a
+ * checkpoint before its lease expired made progress and does not count
+ * (issue 16, item 1: a job "orphaned 5 times" although it progressed each
+ * time). And a reaper never takes back a lease its caller says it holds. */
+static void test_reap_progress(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[1][33];
+    submit_n(s, 1, 8500000, ids);
+    int rq, fl, cancel;
+    qcd_claim c;
+    qcd_job_row r;
+    /* Five claims in a row, each storing a checkpoint, each then reaped:
+     * with max_attempts 3 the job is still queued. */
+    for (int attempt = 1; attempt <= 5; attempt++) {
+        int64_t t = 8600000 + attempt * 100000;
+        qcd_store_claim(s, "otherhost:42/w0", t, B.lease_ms, &c);
+        bcheck(c.attempts == attempt, "progress loop: attempt %d", c.attempts);
+        char ck[8] = {'c', 'k', (char)('0' + attempt)};
+        bcheck(qcd_store_heartbeat(s, c.id, c.token, t + 1, B.lease_ms, NULL, 0, ck, 3, &cancel) ==
+                   QCD_OK,
+               "progress loop: a checkpoint (attempt %d)", attempt);
+        if (B.db_clock)
+            nap((int)B.lease_ms + 150);
+        qcd_store_reap(s, t + 2 * B.lease_ms + 10, 3, NULL, 0, &rq, &fl);
+        bcheck(rq == 1 && fl == 0, "a claim that progressed is requeued, never failed (%d)",
+               attempt);
+        qcd_claim_clear(&c);
+    }
+    /* A lease the caller holds is kept even when it expired. */
+    qcd_store_claim(s, "otherhost:42/w0", 9000000, B.lease_ms, &c);
+    if (B.db_clock)
+        nap((int)B.lease_ms + 150);
+    int64_t mine[2] = {12345, c.token};
+    qcd_store_reap(s, 9000000 + 2 * B.lease_ms, 3, mine, 2, &rq, &fl);
+    bcheck(rq == 0 && fl == 0, "a lease in the keep list is not reaped");
+    bcheck(qcd_store_renew(s, c.id, c.token, 9000000 + 2 * B.lease_ms + 1, B.lease_ms, &cancel) ==
+               QCD_OK,
+           "... and its holder renews it afterwards");
+    if (B.db_clock)
+        nap((int)B.lease_ms + 150);
+    qcd_store_reap(s, 9000000 + 4 * B.lease_ms, 3, NULL, 0, &rq, &fl);
+    bcheck(rq == 1, "without the keep list it is reaped (stall 1)");
+    qcd_claim_clear(&c);
+    /* Then claims without a checkpoint: the third stall in a row fails it. */
+    for (int k = 2; k <= 3; k++) {
+        int64_t t = 9500000 + k * 100000;
+        qcd_store_claim(s, "otherhost:42/w0", t, B.lease_ms, &c);
+        if (B.db_clock)
+            nap((int)B.lease_ms + 150);
+        qcd_store_reap(s, t + 2 * B.lease_ms, 3, NULL, 0, &rq, &fl);
+        bcheck(k < 3 ? rq == 1 && fl == 0 : rq == 0 && fl == 1, "stall %d of 3", k);
+        qcd_claim_clear(&c);
+    }
+    qcd_store_get(s, ids[0], 0, &r);
+    bcheck(r.status == QCD_FAILED && r.attempts == 8 && r.error_message &&
+               strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") ==
+                   0,
+           "failed after 3 stalls in a row, 8 claims in all (%s, %d)",
+           r.error_message ? r.error_message : "-", r.attempts);
+    qcd_job_row_clear(&r);
+    qcd_store_close(s);
+}
+
+/* Retention: the finished jobs past the newest `keep` go, queued and
+ * running ones never. */
+static void test_prune(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ids[6][33];
+    submit_n(s, 6, 7000000, ids);
+    for (int i = 0; i < 5; i++) {
+        qcd_claim c;
+        qcd_store_claim(s, "testhost:1/w0", 7100000 + i * 1000, 30000, &c);
+        if (i == 4) { /* the fifth stays running */
+            qcd_claim_clear(&c);
+            break;
+        }
+        if (B.db_clock)
+            nap(5); /* distinct finished_at on the database clock */
+        qcd_store_finish(s, c.id, c.token, 7100500 + i * 1000, NULL, 0.1, "{}", 2, "\"e\"", 0);
+        qcd_claim_clear(&c);
+    }
+    int n = -1;
+    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 2, "prune: 2 of 4 finished deleted (%d)",
+           n);
+    qcd_job_row r;
+    for (int i = 0; i < 6; i++) {
+        int rc = qcd_store_get(s, ids[i], 0, &r);
+        bcheck((i < 2) == (rc == QCD_NOTFOUND), "prune: job %d %s", i, i < 2 ? "gone" : "kept");
+        qcd_job_row_clear(&r);
+    }
+    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 0, "prune again: nothing (%d)", n);
+    qcd_store_close(s);
+}
+
+/* Idempotency keys: the same key and spec answer the first job, another
+ * spec is a conflict, nothing is inserted either way; an expired key (SQLite:
+ * a later not_before) names nothing. */
+static void test_idempotency(void)
+{
+    wipe();
+    qcd_store *s = open_db(0);
+    char ex[33];
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a01", "a", "{}",
+                                 "{\"s\":1}", 6000000, 0, ex) == QCD_OK &&
+               ex[0] == '\0',
+           "idem: a new key submits");
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a02", "a", "{}",
+                                 "{\"s\":1}", 6000001, 0, ex) == QCD_REPLAY &&
+               strcmp(ex, "00000000000000000000000000000a01") == 0,
+           "idem: the same key and spec answer the first job (%s)", ex);
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a03", "a", "{}",
+                                 "{\"s\":2}", 6000002, 0, ex) == QCD_CONFLICT,
+           "idem: the same key with another spec is a conflict");
+    qcd_job_row r;
+    bcheck(qcd_store_get(s, "00000000000000000000000000000a02", 0, &r) == QCD_NOTFOUND &&
+               qcd_store_get(s, "00000000000000000000000000000a03", 0, &r) == QCD_NOTFOUND,
+           "idem: nothing inserted by a replay or a conflict");
+    if (!B.db_clock) {
+        bcheck(qcd_store_submit_idem(s, "key-1", 6000001, "00000000000000000000000000000a04", "a",
+                                     "{}", "{\"s\":2}", 6000005, 0, ex) == QCD_OK,
+               "idem: an expired key is taken over by its next use");
+    }
+    bcheck(qcd_store_delete(s, "00000000000000000000000000000a01") == QCD_OK, "idem: delete");
+    bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a05", "a", "{}",
+                                 "{\"s\":1}", 6000009, 0, ex) == (B.db_clock ? QCD_OK : QCD_CONFLICT),
+           "idem: a deleted job frees its key (SQLite: the key names a04 now)");
     qcd_store_close(s);
 }
 
@@ -495,7 +628,8 @@ static void test_orphans(void)
            "an orphan at max_attempts is not requeued");
     qcd_store_get(s, c[0].id, 0, &r);
     bcheck(r.status == QCD_FAILED && r.error_code == QCD_ERR_LEASE && r.error_message &&
-               strcmp(r.error_message, "the job was orphaned 2 times") == 0,
+               strcmp(r.error_message,
+                      "the job was orphaned 2 times in a row without progress") == 0,
            "an orphan at max_attempts fails with the lease error (%s)",
            r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
@@ -565,6 +699,9 @@ static void contract(void)
     test_submit_list();
     test_queue_protocol();
     test_fail_and_reap();
+    test_reap_progress();
+    test_prune();
+    test_idempotency();
     test_orphans();
     test_concurrent_claims();
 }
@@ -648,7 +785,8 @@ static void pg_racing_migrations(void)
     bcheck(ok[0] && ok[1] && ok[2] && ok[3], "4 connections migrate an empty database at once");
     qcd_store *s = open_db(1);
     int v = -1;
-    bcheck(s && qcd_store_ping(s, &v) == QCD_OK && v == 2, "schema version 2 (%d)", v);
+    bcheck(s && qcd_store_ping(s, &v) == QCD_OK && v == qcd_store_schema_latest(s),
+           "schema version %d (%d)", s ? qcd_store_schema_latest(s) : -1, v);
     qcd_store_close(s);
 }
 
