@@ -9,7 +9,10 @@ want=(cmake make gcc libc6-dev pkg-config ca-certificates libjansson-dev libsqli
 for what in "$@"; do
   case "$what" in
     build) ;;
-    test) want+=(clang llvm libclang-rt-14-dev chromium wrk postgresql); need_node=1 ;;
+    # podman & co.: tests/container (rootful podman with runc, netavark
+    # bridges, a debian:12-slim base made by debootstrap).
+    test) want+=(clang llvm libclang-rt-14-dev chromium wrk postgresql
+                 podman runc buildah netavark aardvark-dns iptables debootstrap openssl); need_node=1 ;;
     *) echo "deps.sh: unknown set '$what'" >&2; exit 2 ;;
   esac
 done
