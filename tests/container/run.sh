@@ -83,6 +83,8 @@ cleanup() {
   if [ -n "${QCAR_CTR_KEEP:-}" ]; then say "kept $tmp"; else rm -rf "$tmp"; fi
 }
 trap cleanup EXIT
+trap 'exit 143' TERM
+trap 'exit 130' INT
 
 if ! podman info >"$tmp/info.log" 2>&1; then
   cat "$tmp/info.log" >&2
@@ -236,7 +238,7 @@ if [ -n "${QCAR_CTR_REFRESH:-}" ] || [ ! -s "$base_tar" ] || [ -n "$(find "$base
   rm -rf "$rootfs"
   lap "base tarball made"
 fi
-podman import --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
+podman import -q --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
   --change 'CMD ["bash"]' "$base_tar" localhost/debian:12-slim >/dev/null
 if ! podman run --rm --pull=never --network none localhost/debian:12-slim true 2>"$tmp/run.err"; then
   cat "$tmp/run.err" >&2
@@ -260,11 +262,11 @@ echo '{"name":"qcar-host-marker","version":"0.0.0"}' >"$ctx/web/node_modules/qca
 # Each line of the build's log gets the seconds since the build started.
 build() {
   local b0=$SECONDS
-  podman build --pull=never --format docker -f "$ctx/docker/Dockerfile" "${build_args[@]}" "$@" "$ctx" 2>&1 \
+  podman build --pull=never --format docker --jobs 2 -f "$ctx/docker/Dockerfile" "${build_args[@]}" "$@" "$ctx" 2>&1 \
     | while IFS= read -r l; do printf '%4d %s\n' $((SECONDS - b0)) "$l"; done
   return "${PIPESTATUS[0]}"
 }
-say "podman build --format docker -f docker/Dockerfile${build_args[*]:+ ${build_args[*]}}"
+say "podman build --format docker --jobs 2 -f docker/Dockerfile${build_args[*]:+ ${build_args[*]}}"
 if ! build -t "$img" >"$tmp/build.log" 2>&1; then
   tail -40 "$tmp/build.log" >&2
   ko "the image builds (log above)"
@@ -288,8 +290,24 @@ check "the image has Plotly from npm ci" \
   in_image "$img" 'test -s /srv/qcar/web/node_modules/plotly.js-dist-min/plotly.min.js'
 check "every library of qcard and qcar is in the image (ldd)" \
   in_image "$img" 'ldd /usr/local/bin/qcard /usr/local/bin/qcar >/tmp/ldd 2>&1; ! grep "not found" /tmp/ldd'
-hc=$(podman image inspect --format '{{json .HealthCheck}}' "$img" 2>/dev/null || true)
-check "the image keeps its HEALTHCHECK (docker format)" test -n "$hc" -a "$hc" != null
+has_healthcheck() {
+  local hc
+  hc=$(podman image inspect --format '{{json .HealthCheck}}' "$1" 2>/dev/null || true)
+  [ -n "$hc" ] && [ "$hc" != null ]
+}
+check "the image keeps its HEALTHCHECK (docker format)" has_healthcheck "$img"
+# Control: podman's default format (OCI) drops a HEALTHCHECK, hence --format
+# docker (a two-line file on the base: an OCI build of the whole file would
+# not reuse the docker-format layers and take as long as the first build).
+mkdir -p "$tmp/oci"
+printf 'FROM localhost/debian:12-slim\nHEALTHCHECK CMD true\n' >"$tmp/oci/Dockerfile"
+if env -u BUILDAH_FORMAT podman build --pull=never -t "localhost/$tag-oci:latest" "$tmp/oci" >"$tmp/build-oci.log" 2>&1; then
+  if has_healthcheck "localhost/$tag-oci:latest"; then
+    ko "control: podman build without --format docker drops the HEALTHCHECK"
+  else ok "control: podman build without --format docker drops the HEALTHCHECK"; fi
+else
+  tail -20 "$tmp/build-oci.log" >&2; ko "control: podman build without --format docker"
+fi
 
 # ---- run
 free_port() { node -e 'const s=require("net").createServer();s.listen(0,"127.0.0.1",()=>{console.log(s.address().port);s.close()})'; }
@@ -374,8 +392,9 @@ if [ $up1 = 1 ]; then
   done
   sleep 2
   check "the longer job runs" wait_status "$p1" "$long" running 1
+  s0=$SECONDS
   quiet podman stop -t 60 "$c1" || true
-  check "SIGTERM (podman stop): qcard exits 0" test "$(state "$c1")" = "exited 0"
+  check "SIGTERM (podman stop): qcard exits 0 ($(( SECONDS - s0 )) s)" test "$(state "$c1")" = "exited 0"
   check "SIGTERM: the log says the job was checkpointed" \
     sh -c "podman logs '$c1' 2>&1 | grep -q 'job $long: checkpointed at'"
   lap "stopped while the longer job ran"
@@ -405,6 +424,10 @@ c3="$tag-3"; p3=$(free_port)
 quiet podman run -d "${run_opts[@]}" --name "$c3" -p "127.0.0.1:$p3:9090" -e QCARD_LISTEN=0.0.0.0:9090 "$img" || true
 if wait_up "$c3" "$p3"; then
   check "QCARD_LISTEN=0.0.0.0:9090: podman healthcheck run: healthy" healthy "$c3"
+  # Control: the HEALTHCHECK this file had (port 8080 written in) fails here.
+  podman exec "$c3" sh -c 'curl -fsS http://127.0.0.1:8080/api/v1/health || exit 1' >/dev/null 2>&1 \
+    && ko "control: a HEALTHCHECK on port 8080 fails with QCARD_LISTEN=0.0.0.0:9090" \
+    || ok "control: a HEALTHCHECK on port 8080 fails with QCARD_LISTEN=0.0.0.0:9090"
 else
   ko "QCARD_LISTEN=0.0.0.0:9090: the container starts"
 fi
