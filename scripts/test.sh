@@ -42,3 +42,5 @@ cmake --build build-fuzz -j"$(nproc)" --target fuzz_jobspec fuzz_route
 tests/fuzz/run.sh build-fuzz 60; lap
 echo "== PostgreSQL tests: a throwaway cluster, 3 instances on one database, the API suite on it"
 tests/pg/run.sh build/qcard; lap
+echo "== container: docker/Dockerfile built with podman on a debootstrapped debian:12-slim, run, SIGTERM, resume"
+tests/container/run.sh; lap
