@@ -124,7 +124,7 @@ debian_mirror() {
   done
 }
 mirror="${QCAR_DEBIAN_MIRROR:-$(debian_mirror | head -1)}"
-mirror="${mirror:-http://deb.debian.org/debian}"
+[ -n "$mirror" ] || die "no bookworm mirror in /etc/apt/sources.list{,.d/*}: set QCAR_DEBIAN_MIRROR=URL"
 mirror="${mirror%/}"
 say "Debian mirror: $mirror"
 
@@ -139,14 +139,14 @@ if [ -z "${https_proxy:-${HTTPS_PROXY:-}}" ]; then
 fi
 
 build_args=()
-# npm: another registry goes in as NPM_REGISTRY, npm's own proxy settings as the
-# proxy variables (when the environment and apt have none).
+# npm: the registry npm uses here (its default or this machine's setting) goes
+# in as NPM_REGISTRY, npm's own proxy settings as the proxy variables (when the
+# environment and apt have none).
 npm_get() { (cd "$root/web" && npm config get "$1" 2>/dev/null) | grep -v -x -e null -e undefined || true; }
-registry=$(npm_get registry); registry="${registry:-https://registry.npmjs.org/}"
-if [ "${registry%/}" != "https://registry.npmjs.org" ]; then
-  say "npm registry: $registry"
-  build_args+=(--build-arg "NPM_REGISTRY=$registry")
-fi
+registry=$(npm_get registry)
+[ -n "$registry" ] || die "npm config get registry answers nothing"
+say "npm registry: $registry"
+build_args+=(--build-arg "NPM_REGISTRY=$registry")
 if [ -z "${https_proxy:-${HTTPS_PROXY:-}}" ]; then
   p=$(npm_get https-proxy); [ -n "$p" ] || p=$(npm_get proxy)
   [ -z "$p" ] || export https_proxy=$p HTTPS_PROXY=$p
