@@ -3,7 +3,8 @@
 # (build/), asan (build-asan/), tsan (build-tsan/), fuzz (build-fuzz/).
 #   scripts/build.sh [PRESET] [extra cmake -D options]
 # Installs web/'s npm packages first when they are missing (the page's
-# plotting library, which qcard serves).
+# plotting library, which qcard serves). QCAR_TARGETS="qcard qcar" builds only
+# those targets (docker/Dockerfile does).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-default}
@@ -20,4 +21,5 @@ find web -type f \( -name '*.js' -o -name '*.css' -o -name '*.html' -o -name '*.
     if [ ! -e "$f.gz" ] || [ "$f" -nt "$f.gz" ]; then gzip -9 -k -f -n "$f"; fi
   done
 cmake --preset "$preset" "$@" >/dev/null
-cmake --build --preset "$preset" -j"$(nproc)"
+# shellcheck disable=SC2086 # a list of target names
+cmake --build --preset "$preset" -j"$(nproc)" ${QCAR_TARGETS:+--target $QCAR_TARGETS}
