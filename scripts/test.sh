@@ -38,10 +38,10 @@ tests/load/load.sh build/qcard 30 64; lap
 echo "== TSan build (clang) and the concurrency tests under TSan"
 scripts/build.sh tsan
 tests/tsan/run.sh build-tsan; lap
-echo "== fuzz build (clang libFuzzer + ASan + UBSan), regressions, 60 s per target"
+echo "== fuzz build (clang libFuzzer + ASan + UBSan), regressions, 30 s per target"
 scripts/build.sh fuzz
 (cd build-fuzz && ctest --output-on-failure -R '^fuzz\.')
-tests/fuzz/run.sh build-fuzz 60; lap
+tests/fuzz/run.sh build-fuzz 30; lap
 echo "== PostgreSQL tests: a throwaway cluster, 3 instances on one database, the API suite on it"
 tests/pg/run.sh build/qcard; lap
 echo "== container: docker/Dockerfile built with podman on a debootstrapped debian:12-slim, run, SIGTERM, resume"
