@@ -1,12 +1,20 @@
-// app.js - the result page of qcard: a hash router over two views, the job
-// list with the submit form (#/) and one job (#/jobs/{id}). Plain modules,
-// Plotly.js from web/node_modules (loaded by index.html), the API only.
+// app.js - the result page of qcard: a hash router over three views, the job
+// list with the submit form (#/, #/?limit=N, #/?clone=ID), one job
+// (#/jobs/{id}) and several jobs side by side (#/compare?ids=a,b,...).
+// Plain modules, Plotly.js from web/node_modules (loaded on demand), the API only.
 import { h } from './js/dom.js';
 import { renderHome } from './js/home.js';
 import { renderJob } from './js/jobview.js';
+import { renderCompare } from './js/compare.js';
 
 const main = document.getElementById('app');
 let teardown = null;
+
+function parseHash() {
+  const raw = location.hash.replace(/^#/, '') || '/';
+  const q = raw.indexOf('?');
+  return { path: (q < 0 ? raw : raw.slice(0, q)) || '/', params: new URLSearchParams(q < 0 ? '' : raw.slice(q + 1)) };
+}
 
 function route() {
   if (teardown) {
@@ -14,10 +22,11 @@ function route() {
     teardown = null;
   }
   main.replaceChildren();
-  const path = location.hash.replace(/^#/, '') || '/';
+  const { path, params } = parseHash();
   const m = /^\/jobs\/([0-9a-f]{32})\/?$/.exec(path);
-  if (path === '/') teardown = renderHome(main);
+  if (path === '/') teardown = renderHome(main, params);
   else if (m) teardown = renderJob(main, m[1]);
+  else if (path === '/compare') teardown = renderCompare(main, params);
   else {
     main.append(h('section', { class: 'card' }, h('h2', null, 'No such page'),
       h('p', null, 'Nothing lives at ', h('code', null, path), '. ', h('a', { href: '#/' }, 'Back to the jobs'), '.')));

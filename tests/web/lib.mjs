@@ -66,11 +66,15 @@ export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--
 export async function launchBrowser() {
   assert.ok(fs.existsSync(CHROMIUM), `${CHROMIUM} is missing: scripts/deps.sh test installs chromium`);
   const profile = tmpdir('profile');
-  return chromium.launchPersistentContext(profile, {
+  const context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS,
     viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1, locale: 'en-GB', timezoneId: 'UTC',
     acceptDownloads: false,
   });
+  // The machine may be shared: give slow moments room (Plotly.js parses for
+  // seconds on a loaded CPU) rather than fail on Playwright's 30 s.
+  context.setDefaultTimeout(90000);
+  return context;
 }
 
 // Every console error and uncaught exception of a page. check() fails on any
@@ -85,6 +89,7 @@ export function watchConsole(page) {
   page.on('pageerror', (e) => seen.push({ type: 'pageerror', text: `${e.message}\n${e.stack ?? ''}` }));
   return {
     seen,
+    clear() { seen.length = 0; },
     check(allowed = []) {
       const left = seen.filter((s) => s.type !== 'warning');
       for (const { re, times = 1 } of allowed) {
@@ -99,19 +104,21 @@ export function watchConsole(page) {
   };
 }
 
-export async function api(base, method, p, body) {
+export async function api(base, method, p, body, token) {
+  const headers = body === undefined ? {} : { 'Content-Type': 'application/json' };
+  if (token) headers.Authorization = `Bearer ${token}`;
   const res = await fetch(base + p, {
-    method, headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+    method, headers,
     body: body === undefined ? undefined : JSON.stringify(body),
   });
   const text = await res.text();
   return { status: res.status, body: text ? JSON.parse(text) : null };
 }
 
-export async function waitJob(base, id, statuses = ['succeeded', 'failed', 'cancelled'], ms = 60000) {
+export async function waitJob(base, id, statuses = ['succeeded', 'failed', 'cancelled'], ms = 60000, token) {
   const t0 = Date.now();
   for (;;) {
-    const { body } = await api(base, 'GET', `/api/v1/jobs/${id}`);
+    const { body } = await api(base, 'GET', `/api/v1/jobs/${id}`, undefined, token);
     if (statuses.includes(body.status)) return body;
     if (Date.now() - t0 > ms) throw new Error(`job ${id} still ${body.status} after ${ms} ms`);
     await new Promise((r) => setTimeout(r, 150));
@@ -141,3 +148,96 @@ export async function screenshot(page, name, fullPage = true) {
   await page.screenshot({ path: file, fullPage });
   return file;
 }
+
+// ---- page helpers shared by the test files ------------------------------------
+
+const PLOT_MIN = { width: 200, height: 150 };
+
+export async function formReady(page) {
+  await page.waitForSelector('[data-testid=submit-form][data-ready]');
+  return page.getAttribute('[data-testid=submit-form]', 'data-ready');
+}
+
+// Each plot: an svg of real size, with something drawn in it.
+// Bring an element into the window only when none of it is in it: scrolling
+// further would draw the plots around it (drawn when they come into view),
+// costly for the WebGL parallel coordinates.
+export async function intoView(page, testid) {
+  await page.evaluate((t) => {
+    const el = document.querySelector(`[data-testid=${t}]`);
+    const r = el.getBoundingClientRect();
+    if (r.bottom <= 0 || r.top >= window.innerHeight) el.scrollIntoView({ block: 'start' });
+  }, testid);
+}
+
+// Plots below the first screen are drawn when they come into view: scroll to it.
+export async function assertPlotDrawn(page, testid) {
+  const root = page.getByTestId(testid);
+  await intoView(page, testid);
+  await root.locator('svg.main-svg').first().waitFor({ timeout: 60000 });
+  const box = await root.locator('svg.main-svg').first().boundingBox();
+  assert.ok(box && box.width >= PLOT_MIN.width && box.height >= PLOT_MIN.height,
+    `${testid}: svg of ${box?.width}x${box?.height}`);
+  return box;
+}
+
+// The visible bars of a histogram plot (height > 0).
+export const barsDrawn = (page, testid) => page.evaluate((t) =>
+  [...document.querySelectorAll(`[data-testid=${t}] .barlayer .point path`)]
+    .filter((p) => p.getBBox().height > 0.5).length, testid);
+
+// Page coordinates of point i of the trace named traceName (the first of that
+// name), from Plotly's own axes (each with its offset: the front plot has two
+// panels).
+export const pointPosition = (page, testid, traceName, i = 0) => page.evaluate(([t, name, k]) => {
+  const gd = document.querySelector(`[data-testid=${t}]`);
+  const fl = gd._fullLayout;
+  const tr = gd._fullData.find((d) => d.name === name);
+  if (!tr) throw new Error(`no trace "${name}" in ${t}: ${gd._fullData.map((d) => d.name).join(', ')}`);
+  const xa = fl[tr.xaxis.replace('x', 'xaxis')];
+  const ya = fl[tr.yaxis.replace('y', 'yaxis')];
+  const r = gd.getBoundingClientRect();
+  return { x: r.left + xa._offset + xa.l2p(tr.x[k]), y: r.top + ya._offset + ya.l2p(tr.y[k]) };
+}, [testid, traceName, i]);
+
+export async function hoverText(page, testid, pos) {
+  await page.mouse.move(pos.x - 30, pos.y - 30);
+  await page.mouse.move(pos.x, pos.y, { steps: 4 });
+  const label = page.locator(`[data-testid=${testid}] .hoverlayer .hovertext`).first();
+  await label.waitFor();
+  return (await label.textContent()).replace(/\u200b/g, '');
+}
+
+// Hover point i of a trace (the plot scrolled into view first): its hover text.
+export async function hoverPoint(page, testid, traceName, i = 0) {
+  let pos = await pointPosition(page, testid, traceName, i);
+  const h = await page.evaluate(() => window.innerHeight);
+  if (pos.y < 40 || pos.y > h - 40) { // scroll just enough to have the point well inside the window
+    await page.evaluate((dy) => window.scrollBy(0, dy), pos.y < 40 ? pos.y - 120 : pos.y - h + 120);
+    pos = await pointPosition(page, testid, traceName, i);
+  }
+  return hoverText(page, testid, pos);
+}
+
+// The text Plotly drew (titles, legend, annotations), without its zero-width spaces.
+export const plotText = async (page, testid) =>
+  (await page.locator(`[data-testid=${testid}] svg.main-svg`).allTextContents()).join(' ').replace(/\u200b/g, '');
+
+// After a resize: wait until every plot has redrawn within the window.
+export async function plotsFit(page) {
+  await page.waitForFunction(() => [...document.querySelectorAll('.plot svg.main-svg:first-child')]
+    .every((s) => s.getBoundingClientRect().width <= window.innerWidth - 10), null, { timeout: 30000 })
+    .catch(() => {}); // the overflow check says what did not fit
+  await page.waitForTimeout(300); // Plotly's responsive relayout
+}
+
+export async function noHorizontalOverflow(page, what) {
+  const m = await page.evaluate(() => ({
+    doc: document.documentElement.scrollWidth, body: document.body.scrollWidth, inner: window.innerWidth,
+    wide: [...document.querySelectorAll('main *')].filter((el) => el.getBoundingClientRect().right > window.innerWidth + 0.5
+      && !el.closest('.table-wrap')).slice(0, 5).map((el) => `${el.tagName}.${el.className}`),
+  }));
+  assert.ok(m.doc <= m.inner && m.body <= m.inner, `${what}: page ${m.doc} px wide in a ${m.inner} px window`);
+  assert.deepEqual(m.wide, [], `${what}: elements past the right edge`);
+}
+

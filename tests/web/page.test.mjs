@@ -8,7 +8,8 @@
 import { after, afterEach, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  api, assertShown, launchBrowser, num6, screenshot, startDaemon, waitJob, watchConsole,
+  api, assertPlotDrawn, assertShown, barsDrawn, formReady, hoverPoint, launchBrowser, noHorizontalOverflow, num6, plotText,
+  screenshot, startDaemon, waitJob, watchConsole,
 } from './lib.mjs';
 
 const SMALL = {
@@ -17,7 +18,6 @@ const SMALL = {
   deterministic: { particles: 10, budget: 2000 },
   monte_carlo: { samples: 500 },
 };
-const PLOT_MIN = { width: 200, height: 150 };
 
 let daemon;
 let base;
@@ -43,57 +43,6 @@ async function openPage(width = 1280, height = 800) {
   await page.setViewportSize({ width, height });
   const con = watchConsole(page);
   return { page, con };
-}
-
-async function formReady(page) {
-  await page.waitForSelector('[data-testid=submit-form][data-ready]');
-  return page.getAttribute('[data-testid=submit-form]', 'data-ready');
-}
-
-// Each plot: an svg of real size, with something drawn in it.
-async function assertPlotDrawn(page, testid) {
-  const root = page.getByTestId(testid);
-  await root.locator('svg.main-svg').first().waitFor();
-  const box = await root.locator('svg.main-svg').first().boundingBox();
-  assert.ok(box && box.width >= PLOT_MIN.width && box.height >= PLOT_MIN.height,
-    `${testid}: svg of ${box?.width}x${box?.height}`);
-  return box;
-}
-
-// The visible bars of a histogram plot (height > 0).
-const barsDrawn = (page, testid) => page.evaluate((t) =>
-  [...document.querySelectorAll(`[data-testid=${t}] .barlayer .point path`)]
-    .filter((p) => p.getBBox().height > 0.5).length, testid);
-
-// Page coordinates of a trace's first point, from Plotly's own axes.
-const pointPosition = (page, testid, traceName) => page.evaluate(([t, name]) => {
-  const gd = document.querySelector(`[data-testid=${t}]`);
-  const fl = gd._fullLayout;
-  const tr = gd._fullData.find((d) => d.name === name);
-  const r = gd.getBoundingClientRect();
-  return { x: r.left + fl._size.l + fl.xaxis.l2p(tr.x[0]), y: r.top + fl._size.t + fl.yaxis.l2p(tr.y[0]) };
-}, [testid, traceName]);
-
-async function hoverText(page, testid, pos) {
-  await page.mouse.move(pos.x - 30, pos.y - 30);
-  await page.mouse.move(pos.x, pos.y, { steps: 4 });
-  const label = page.locator(`[data-testid=${testid}] .hoverlayer .hovertext`).first();
-  await label.waitFor();
-  return label.textContent();
-}
-
-// The text Plotly drew (titles, legend, annotations), without its zero-width spaces.
-const plotText = async (page, testid) =>
-  (await page.locator(`[data-testid=${testid}] svg.main-svg`).allTextContents()).join(' ').replace(/\u200b/g, '');
-
-async function noHorizontalOverflow(page, what) {
-  const m = await page.evaluate(() => ({
-    doc: document.documentElement.scrollWidth, body: document.body.scrollWidth, inner: window.innerWidth,
-    wide: [...document.querySelectorAll('main *')].filter((el) => el.getBoundingClientRect().right > window.innerWidth + 0.5
-      && !el.closest('.table-wrap')).slice(0, 5).map((el) => `${el.tagName}.${el.className}`),
-  }));
-  assert.ok(m.doc <= m.inner && m.body <= m.inner, `${what}: page ${m.doc} px wide in a ${m.inner} px window`);
-  assert.deepEqual(m.wide, [], `${what}: elements past the right edge`);
 }
 
 test('submit a small job through the form, see it finish in the list, read its view', async () => {
@@ -122,10 +71,10 @@ test('submit a small job through the form, see it finish in the list, read its v
   assert.match(id, /^[0-9a-f]{32}$/);
 
   // The list shows it first (newest first), then finished, with a full bar.
-  const item = page.locator(`[data-testid=job-list] [data-testid=job-item][data-id="${id}"]`);
+  const item = page.locator(`[data-testid=job-list] [data-testid=job-row][data-id="${id}"]`);
   await item.waitFor();
-  await page.waitForSelector(`[data-testid=job-item][data-id="${id}"][data-status=succeeded]`, { timeout: 60000 });
-  assert.equal(await page.locator('[data-testid=job-list] [data-testid=job-item]').first().getAttribute('data-id'), id);
+  await page.waitForSelector(`[data-testid=job-row][data-id="${id}"][data-status=succeeded]`, { timeout: 60000 });
+  assert.equal(await page.locator('[data-testid=job-list] [data-testid=job-row]').first().getAttribute('data-id'), id);
   assert.equal(await item.getByTestId('job-link').textContent(), 'browser small job');
   assert.equal(await item.getByTestId('job-status').textContent(), 'succeeded');
   assert.match(await item.getByTestId('job-created').textContent(), /^\d{4}-\d\d-\d\d \d\d:\d\d:\d\d$/);
@@ -204,8 +153,9 @@ test('submit a small job through the form, see it finish in the list, read its v
   }
 
   // Hover: B (off the front, at its Taylor moments) and A show their design variables.
+  await page.evaluate(() => window.scrollTo(0, 0));
   for (const [name, key] of [['B (deterministic)', 'deterministic'], ['A (robust)', 'robust']]) {
-    const text = await hoverText(page, 'pareto-plot', await pointPosition(page, 'pareto-plot', name));
+    const text = await hoverPoint(page, 'pareto-plot', name);
     assert.match(text, key === 'robust' ? /A \(robust\)|front point \d+/ : /B \(deterministic\)/);
     for (const v of ['css', 'kss', 'cs1', 'ks1']) assert.ok(text.includes(`${v} = ${num6(D[key].design[v])}`), `${name} hover: ${v} in "${text}"`);
     assert.match(text, /ws: μ = \d\.\d{4} m, σ = \d\.\d{4} m/);
@@ -231,9 +181,12 @@ test('submit a small job through the form, see it finish in the list, read its v
   const zoomed = await range();
   assert.ok(zoomed[1][1] - zoomed[1][0] < (before0[1][1] - before0[1][0]) * 0.5, 'y zoomed too');
   await page.mouse.dblclick(area.x + area.width * 0.5, area.y + area.height * 0.5);
+  // Back to the autorange (the two panels share x: its padding may differ from
+  // the first draw's in the 5th digit).
   await page.waitForFunction((r) => {
     const fl = document.querySelector('[data-testid=pareto-plot]')._fullLayout;
-    return Math.abs(fl.xaxis.range[0] - r[0][0]) < 1e-12 && Math.abs(fl.xaxis.range[1] - r[0][1]) < 1e-12;
+    const tol = (r[0][1] - r[0][0]) * 1e-3;
+    return fl.xaxis.autorange && Math.abs(fl.xaxis.range[0] - r[0][0]) < tol && Math.abs(fl.xaxis.range[1] - r[0][1]) < tol;
   }, before0);
   await page.mouse.move(2, 2); // off the plots: no hover label or mode bar in the screenshots
 
@@ -285,7 +238,7 @@ test('submit a small job through the form, see it finish in the list, read its v
   await screenshot(page, 'job-400x800.png');
   await page.goto(`${base}/#/`);
   await formReady(page);
-  await page.locator(`[data-testid=job-item][data-id="${id}"]`).waitFor();
+  await page.locator(`[data-testid=job-row][data-id="${id}"]`).waitFor();
   await noHorizontalOverflow(page, 'job list at 400 px');
   await screenshot(page, 'home-400x800.png');
   con.check();
@@ -355,9 +308,9 @@ test('a running job shows its phase and progress; cancel and delete from the pag
   const { page, con } = await openPage(1280, 800);
   // The list follows it live: status, phase and a growing bar.
   await page.goto(`${base}/`);
-  const row = page.locator(`[data-testid=job-item][data-id="${id}"]`);
-  await page.waitForSelector(`[data-testid=job-item][data-id="${id}"][data-status=running]`, { timeout: 20000 });
-  await page.waitForFunction((jid) => Number(document.querySelector(`[data-testid=job-item][data-id="${jid}"] [data-testid=job-progress]`)
+  const row = page.locator(`[data-testid=job-row][data-id="${id}"]`);
+  await page.waitForSelector(`[data-testid=job-row][data-id="${id}"][data-status=running]`, { timeout: 20000 });
+  await page.waitForFunction((jid) => Number(document.querySelector(`[data-testid=job-row][data-id="${jid}"] [data-testid=job-progress]`)
     .getAttribute('aria-valuenow')) >= 0.5, id, { timeout: 30000 });
   assert.match(await row.getByTestId('job-phase').textContent(), /^robust optimisation/);
   assert.match(await row.getByTestId('job-percent').textContent(), /^\d+ %$/);
@@ -389,7 +342,7 @@ test('a running job shows its phase and progress; cancel and delete from the pag
 
   // Delete from the list: the first click arms, the second deletes.
   await page.click('nav.crumbs a');
-  const item = page.locator(`[data-testid=job-item][data-id="${id}"]`);
+  const item = page.locator(`[data-testid=job-row][data-id="${id}"]`);
   await item.waitFor();
   assert.equal(await item.getAttribute('data-status'), 'cancelled');
   await item.locator('[data-action=delete]').click();

@@ -3,6 +3,7 @@
 
 const BASE = '/api/v1';
 const TOKEN_KEY = 'qcar.token';
+let memoryToken = ''; // when storage is disabled: the token lives for this page only
 
 export class ApiError extends Error {
   constructor(status, problem, fallback) {
@@ -14,18 +15,21 @@ export class ApiError extends Error {
   }
 }
 
-// The Bearer token, for a qcard started with --token (POST and DELETE need it).
+// The Bearer token, for a qcard started with --token (writes need it) and
+// --token-read (reads need it too: the read token or the write one). It goes
+// with every request to /api/v1; without --token-read qcard ignores it on reads.
 export function getToken() {
-  try { return localStorage.getItem(TOKEN_KEY) || ''; } catch { return ''; }
+  try { return localStorage.getItem(TOKEN_KEY) || ''; } catch { return memoryToken; }
 }
 export function setToken(t) {
   try {
     if (t) localStorage.setItem(TOKEN_KEY, t);
     else localStorage.removeItem(TOKEN_KEY);
-  } catch { /* storage disabled: the token lives for this page only */ }
+  } catch { memoryToken = t; }
+  window.dispatchEvent(new CustomEvent('qcar-token', { detail: t }));
 }
 
-async function request(method, path, body) {
+async function request(method, path, body, { raw = false } = {}) {
   const headers = { Accept: 'application/json, application/problem+json' };
   const init = { method, headers, cache: 'no-store' };
   if (body !== undefined) {
@@ -33,7 +37,7 @@ async function request(method, path, body) {
     init.body = JSON.stringify(body);
   }
   const token = getToken();
-  if (token && method !== 'GET') headers.Authorization = `Bearer ${token}`;
+  if (token) headers.Authorization = `Bearer ${token}`;
   let res;
   try {
     res = await fetch(BASE + path, init);
@@ -41,6 +45,7 @@ async function request(method, path, body) {
     throw new ApiError(0, null, `qcard does not answer (${e.message})`);
   }
   const text = await res.text();
+  if (raw && res.ok) return text;
   let data = null;
   if (text) {
     try { data = JSON.parse(text); } catch { data = text; }
@@ -63,8 +68,13 @@ export const api = {
   cancel: (id) => request('POST', `/jobs/${enc(id)}/cancel`),
   remove: (id) => request('DELETE', `/jobs/${enc(id)}`),
   result: (id) => request('GET', `/jobs/${enc(id)}/result`),
+  resultText: (id) => request('GET', `/jobs/${enc(id)}/result`, undefined, { raw: true }),
+  evaluate: (req) => request('POST', '/evaluate', req),
   jobSchema: () => request('GET', '/schema/job'),
   resultUrl: (id) => `${BASE}/jobs/${enc(id)}/result`,
 };
+
+// A 401 (no token or a wrong one) or 403 (the read token on a write).
+export const needsToken = (e) => e instanceof ApiError && (e.status === 401 || e.status === 403);
 
 export const TERMINAL = new Set(['succeeded', 'failed', 'cancelled']);

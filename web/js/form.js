@@ -3,6 +3,7 @@
 // errors (problem+json errors [{path, message}]) beside the fields they name.
 import { api, ApiError, getToken, setToken } from './api.js';
 import { h } from './dom.js';
+import { shortId } from './format.js';
 
 // Built-in copy of schema/job.schema.json's defaults, used only when
 // GET /api/v1/schema/job does not answer.
@@ -47,7 +48,7 @@ async function loadDefaults() {
       bounds: Object.fromEntries(VARS.map((v) => [v.key, P.bounds.properties[v.key].default])),
     };
     for (const f of SCALARS) d[f.key] = P[f.key].default;
-    return { problem: P.problem.enum, road_class: P.road_class.enum, defaults: d, from: 'schema' };
+    return { problem: P.problem.enum, road_class: P.road_class.enum, defaults: d, schema: s, from: 'schema' };
   } catch {
     return { ...FALLBACK, from: 'built-in' };
   }
@@ -70,6 +71,41 @@ export function deepMerge(base, over) {
   }
   return over === undefined ? base : over;
 }
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+// What of a normalised job the form's fields do not hold and that differs from
+// the schema's defaults: the advanced editor's part of a cloned job. Without
+// the schema, everything the form does not hold.
+export function specRest(spec, schema) {
+  const onForm = new Set(['name', 'problem', 'cv', 'road_class', 'speed', 'ws_crit', 'reliability', 'seed', 'conventions']);
+  const walk = (v, node, top) => {
+    const out = {};
+    for (const [k, x] of Object.entries(v)) {
+      if (top && onForm.has(k)) continue;
+      if (top && k === 'bounds' && isObject(x)) {
+        const extra = Object.fromEntries(Object.entries(x).filter(([b]) => !VARS.some((w) => w.key === b)));
+        if (Object.keys(extra).length) out.bounds = extra;
+        continue;
+      }
+      const sub = node?.properties?.[k];
+      if (isObject(x) && sub?.properties) {
+        const r = walk(x, sub, false);
+        if (Object.keys(r).length) out[k] = r;
+      } else if (!(sub && 'default' in sub && same(sub.default, x))) out[k] = x;
+    }
+    return out;
+  };
+  return walk(spec, schema, true);
+}
+// The form's fields as a normalised job holds them.
+function formValues(spec, defaults) {
+  const d = { ...defaults, bounds: { ...defaults.bounds } };
+  if (typeof spec.name === 'string') d.name = spec.name;
+  if (spec.problem) d.problem = spec.problem;
+  for (const v of VARS) if (Array.isArray(spec.bounds?.[v.key])) d.bounds[v.key] = spec.bounds[v.key];
+  for (const f of SCALARS) if (spec[f.key] !== undefined && spec[f.key] !== null) d[f.key] = spec[f.key];
+  return d;
+}
+
 function hasPointer(obj, path) {
   let o = obj;
   for (const raw of path.split('/').slice(1)) {
@@ -80,7 +116,9 @@ function hasPointer(obj, path) {
   return true;
 }
 
-export function mountSubmitForm(container, { onSubmitted }) {
+// cloneOf: a job id; its normalised spec fills the form (its card fields) and
+// the advanced editor (what else differs from the defaults).
+export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
   const slots = new Map(); // error path -> { box, inputs }
   const inputs = {};
   const errSlot = (path, ctl) => {
@@ -130,6 +168,11 @@ export function mountSubmitForm(container, { onSubmitted }) {
   const token = h('input', { id: 'f-token', type: 'password', autocomplete: 'off', placeholder: 'only when qcard runs with --token' });
   token.value = getToken();
   token.addEventListener('change', () => setToken(token.value.trim()));
+  const onToken = (ev) => {
+    if (!token.isConnected) { window.removeEventListener('qcar-token', onToken); return; }
+    if (document.activeElement !== token) token.value = ev.detail ?? '';
+  };
+  window.addEventListener('qcar-token', onToken);
   const advancedBox = h('details', { class: 'advanced', 'data-path': 'advanced' },
     h('summary', null, 'Advanced: any other job field, as JSON'),
     h('p', { class: 'hint' }, 'Merged into the document the fields above make (objects key by key, the rest replaced). ',
@@ -164,15 +207,34 @@ export function mountSubmitForm(container, { onSubmitted }) {
     }
     for (const f of SCALARS) inputs[f.key].value = String(d[f.key]);
   }
-  loadDefaults().then((c) => {
+  loadDefaults().then(async (c) => {
     cfg = c;
     inputs.problem.replaceChildren(...c.problem.map((p) => h('option', { value: p }, p === 'suspension' ? 'suspension (the paper)' : `${p} (benchmark)`)));
     inputs.road_class.replaceChildren(...c.road_class.map((p) => h('option', { value: p }, p)));
     fill(c.defaults);
+    if (cloneOf) await cloneFrom(cloneOf);
     controls().forEach((ctl) => { ctl.disabled = false; });
     form.removeAttribute('aria-busy');
     form.dataset.ready = c.from;
   });
+  async function cloneFrom(id) {
+    try {
+      const job = await api.getJob(id);
+      if (!job.spec) throw new Error('the job carries no spec');
+      fill(formValues(job.spec, cfg.defaults));
+      const rest = specRest(job.spec, cfg.schema);
+      advanced.value = JSON.stringify(rest, null, 2);
+      if (Object.keys(rest).length) advancedBox.open = true;
+      form.dataset.clonedFrom = id;
+      status.className = 'form-status ok';
+      status.replaceChildren('Filled in from ', h('a', { href: `#/jobs/${id}` }, job.name || 'unnamed job'), ` #${shortId(id)}: `,
+        'change what you like and submit it as a new job.');
+      requestAnimationFrame(() => form.scrollIntoView({ block: 'start' }));
+    } catch (e) {
+      status.className = 'form-status bad';
+      status.textContent = `Cannot fill in job #${shortId(id)}: ${e.message}`;
+    }
+  }
   reset.addEventListener('click', () => { if (cfg) { fill(cfg.defaults); advanced.value = '{}'; clearErrors(); status.textContent = ''; } });
 
   function clearErrors() {

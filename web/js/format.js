@@ -23,6 +23,10 @@ export function expo(v, digits = 3) {
   return isNum(v) ? v.toExponential(digits) : DASH;
 }
 
+// A job id is 12 hex digits of its creation time (ms) and 20 random ones: jobs
+// submitted together share the head, so the page names a job by its tail.
+export const shortId = (id) => (typeof id === 'string' ? id.slice(-8) : '');
+
 const pad = (n, w = 2) => String(n).padStart(w, '0');
 // Local time as YYYY-MM-DD HH:MM:SS (the title of the element carries the UTC stamp).
 export function localTime(iso) {

@@ -1,11 +1,14 @@
-// joblist.js - the job list: newest first (the API's order), live status and
-// progress, a link to each job's view, cancel and delete.
-import { api, TERMINAL } from './api.js';
+// joblist.js - the job list: newest first (the API's order), a page at a time
+// following the API's next_cursor, live status and progress, a link to each
+// job's view, cancel and delete, and a selection of jobs to compare.
+import { api, needsToken, TERMINAL } from './api.js';
 import { h } from './dom.js';
-import { localTime, phaseLabel } from './format.js';
+import { localTime, phaseLabel, shortId } from './format.js';
+import { tokenMessage, tokenPrompt } from './token.js';
 
 const STATUSES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
-const PAGE = 50;
+export const PAGE = 50;
+const MAX_COMPARE = 12;
 
 export function progressBar(job, testid = 'job-progress') {
   const bar = h('div', { class: 'bar' });
@@ -26,37 +29,76 @@ export function statusBadge(status) {
   return h('span', { class: `badge status-${status}`, 'data-testid': 'job-status' }, status);
 }
 
-export function mountJobList(container, { onMessage } = {}) {
+// pageSize: jobs per request (1-500, the API's limit); "Show older jobs" asks
+// for one more page, from the next_cursor of the last one. onMessage also
+// hears what an action (cancel, delete) answered.
+export function mountJobList(container, { onMessage, pageSize = PAGE } = {}) {
   const list = h('div', { class: 'job-list', 'data-testid': 'job-list', 'aria-live': 'polite' });
   const empty = h('p', { class: 'muted empty', hidden: true }, 'No jobs yet. Submit one with the form.');
-  const note = h('p', { class: 'list-status', role: 'status' });
-  const more = h('button', { type: 'button', class: 'secondary', hidden: true }, 'Show older jobs');
+  const note = h('p', { class: 'list-status', role: 'status' }); // the list's own state (cleared by the next refresh)
+  const message = h('p', { class: 'list-status', role: 'status', 'data-testid': 'list-message' }); // what an action answered
+  let messageTimer = null;
+  const say = (text) => {
+    message.textContent = text;
+    clearTimeout(messageTimer);
+    messageTimer = setTimeout(() => { message.textContent = ''; }, 15000);
+    onMessage?.(text);
+  };
+  const tokenBox = h('div', { class: 'token-box', hidden: true });
+  const more = h('button', { type: 'button', class: 'secondary', hidden: true, 'data-testid': 'list-more' }, 'Show older jobs');
+  const count = h('span', { class: 'muted list-count', 'data-testid': 'list-count' });
   const filter = h('select', { 'aria-label': 'show jobs with status' },
     STATUSES.map((s) => h('option', { value: s }, s || 'all statuses')));
+  const compare = h('button', { type: 'button', class: 'small', 'data-testid': 'compare-button', disabled: true,
+    title: 'tick two or more succeeded jobs' }, 'Compare');
   container.append(
-    h('div', { class: 'card-head' }, h('h2', null, 'Jobs'), filter),
-    note, list, empty, more);
+    h('div', { class: 'card-head' }, h('h2', null, 'Jobs'), h('div', { class: 'list-tools' }, compare, filter)),
+    note, message, tokenBox, list, empty, h('div', { class: 'list-foot' }, more, count));
 
   const items = new Map(); // id -> { el, update }
-  let limit = PAGE;
+  const selected = new Set();
+  let pages = 1;
   let timer = null;
   let stopped = false;
   let inflight = null;
   let again = false;
 
+  // The first `pages` pages, each from the cursor the one before it returned.
+  async function fetchPages() {
+    const jobs = [];
+    let cursor;
+    for (let i = 0; i < pages; i++) {
+      const page = await api.listJobs({ limit: pageSize, status: filter.value, cursor });
+      jobs.push(...page.items);
+      cursor = page.next_cursor;
+      if (!cursor) break;
+    }
+    return { jobs, more: Boolean(cursor) };
+  }
+
   async function refresh() {
     if (inflight) { again = true; return inflight; }
     clearTimeout(timer);
+    let blocked = false;
     inflight = (async () => {
       let active = false;
       try {
-        const page = await api.listJobs({ limit, status: filter.value });
-        render(page.items);
-        more.hidden = !page.next_cursor || limit >= 500;
-        active = page.items.some((j) => !TERMINAL.has(j.status));
+        const { jobs, more: older } = await fetchPages();
+        render(jobs);
+        more.hidden = !older;
+        count.textContent = jobs.length ? `${jobs.length} job${jobs.length === 1 ? '' : 's'} shown${older ? ', older ones below' : ''}` : '';
+        active = jobs.some((j) => !TERMINAL.has(j.status));
         note.textContent = '';
+        tokenBox.hidden = true;
       } catch (e) {
-        note.textContent = `Cannot list the jobs: ${e.message}`;
+        if (needsToken(e)) {
+          blocked = true; // no polling until a token is given
+          note.textContent = '';
+          if (tokenBox.hidden) {
+            tokenBox.replaceChildren(tokenPrompt(tokenMessage(e))); // setToken's event refreshes
+            tokenBox.hidden = false;
+          } else tokenBox.querySelector('.token-message').textContent = tokenMessage(e);
+        } else note.textContent = `Cannot list the jobs: ${e.message}`;
       }
       return active;
     })();
@@ -64,6 +106,7 @@ export function mountJobList(container, { onMessage } = {}) {
     inflight = null;
     if (stopped) return;
     if (again) { again = false; refresh(); return; }
+    if (blocked) return;
     timer = setTimeout(refresh, active ? 1000 : document.hidden ? 10000 : 3000);
   }
 
@@ -77,15 +120,27 @@ export function mountJobList(container, { onMessage } = {}) {
       it.update(job);
       order.push(it.el);
     }
-    for (const [id, it] of items) if (!seen.has(id)) { it.el.remove(); items.delete(id); }
+    for (const [id, it] of items) if (!seen.has(id)) { it.el.remove(); items.delete(id); selected.delete(id); }
     // Reorder only when needed (moving a node would blur its focused button).
     const now = [...list.children];
     if (now.length !== order.length || now.some((el, i) => el !== order[i])) list.replaceChildren(...order);
     empty.hidden = jobs.length > 0;
+    updateCompare();
   }
 
+  function updateCompare() {
+    compare.disabled = selected.size < 2;
+    compare.textContent = selected.size ? `Compare (${selected.size})` : 'Compare';
+  }
+  compare.addEventListener('click', () => {
+    const ids = [...items.keys()].filter((id) => selected.has(id)); // the list's order, newest first
+    if (ids.length >= 2) location.hash = `#/compare?ids=${ids.join(',')}`;
+  });
+
   function makeItem(job) {
+    const pick = h('input', { type: 'checkbox', class: 'job-select', 'data-testid': 'job-select' });
     const link = h('a', { class: 'job-name', href: `#/jobs/${job.id}`, 'data-testid': 'job-link' });
+    const sid = h('code', { class: 'job-id', 'data-testid': 'job-short-id', title: job.id }, `#${shortId(job.id)}`);
     const badge = statusBadge(job.status);
     const created = h('time', { class: 'job-created', 'data-testid': 'job-created' });
     const phase = h('span', { class: 'job-phase', 'data-testid': 'job-phase' });
@@ -93,15 +148,25 @@ export function mountJobList(container, { onMessage } = {}) {
     const pct = h('span', { class: 'pct', 'data-testid': 'job-percent' });
     const cancel = h('button', { type: 'button', class: 'small secondary', 'data-action': 'cancel' }, 'Cancel');
     const del = h('button', { type: 'button', class: 'small danger', 'data-action': 'delete' }, 'Delete');
-    const el = h('article', { class: 'job', 'data-testid': 'job-item', 'data-id': job.id },
-      h('div', { class: 'job-line' }, link, badge, h('div', { class: 'job-actions' }, cancel, del)),
-      h('div', { class: 'job-meta' }, created, ' · ', h('code', { class: 'job-id', title: job.id }, job.id.slice(0, 8)), ' · ', phase),
+    const el = h('article', { class: 'job', 'data-testid': 'job-row', 'data-id': job.id },
+      h('div', { class: 'job-line' }, pick, h('span', { class: 'job-label' }, link, sid), badge,
+        h('div', { class: 'job-actions' }, cancel, del)),
+      h('div', { class: 'job-meta' }, created, ' · ', phase),
       h('div', { class: 'job-progress-line' }, bar, pct));
     let current = job;
     let armed = null;
+    pick.addEventListener('change', () => {
+      if (pick.checked && selected.size >= MAX_COMPARE) {
+        pick.checked = false;
+        say(`At most ${MAX_COMPARE} jobs can be compared at once.`);
+        return;
+      }
+      if (pick.checked) selected.add(current.id); else selected.delete(current.id);
+      updateCompare();
+    });
     cancel.addEventListener('click', async () => {
       cancel.disabled = true;
-      try { await api.cancel(current.id); } catch (e) { onMessage?.(`Cancel ${current.name || current.id}: ${e.message}`); }
+      try { await api.cancel(current.id); } catch (e) { say(`Cancel ${current.name || `#${shortId(current.id)}`}: ${e.message}`); }
       refresh();
     });
     del.addEventListener('click', async () => {
@@ -114,14 +179,19 @@ export function mountJobList(container, { onMessage } = {}) {
       clearTimeout(armed);
       armed = null;
       del.disabled = true;
-      try { await api.remove(current.id); } catch (e) { onMessage?.(`Delete ${current.name || current.id}: ${e.message}`); }
+      try { await api.remove(current.id); } catch (e) { say(`Delete ${current.name || `#${shortId(current.id)}`}: ${e.message}`); }
       refresh();
     });
     function update(j) {
       current = j;
       el.dataset.status = j.status;
-      link.textContent = j.name || '(unnamed job)';
+      const name = j.name || 'unnamed job';
+      link.textContent = name;
+      link.classList.toggle('unnamed', !j.name);
       link.title = `open job ${j.id}`;
+      pick.setAttribute('aria-label', `compare ${name} #${shortId(j.id)}`);
+      pick.disabled = j.status !== 'succeeded';
+      if (pick.disabled && pick.checked) { pick.checked = false; selected.delete(j.id); }
       badge.className = `badge status-${j.status}`;
       badge.textContent = j.status === 'running' && j.cancel_requested ? 'cancelling' : j.status;
       created.textContent = localTime(j.created_at);
@@ -129,7 +199,7 @@ export function mountJobList(container, { onMessage } = {}) {
       created.title = `created ${j.created_at} (UTC)`;
       phase.textContent = j.status === 'running' || j.status === 'queued' ? phaseLabel(j)
         : j.status === 'failed' ? (j.error ? `${j.error.code}: ${j.error.message}` : 'failed')
-          : j.status === 'succeeded' ? `${j.progress.simulations.toLocaleString('en-US')} simulations` : j.status;
+          : j.status === 'succeeded' ? `${j.progress.simulations.toLocaleString('en-US')} ${j.progress.simulations === 1 ? 'simulation' : 'simulations'}` : j.status;
       phase.title = phase.textContent;
       setProgress(bar, j);
       pct.textContent = j.status === 'succeeded' ? '100 %' : `${((j.progress?.fraction ?? 0) * 100).toFixed(0)} %`;
@@ -139,11 +209,14 @@ export function mountJobList(container, { onMessage } = {}) {
     return { el, update };
   }
 
-  filter.addEventListener('change', () => { limit = PAGE; refresh(); });
-  more.addEventListener('click', () => { limit = Math.min(500, limit + PAGE); refresh(); });
+  // A token given here or in the form's field: list again if it was refused.
+  const onToken = () => { if (!tokenBox.hidden) refresh(); };
+  window.addEventListener('qcar-token', onToken);
+  filter.addEventListener('change', () => { pages = 1; refresh(); });
+  more.addEventListener('click', () => { pages += 1; refresh(); });
   refresh();
   return {
     refresh,
-    stop() { stopped = true; clearTimeout(timer); },
+    stop() { stopped = true; clearTimeout(timer); clearTimeout(messageTimer); window.removeEventListener('qcar-token', onToken); },
   };
 }

@@ -1,13 +1,19 @@
 // jobview.js - one job (#/jobs/{id}): status and progress while it runs, its
-// error when it fails, and once it succeeded the Pareto front, the Monte Carlo
-// histograms, the statistics table (the paper's Table 2), the convergence,
-// the settings, the cost and the downloads.
-import { api, ApiError, TERMINAL } from './api.js';
+// error when it fails, and once it succeeded the result, section by section
+// (SECTIONS below): the Pareto front with its reliability panel, the designs
+// and the convergence, the front's designs in parallel coordinates, the Monte
+// Carlo histograms, the statistics table (the paper's Table 2), a panel that
+// evaluates one design against the job's settings, the settings and the cost.
+// The result's warnings (an infeasible problem) show in the head.
+import { api, ApiError, getToken, needsToken, TERMINAL } from './api.js';
 import { h, dl } from './dom.js';
-import { DASH, duration, fixed, isNum, localTime, num, paretoCsv, percent, phaseLabel } from './format.js';
+import { DASH, duration, fixed, isNum, localTime, num, paretoCsv, percent, phaseLabel, shortId } from './format.js';
 import { progressBar, setProgress, statusBadge } from './joblist.js';
-import { convergenceFigure, histogramFigure, paretoFigure, plotConfig } from './plots.js';
+import {
+  convergenceFigure, designText, frontSelection, histogramFigure, paretoFigure, parcoordsFigure, plotConfig, PARCOORDS_DIMS,
+} from './plots.js';
 import { loadPlotly } from './plotly.js';
+import { tokenMessage, tokenPrompt } from './token.js';
 
 const NARROW = '(max-width: 700px)';
 const ROWS = [['reference', 'Reference values'], ['deterministic', 'Deterministic (B)'], ['robust', 'Robust (A)']];
@@ -19,6 +25,10 @@ const STATS = [
   { key: 'ws_std', label: 'σ(ws)', unit: 'm', fmt: (v) => fixed(v, 4) },
 ];
 const VARS = [['css', 'N·s/m'], ['kss', 'N/m'], ['cs1', 'N·s/m'], ['ks1', 'N/m']];
+// POST /api/v1/evaluate's caps (schema/openapi.yaml): Monte Carlo samples, and
+// simulated time steps ((1 + 15 with Taylor + mc) x the job's steps).
+const EVAL_MAX_MC = 2000;
+const EVAL_MAX_WORK = 1.2e7;
 
 const sub = (base, s) => [base, h('sub', null, s)];
 const labelNode = (label) => {
@@ -27,11 +37,26 @@ const labelNode = (label) => {
   return m[2] === 'a_w' ? [m[1], '(', sub('a', 'w'), ')'] : label;
 };
 
+// The sections of a succeeded job's view, in page order. Each takes the view's
+// context and returns grid items (or nothing when the result has no data for
+// it); plots are drawn through ctx.draw once the items are in the page.
+// Sections still to come - frf-plot, modes-table, time-plot, road-plot,
+// importance-plot - go here, each keyed on the result field that will carry
+// its data (none does yet: the server does not compute them).
+const SECTIONS = [
+  { id: 'front', build: frontSection },
+  { id: 'parcoords', build: parcoordsSection },
+  { id: 'histograms', build: histogramSections },
+  { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? statsCard(ctx.D, ctx.spec) : null) },
+  { id: 'evaluate', build: evaluateSection },
+  { id: 'settings', build: (ctx) => settingsCard(ctx.spec, ctx.result, ctx.job) },
+];
+
 export function renderJob(main, id) {
   const st = { stopped: false, timer: null, plots: new Map(), urls: [], result: null, job: null, shownSpec: false, plotlyAsked: null };
   const mq = window.matchMedia(NARROW);
 
-  const title = h('h2', { class: 'job-title', 'data-testid': 'job-name' }, 'Job ', h('code', null, id.slice(0, 8)));
+  const title = h('h2', { class: 'job-title', 'data-testid': 'job-name' }, 'Job ', h('code', { title: id }, `#${shortId(id)}`));
   const badge = statusBadge('loading');
   const meta = h('div', { class: 'job-meta-block' });
   const phase = h('div', { class: 'phase', 'data-testid': 'job-phase' });
@@ -39,15 +64,19 @@ export function renderJob(main, id) {
   const counts = h('div', { class: 'progress-counts', 'data-testid': 'job-progress-counts' });
   const progressPanel = h('div', { class: 'progress-panel', 'data-testid': 'job-progress-panel', hidden: true }, phase, bar, counts);
   const errorPanel = h('div', { class: 'error-panel', 'data-testid': 'job-error', role: 'alert', hidden: true });
+  const warnPanel = h('div', { class: 'warn-panel', 'data-testid': 'warnings', role: 'alert', hidden: true });
   const note = h('p', { class: 'list-status', role: 'status' });
+  const tokenBox = h('div', { class: 'token-box', hidden: true });
   const cancel = h('button', { type: 'button', class: 'small secondary', 'data-action': 'cancel', disabled: true }, 'Cancel');
   const del = h('button', { type: 'button', class: 'small danger', 'data-action': 'delete', disabled: true }, 'Delete');
+  const clone = h('a', { class: 'button small secondary disabled', 'data-testid': 'clone-button', 'aria-disabled': 'true',
+    title: 'a new job with these settings, in the form, to change and submit' }, 'Clone');
   const jsonLink = h('a', { class: 'button small secondary disabled', 'data-testid': 'download-json', 'aria-disabled': 'true' }, 'Result JSON');
   const csvLink = h('a', { class: 'button small secondary disabled', 'data-testid': 'download-csv', 'aria-disabled': 'true' }, 'Front CSV');
   const head = h('section', { class: 'card job-head' },
     h('div', { class: 'job-head-line' }, title, badge),
-    meta, progressPanel, errorPanel,
-    h('div', { class: 'job-actions' }, cancel, del, h('span', { class: 'spacer' }), jsonLink, csvLink), note);
+    meta, progressPanel, errorPanel, warnPanel,
+    h('div', { class: 'job-actions' }, cancel, del, clone, h('span', { class: 'spacer' }), jsonLink, csvLink), note, tokenBox);
   const body = h('div', { class: 'job-body' });
   const root = h('section', { class: 'job-view', 'data-testid': 'job-view', 'data-id': id },
     h('nav', { class: 'crumbs' }, h('a', { href: '#/' }, '← All jobs')), head, body);
@@ -55,11 +84,12 @@ export function renderJob(main, id) {
 
   // ---- plots ----------------------------------------------------------------
   // Each plot remembers how to make its figure, so that crossing the narrow
-  // breakpoint redraws it with the narrow layout.
+  // breakpoint (or a change of what it shows) redraws it.
   let plotly = null;
   let plotlyError = null;
-  function draw(el, make, filename) {
-    st.plots.set(el, { make, filename });
+  function draw(el, make, filename, onDrawn) {
+    const known = st.plots.get(el);
+    st.plots.set(el, { make, filename, onDrawn: onDrawn ?? known?.onDrawn, bound: known?.bound });
     if (plotlyError) {
       el.replaceChildren(h('p', { class: 'error plot-message' }, plotlyError));
       return;
@@ -70,10 +100,29 @@ export function renderJob(main, id) {
     }
     el.querySelector(':scope > .plot-message')?.remove();
     const fig = make(mq.matches);
-    plotly.react(el, fig.data, fig.layout, plotConfig(filename));
+    const p = plotly.react(el, fig.data, fig.layout, plotConfig(filename));
+    const entry = st.plots.get(el);
+    if (entry.onDrawn && !entry.bound) {
+      entry.bound = true;
+      Promise.resolve(p).then(() => { if (!st.stopped) entry.onDrawn(el); });
+    }
   }
   const redrawAll = () => { for (const [el, p] of st.plots) draw(el, p.make, p.filename); };
   mq.addEventListener('change', redrawAll);
+  // The plots below the first screen are drawn once they come near the window
+  // (Plotly's drawing blocks the page; the WebGL parallel coordinates most).
+  const observers = [];
+  function drawWhenVisible(el, make, filename, onDrawn) {
+    if (!('IntersectionObserver' in window)) { draw(el, make, filename, onDrawn); return; }
+    if (!el.firstChild) el.append(h('p', { class: 'muted plot-message' }, 'Drawn when scrolled into view…'));
+    const io = new IntersectionObserver((entries) => {
+      if (!entries.some((e) => e.isIntersecting)) return;
+      io.disconnect();
+      draw(el, make, filename, onDrawn);
+    });
+    io.observe(el);
+    observers.push(io);
+  }
   function needPlotly() {
     return loadPlotly().then((P) => { if (!st.stopped) { plotly = P; redrawAll(); } },
       (e) => { plotlyError = e.message; redrawAll(); });
@@ -83,8 +132,8 @@ export function renderJob(main, id) {
   function updateHead(job) {
     st.job = job;
     root.dataset.status = job.status;
-    title.replaceChildren(job.name || '(unnamed job)');
-    document.title = `qcar — ${job.name || job.id}`;
+    title.replaceChildren(job.name || 'unnamed job', ' ', h('code', { class: 'job-id', title: job.id }, `#${shortId(job.id)}`));
+    document.title = `qcar — ${job.name || `job #${shortId(job.id)}`}`;
     badge.className = `badge status-${job.status}`;
     badge.textContent = job.status === 'running' && job.cancel_requested ? 'cancelling' : job.status;
     const t = (iso) => (iso ? h('time', { datetime: iso, title: `${iso} (UTC)` }, localTime(iso)) : DASH);
@@ -119,16 +168,33 @@ export function renderJob(main, id) {
     } else errorPanel.hidden = true;
     cancel.disabled = !live || job.cancel_requested;
     del.disabled = live;
-    if (job.status === 'succeeded') {
-      jsonLink.href = api.resultUrl(job.id);
+    if (job.spec) {
+      clone.href = `#/?clone=${job.id}`;
+      clone.classList.remove('disabled');
+      clone.removeAttribute('aria-disabled');
+    }
+    if (job.status === 'succeeded' && !jsonLink.href) {
       jsonLink.download = `qcar-${job.id}-result.json`;
-      jsonLink.classList.remove('disabled');
-      jsonLink.removeAttribute('aria-disabled');
+      setResultLink(job.id);
     }
     if (!st.shownSpec && !st.result && job.spec) {
       st.shownSpec = true;
       body.replaceChildren(settingsCard(job.spec, null, job));
     }
+  }
+  // The result JSON: the API's address; with a token (--token-read) a plain
+  // link would go without it, so the page fetches the bytes itself.
+  async function setResultLink(jobId) {
+    if (getToken()) {
+      try {
+        const text = await api.resultText(jobId);
+        const url = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
+        st.urls.push(url);
+        jsonLink.href = url;
+      } catch { return; }
+    } else jsonLink.href = api.resultUrl(jobId);
+    jsonLink.classList.remove('disabled');
+    jsonLink.removeAttribute('aria-disabled');
   }
 
   cancel.addEventListener('click', async () => {
@@ -159,6 +225,7 @@ export function renderJob(main, id) {
     try {
       const job = await api.getJob(id);
       if (st.stopped) return;
+      tokenBox.hidden = true;
       updateHead(job);
       note.textContent = '';
       // Plotly.js only once there is something to plot: its start blocks the
@@ -178,6 +245,11 @@ export function renderJob(main, id) {
         badge.textContent = 'not found';
         note.textContent = `There is no job ${id} (deleted, or never submitted).`;
         next = 0;
+      } else if (needsToken(e)) {
+        note.textContent = '';
+        tokenBox.replaceChildren(tokenPrompt(tokenMessage(e), () => { tokenBox.hidden = true; poll(); }));
+        tokenBox.hidden = false;
+        next = 0;
       } else {
         note.textContent = `Cannot reach the job: ${e.message} (retrying)`;
         next = 3000;
@@ -191,12 +263,6 @@ export function renderJob(main, id) {
   // ---- the result -------------------------------------------------------------
   function renderResult(job, result) {
     const spec = result.job ?? job.spec;
-    const suspension = spec.problem === 'suspension';
-    const D = result.designs;
-    const cards = [];
-    const side = []; // the column beside the front: the designs, the convergence
-    const later = []; // plots drawn once their cards are in the page
-
     const csv = new Blob([paretoCsv(result)], { type: 'text/csv' });
     const url = URL.createObjectURL(csv);
     st.urls.push(url);
@@ -204,73 +270,22 @@ export function renderJob(main, id) {
     csvLink.download = `qcar-${job.id}-pareto.csv`;
     csvLink.classList.remove('disabled');
     csvLink.removeAttribute('aria-disabled');
+    showWarnings(warnPanel, result);
 
-    // Pareto front
-    const pPlot = h('div', { class: 'plot plot-main', 'data-testid': 'pareto-plot' });
-    let yMode = 'var';
-    const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
-      [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
-        type: 'button', class: m === yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === yMode),
-        onclick: (ev) => {
-          yMode = m;
-          for (const b of ev.currentTarget.parentNode.children) {
-            b.classList.toggle('on', b.dataset.ymode === m);
-            b.setAttribute('aria-pressed', String(b.dataset.ymode === m));
-          }
-          draw(pPlot, (narrow) => paretoFigure(result, { yMode, narrow }), `qcar-${job.id}-pareto`);
-        },
-      }, l))) : null;
-    const ind = result.indicators ?? {};
-    const indicators = dl([
-      ['front size', String(ind.front_size ?? DASH)],
-      ['hypervolume', h('span', { 'data-testid': 'hypervolume' }, fixed(ind.hypervolume, 4))],
-      ['reference point', Array.isArray(ind.hypervolume_reference) ? `(${ind.hypervolume_reference.map((v) => num(v)).join(', ')})` : DASH],
-      'igd' in ind ? ['IGD', h('span', { 'data-testid': 'igd' }, fixed(ind.igd, 4))] : null,
-    ], { class: 'meta inline', 'data-testid': 'indicators' });
-    cards.push(h('section', { class: 'card span-7' },
-      h('div', { class: 'card-head' }, h('h3', null, suspension ? 'Robust Pareto front' : `Front of ${spec.problem}`), toggle),
-      pPlot,
-      h('p', { class: 'caption' }, suspension
-        ? ['Taylor moments of a', h('sub', null, 'w'), ' for each design on the final archive; A is chosen by the utility ',
-          `(weights ${spec.utility_weights?.join(', ')}), B is the deterministic optimum at its Taylor moments (not on the front). `,
-          'Drag to zoom, double-click to reset; hover a point for its design.']
-        : ['A benchmark of the optimizer alone: no designs and no Monte Carlo. The dashed line is the true front.']),
-      indicators));
-
-    if (suspension && D) {
-      side.push(designsCard(D));
-      const hAw = h('div', { class: 'plot', 'data-testid': 'hist-aw' });
-      const hWs = h('div', { class: 'plot', 'data-testid': 'hist-ws' });
-      const n = D.reference?.monte_carlo?.samples;
-      cards.push(h('section', { class: 'card span-6' },
-        h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: a', h('sub', null, 'w'))), hAw,
-        h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`)));
-      cards.push(h('section', { class: 'card span-6' },
-        h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: working space')), hWs,
-        h('p', { class: 'caption' }, `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)));
-      cards.push(statsCard(D, spec));
-      later.push(() => draw(hAw, (narrow) => histogramFigure(D, 'aw', { narrow }), `qcar-${job.id}-hist-aw`));
-      later.push(() => draw(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow }), `qcar-${job.id}-hist-ws`));
-    } else if (suspension) {
-      side.push(h('section', { class: 'card' }, h('h3', null, 'Designs'),
-        h('p', { class: 'muted' }, 'This run produced no designs (no Monte Carlo validation to show).')));
+    const ctx = {
+      job, result, spec, suspension: spec.problem === 'suspension', D: result.designs, id: job.id,
+      draw, drawWhenVisible, later: [], isStopped: () => st.stopped,
+      // What the front plot shows besides the result: the brushed designs of
+      // the parallel coordinates, an evaluated design.
+      front: { yMode: 'var', highlight: null, evaluated: null, el: null, redraw: () => {} },
+    };
+    const items = [];
+    for (const s of SECTIONS) {
+      const out = s.build(ctx);
+      for (const el of [out].flat()) if (el) { el.dataset.section = s.id; items.push(el); }
     }
-
-    if (Array.isArray(result.history) && result.history.length) {
-      const cPlot = h('div', { class: 'plot plot-small', 'data-testid': 'convergence-plot' });
-      side.push(h('section', { class: 'card' },
-        h('div', { class: 'card-head' }, h('h3', null, 'Convergence')), cPlot,
-        h('p', { class: 'caption' }, suspension
-          ? 'Hypervolume of the feasible archive per MOQPSO iteration, scaled by the first feasible archive\'s ranges, against (1.1, 1.1); the hypervolume under the front scales by the final front\'s own ranges.'
-          : 'Hypervolume of the archive per iteration, against (1, 1).')));
-      later.push(() => draw(cPlot, (narrow) => convergenceFigure(result, { narrow }), `qcar-${job.id}-convergence`));
-    }
-    cards.push(settingsCard(spec, result, job));
-
-    if (side.length) cards.splice(1, 0, h('div', { class: 'stack span-5' }, side));
-    body.replaceChildren(h('div', { class: 'grid' }, cards));
-    draw(pPlot, (narrow) => paretoFigure(result, { yMode, narrow }), `qcar-${job.id}-pareto`);
-    for (const f of later) f();
+    body.replaceChildren(h('div', { class: 'grid' }, items));
+    for (const f of ctx.later) f();
     st.plotlyAsked.then(() => { if (!st.stopped) root.dataset.rendered = plotly ? 'true' : 'no-plotly'; });
   }
 
@@ -279,9 +294,324 @@ export function renderJob(main, id) {
     st.stopped = true;
     clearTimeout(st.timer);
     mq.removeEventListener('change', redrawAll);
+    for (const io of observers) io.disconnect();
     if (plotly) for (const el of st.plots.keys()) plotly.purge(el);
     for (const u of st.urls) URL.revokeObjectURL(u);
   };
+}
+
+// ---- the head's warnings ------------------------------------------------------------
+// The result document's top-level "feasible" and "warnings" [{code, message}]
+// (absent in older results: nothing shown).
+export function showWarnings(panel, result) {
+  const warnings = Array.isArray(result.warnings) ? result.warnings : [];
+  const infeasible = result.feasible === false;
+  panel.hidden = !warnings.length && !infeasible;
+  if (panel.hidden) return;
+  panel.dataset.feasible = String(result.feasible ?? '');
+  panel.replaceChildren(
+    h('strong', { class: 'warn-title' }, infeasible
+      ? '⚠ No design meets the reliability target: this result is not a feasible solution.'
+      : `⚠ ${warnings.length === 1 ? 'A warning' : `${warnings.length} warnings`} about this result`),
+    warnings.length ? h('ul', { class: 'warn-list' }, warnings.map((w) => h('li', { 'data-code': w.code ?? '' },
+      w.code ? [h('code', null, w.code), ': '] : null, w.message ?? ''))) : null);
+}
+
+// ---- sections -----------------------------------------------------------------------
+
+// The Pareto front (with the reliability panel), beside it the designs and the convergence.
+function frontSection(ctx) {
+  const { job, result, spec, suspension, D } = ctx;
+  const pPlot = h('div', { class: 'plot plot-main', 'data-testid': 'pareto-plot' });
+  const F = ctx.front;
+  F.el = pPlot;
+  F.redraw = () => ctx.draw(pPlot, (narrow) => paretoFigure(result, { yMode: F.yMode, narrow, highlight: F.highlight, evaluated: F.evaluated }),
+    `qcar-${job.id}-pareto`);
+  const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
+    [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
+      type: 'button', class: m === F.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === F.yMode),
+      onclick: (ev) => {
+        F.yMode = m;
+        for (const b of ev.currentTarget.parentNode.children) {
+          b.classList.toggle('on', b.dataset.ymode === m);
+          b.setAttribute('aria-pressed', String(b.dataset.ymode === m));
+        }
+        F.redraw();
+      },
+    }, l))) : null;
+  const ind = result.indicators ?? {};
+  const indicators = dl([
+    ['front size', String(ind.front_size ?? DASH)],
+    [suspension ? 'hypervolume (own scale)' : 'hypervolume', h('span', { 'data-testid': 'hypervolume' }, fixed(ind.hypervolume, 4))],
+    ['reference point', Array.isArray(ind.hypervolume_reference) ? `(${ind.hypervolume_reference.map((v) => num(v)).join(', ')})` : DASH],
+    'igd' in ind ? ['IGD', h('span', { 'data-testid': 'igd' }, fixed(ind.igd, 4))] : null,
+  ], { class: 'meta inline', 'data-testid': 'indicators' });
+  const rel = percent(spec.reliability, 0);
+  const items = [h('section', { class: 'card span-7' },
+    h('div', { class: 'card-head' }, h('h3', null, suspension ? 'Robust Pareto front' : `Front of ${spec.problem}`), toggle),
+    pPlot,
+    h('p', { class: 'caption' }, suspension
+      ? ['Above: the Taylor moments of a', h('sub', null, 'w'), ' of each design on the final archive. Below: each design\'s reliability ',
+        `P(ws_max ≤ ${num(spec.ws_crit)} m) against the required ${rel} % (dashed); hollow points miss it. `,
+        `A is chosen on the front by the utility (weights ${spec.utility_weights?.join(', ')}). `,
+        'B, the deterministic optimum, is plotted at its Taylor moments: its lower a', h('sub', null, 'w'),
+        ' is bought by breaking the reliability constraint, so it is no point of the robust front. ',
+        'Drag to zoom, double-click to reset; hover a point for its design.']
+      : ['A benchmark of the optimizer alone: no designs and no Monte Carlo. The dashed line is the true front.']),
+    indicators,
+    h('p', { class: 'caption', 'data-testid': 'hypervolume-scale' }, suspension
+      ? 'Hypervolume (own scale): of the final feasible front with each objective scaled to [0, 1] over that front, against the reference point; the convergence plot uses another scale and shows its curve relative to the last iteration.'
+      : 'Hypervolume: of the raw objectives against the reference point, the scale of the convergence plot too.'))];
+  ctx.later.push(F.redraw);
+
+  const side = [];
+  if (suspension && D) side.push(designsCard(D));
+  else if (suspension) {
+    side.push(h('section', { class: 'card' }, h('h3', null, 'Designs'),
+      h('p', { class: 'muted' }, 'This run produced no designs (no Monte Carlo validation to show).')));
+  }
+  if (Array.isArray(result.history) && result.history.length) {
+    const cPlot = h('div', { class: 'plot plot-small', 'data-testid': 'convergence-plot' });
+    side.push(h('section', { class: 'card' },
+      h('div', { class: 'card-head' }, h('h3', null, 'Convergence')), cPlot,
+      h('p', { class: 'caption' }, suspension
+        ? ['Hypervolume of the feasible archive at each MOQPSO iteration, as a share of the last iteration\'s: every iteration on one ',
+          'fixed scale (the ranges of the first feasible archive), against (1.1, 1.1). It is not comparable with the ',
+          h('em', null, 'hypervolume'), ' under the front, which scales the final front by its own ranges.']
+        : 'Hypervolume of the archive per iteration: raw objectives against (1, 1), the scale of the indicator under the front; the dashed line is the true front\'s.')));
+    ctx.later.push(() => ctx.drawWhenVisible(cPlot, (narrow) => convergenceFigure(result, { narrow }), `qcar-${job.id}-convergence`));
+  }
+  if (side.length) items.push(h('div', { class: 'stack span-5' }, side));
+  return items;
+}
+
+// The front's designs in parallel coordinates; brushing an axis highlights the
+// designs in its range on the front plot.
+function parcoordsSection(ctx) {
+  const { job, result, suspension } = ctx;
+  const pareto = result.pareto ?? [];
+  if (!suspension || pareto.length < 2) return null;
+  const plot = h('div', { class: 'plot plot-parcoords', 'data-testid': 'front-parcoords' });
+  const tip = h('div', { class: 'plot-tip', 'data-testid': 'parcoords-hover', hidden: true });
+  const status = h('span', { class: 'muted', 'data-testid': 'parcoords-status', role: 'status' });
+  const clear = h('button', { type: 'button', class: 'small secondary', 'data-testid': 'parcoords-clear', disabled: true }, 'Clear the brushes');
+  let constraints = {};
+  const F = ctx.front;
+  const showStatus = (sel) => {
+    status.textContent = sel ? `${sel.length} of ${pareto.length} designs in the brushed ranges, highlighted on the front` :
+      `${pareto.length} designs; drag along an axis to pick a range`;
+    plot.dataset.selected = sel ? sel.join(',') : '';
+    clear.disabled = !sel;
+  };
+  showStatus(null);
+  const make = (narrow) => parcoordsFigure(result, { narrow, constraints });
+  const onDrawn = (gd) => {
+    gd.on('plotly_restyle', () => {
+      const dims = gd.data?.[0]?.dimensions ?? [];
+      constraints = {};
+      for (const d of dims) if (d.constraintrange && PARCOORDS_DIMS.some((x) => x.key === d.name)) constraints[d.name] = d.constraintrange;
+      const sel = frontSelection(result, constraints);
+      F.highlight = sel;
+      showStatus(sel);
+      F.redraw();
+    });
+    gd.on('plotly_hover', (ev) => {
+      const i = ev?.curveNumber;
+      const p = pareto[i];
+      if (!p || !isNum(ev.clientX)) return;
+      tip.replaceChildren(...htmlLines(designText(`front point ${i}${i === result.designs?.robust?.front_index ? ' (A)' : ''}`, p.design, p)));
+      tip.dataset.index = String(i);
+      const box = plot.getBoundingClientRect();
+      const x = ev.clientX - box.left;
+      tip.hidden = false;
+      const w = tip.offsetWidth;
+      tip.style.left = `${Math.max(0, Math.min(box.width - w, x + 12))}px`;
+      tip.style.top = `${Math.max(0, ev.clientY - box.top + 12)}px`;
+    });
+    gd.on('plotly_unhover', () => { tip.hidden = true; });
+    plot.addEventListener('mouseleave', () => { tip.hidden = true; });
+  };
+  clear.addEventListener('click', () => {
+    constraints = {};
+    F.highlight = null;
+    showStatus(null);
+    ctx.draw(plot, make, `qcar-${job.id}-parcoords`);
+    F.redraw();
+  });
+  ctx.later.push(() => ctx.drawWhenVisible(plot, make, `qcar-${job.id}-parcoords`, onDrawn));
+  return h('section', { class: 'card span-12' },
+    h('div', { class: 'card-head' }, h('h3', null, 'The front\'s designs'), clear),
+    h('div', { class: 'plot-wrap' }, plot, tip),
+    h('p', { class: 'caption' }, 'One line per design on the front: its four design variables, its Taylor objectives, its mean working space and its reliability. ',
+      'A is the dark line, infeasible designs grey. Drag along an axis to keep a range (several axes combine; click an axis outside the range to drop it); ',
+      'the designs kept stay bright on the front plot. Hover a line for its numbers.'),
+    h('p', { class: 'caption' }, status));
+}
+
+// The histograms of a_w and ws_max for the three designs.
+function histogramSections(ctx) {
+  const { job, spec, suspension, D } = ctx;
+  if (!suspension || !D) return null;
+  const hAw = h('div', { class: 'plot', 'data-testid': 'hist-aw' });
+  const hWs = h('div', { class: 'plot', 'data-testid': 'hist-ws' });
+  const n = D.reference?.monte_carlo?.samples;
+  ctx.later.push(() => ctx.drawWhenVisible(hAw, (narrow) => histogramFigure(D, 'aw', { narrow }), `qcar-${job.id}-hist-aw`));
+  ctx.later.push(() => ctx.drawWhenVisible(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow }), `qcar-${job.id}-hist-ws`));
+  return [
+    h('section', { class: 'card span-6' },
+      h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: a', h('sub', null, 'w'))), hAw,
+      h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`)),
+    h('section', { class: 'card span-6' },
+      h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: working space')), hWs,
+      h('p', { class: 'caption' }, `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)),
+  ];
+}
+
+// One design against the job's settings (POST /api/v1/evaluate), beside A, B
+// and the reference; the design is drawn on the front as E.
+function evaluateSection(ctx) {
+  const { result, spec, suspension, D } = ctx;
+  if (!suspension || !D) return null;
+  const steps = Math.max(1, Math.round((spec.road?.duration ?? 5) / (spec.model?.dt ?? 0.001)));
+  const maxMc = (taylor) => Math.max(0, Math.min(EVAL_MAX_MC, Math.floor(EVAL_MAX_WORK / steps) - 1 - (taylor ? 15 : 0)));
+  const inputs = {};
+  const errs = {};
+  const errBox = (key) => (errs[key] = h('div', { class: 'field-error', 'data-error-for': `/${key}`, role: 'alert', hidden: true }));
+  const fields = VARS.map(([k, u]) => {
+    inputs[k] = h('input', { id: `ev-${k}`, type: 'text', inputmode: 'decimal', autocomplete: 'off', 'data-testid': `evaluate-${k}` });
+    return h('div', { class: 'field' }, h('label', { for: `ev-${k}` }, k, h('span', { class: 'unit' }, ` (${u})`)), inputs[k], errBox(`design/${k}`));
+  });
+  const taylor = h('input', { id: 'ev-taylor', type: 'checkbox', checked: true, 'data-testid': 'evaluate-taylor' });
+  const mc = h('input', { id: 'ev-mc', type: 'text', inputmode: 'numeric', autocomplete: 'off', 'data-testid': 'evaluate-mc' });
+  const mcHint = h('div', { class: 'hint' });
+  const setMcHint = () => { mcHint.textContent = `0 to ${maxMc(taylor.checked)} here (this job's road: ${steps.toLocaleString('en-US')} time steps)`; };
+  taylor.addEventListener('change', setMcHint);
+  setMcHint();
+  mc.value = String(Math.min(spec.monte_carlo?.samples ?? 500, maxMc(true)));
+  // In full precision: the same design gives the same numbers as the job's.
+  const fill = (key) => { for (const [k] of VARS) inputs[k].value = isNum(D[key]?.design?.[k]) ? String(D[key].design[k]) : ''; };
+  fill('robust');
+  const go = h('button', { type: 'submit', class: 'primary', 'data-testid': 'evaluate-button' }, 'Evaluate');
+  const status = h('p', { class: 'form-status', role: 'status', 'data-testid': 'evaluate-status' });
+  const out = h('div', { class: 'table-wrap', 'data-testid': 'evaluate-output' });
+  const form = h('form', { class: 'evaluate-form', novalidate: true },
+    h('div', { class: 'eval-grid' }, fields,
+      h('div', { class: 'field' }, h('label', { for: 'ev-mc' }, 'Monte Carlo samples'), mc, errBox('mc'), mcHint),
+      h('div', { class: 'field check' }, h('label', { for: 'ev-taylor' }, taylor, ' Taylor moments (15 more simulations)'), errBox('taylor'))),
+    h('div', { class: 'form-actions' }, go,
+      h('span', { class: 'muted start-from' }, 'start from:'),
+      [['robust', 'A'], ['deterministic', 'B'], ['reference', 'reference']].map(([k, l]) =>
+        h('button', { type: 'button', class: 'small secondary', 'data-fill': k, onclick: () => fill(k) }, l))),
+    errBox(''), status);
+  out.append(evalTable(result, null));
+
+  form.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    for (const b of Object.values(errs)) { b.hidden = true; b.textContent = ''; }
+    for (const c of [...Object.values(inputs), mc]) c.removeAttribute('aria-invalid');
+    const design = {};
+    for (const [k] of VARS) {
+      const t = inputs[k].value.trim();
+      design[k] = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) ? Number(t) : t; // the API names what is wrong
+    }
+    const m = mc.value.trim() === '' ? 0 : /^\d+$/.test(mc.value.trim()) ? Number(mc.value.trim()) : mc.value.trim();
+    const req = { job: spec, design, taylor: taylor.checked, mc: m };
+    go.disabled = true;
+    status.className = 'form-status';
+    status.textContent = 'Evaluating…';
+    try {
+      const e = await api.evaluate(req);
+      if (ctx.isStopped()) return;
+      out.replaceChildren(evalTable(result, e, m));
+      status.className = 'form-status ok';
+      status.textContent = `Evaluated: ${1 + (req.taylor ? 15 : 0) + (Number(m) || 0)} simulations. ` +
+        (e.taylor ? 'E is drawn on the front plot at its Taylor moments.' : 'Without Taylor moments E is not drawn on the front.');
+      ctx.front.evaluated = e;
+      ctx.front.redraw();
+    } catch (e) {
+      status.className = 'form-status bad';
+      if (e instanceof ApiError && e.errors.length) {
+        for (const er of e.errors) {
+          const key = (er.path ?? '').replace(/^\//, '');
+          const box = errs[key] ?? errs[''];
+          box.hidden = false;
+          box.append(h('div', { class: 'error-line', 'data-path': er.path }, errs[key] ? er.message : `${er.path || '(the request)'}: ${er.message}`));
+          const ctl = key === 'mc' ? mc : inputs[key.replace(/^design\//, '')];
+          ctl?.setAttribute('aria-invalid', 'true');
+        }
+        status.textContent = 'Not evaluated: see the marked fields.';
+      } else if (needsToken(e)) {
+        status.textContent = `Not evaluated: ${e.status === 403 ? 'the read token cannot evaluate (a write); use the write token' : 'this qcard needs the API token (New job → Advanced → API token)'}.`;
+      } else if (e instanceof ApiError && e.status === 503) {
+        status.textContent = 'Not evaluated: another evaluation is running on the server; try again in a second.';
+      } else status.textContent = `Not evaluated: ${e.message}`;
+    } finally {
+      go.disabled = false;
+    }
+  });
+  return h('section', { class: 'card span-12', 'data-testid': 'evaluate-panel' },
+    h('div', { class: 'card-head' }, h('h3', null, 'Evaluate a design')),
+    h('p', { class: 'caption first' }, 'One design on this job\'s road and settings (POST /api/v1/evaluate, synchronous, small budgets), ',
+      'beside the job\'s own designs. The Monte Carlo uses the job\'s sampling and seed: the same design and sample count give the job\'s numbers.'),
+    form, out);
+}
+
+// The evaluated design E (or an empty column) beside A, B and the reference,
+// in three groups: at the mean parameters, Taylor, Monte Carlo.
+function evalTable(result, e, mcAsked) {
+  const D = result.designs;
+  const cols = [['E', 'E', e, 'the design evaluated here'], ['robust', 'A', D.robust], ['deterministic', 'B', D.deterministic],
+    ['reference', 'Ref.', D.reference, 'the reference (nominal) design']];
+  const target = result.job?.reliability;
+  const f4 = (v) => fixed(v, 4);
+  const aw = (s) => [s, '(a', h('sub', null, 'w'), ')'];
+  const groups = [
+    ['At the mean parameters', [
+      ['aw', ['a', h('sub', null, 'w'), ' (m/s²)'], (d) => f4(d.aw)],
+      ['ws_max', ['ws', h('sub', null, 'max'), ' (m)'], (d) => f4(d.ws_max)],
+    ]],
+    ['Taylor (first order)', [
+      ['taylor.aw_mean', [aw('μ'), ' (m/s²)'], (d) => f4(d.taylor?.aw_mean)],
+      ['taylor.aw_std', [aw('σ'), ' (m/s²)'], (d) => f4(d.taylor?.aw_std)],
+      ['taylor.ws_mean', 'μ(ws) (m)', (d) => f4(d.taylor?.ws_mean)],
+      ['taylor.ws_std', 'σ(ws) (m)', (d) => f4(d.taylor?.ws_std)],
+      ['taylor.p_fail', ['P', h('sub', null, 'f'), ' (%)'], (d) => percent(d.taylor?.p_fail, 2)],
+      ['verdict', `reliability ≥ ${percent(target, 0)} %`, (d) => (!isNum(d.taylor?.p_fail) || !isNum(target) ? DASH
+        : 1 - d.taylor.p_fail >= target ? 'meets it' : 'violates it')],
+    ]],
+    ['Monte Carlo', [
+      ['monte_carlo.samples', 'samples', (d) => (d.monte_carlo ? d.monte_carlo.samples.toLocaleString('en-US') : DASH)],
+      ['monte_carlo.aw_mean', [aw('μ'), ' (m/s²)'], (d) => f4(d.monte_carlo?.aw_mean)],
+      ['monte_carlo.aw_std', [aw('σ'), ' (m/s²)'], (d) => f4(d.monte_carlo?.aw_std)],
+      ['monte_carlo.ws_mean', 'μ(ws) (m)', (d) => f4(d.monte_carlo?.ws_mean)],
+      ['monte_carlo.ws_std', 'σ(ws) (m)', (d) => f4(d.monte_carlo?.ws_std)],
+      ['monte_carlo.p_fail', ['P', h('sub', null, 'f'), ' (%)'], (d) => percent(d.monte_carlo?.p_fail, 2)],
+      ['monte_carlo.p_fail_ci', '95 % interval', (d) => (d.monte_carlo?.p_fail_ci
+        ? `${percent(d.monte_carlo.p_fail_ci[0], 1)}–${percent(d.monte_carlo.p_fail_ci[1], 1)}` : DASH)],
+    ]],
+  ];
+  return h('table', { class: 'data eval', 'data-testid': 'evaluate-result', 'data-evaluated': e ? 'true' : 'false', 'data-mc': String(mcAsked ?? '') },
+    h('thead', null, h('tr', null, h('th', { class: 'corner', scope: 'col' }, h('span', { class: 'sr-only' }, 'value')),
+      cols.map(([k, l, , t]) => h('th', { scope: 'col', class: `col-${k}`, title: t }, k === 'E' ? null : h('span', { class: `swatch sw-${k}` }), l)))),
+    groups.map(([name, rows]) => h('tbody', null,
+      h('tr', { class: 'group-row' }, h('th', { scope: 'rowgroup', colspan: cols.length + 1 }, name)),
+      rows.map(([key, label, f]) => h('tr', { 'data-stat': key }, h('th', { scope: 'row' }, label),
+        cols.map(([k, , d]) => h('td', { 'data-design': k }, d ? f(d) : k === 'E' ? '·' : DASH)))))),
+    h('caption', null, e ? `E: css ${num(e.design?.css)}, kss ${num(e.design?.kss)}, cs1 ${num(e.design?.cs1)}, ks1 ${num(e.design?.ks1)}; A, B and Ref. as the job computed them.`
+      : 'E: fill in a design and press Evaluate. A, B and Ref.: as the job computed them.'));
+}
+
+// Plotly-style hover text (<b>, <sub>, <br>) as DOM nodes, never as HTML.
+function htmlLines(text) {
+  return text.split('<br>').map((line) => {
+    const div = h('div');
+    for (const part of line.split(/(<\/?b>|<sub>[^<]*<\/sub>)/)) {
+      if (!part || part === '<b>' || part === '</b>') continue;
+      const m = /^<sub>([^<]*)<\/sub>$/.exec(part);
+      div.append(m ? h('sub', null, m[1]) : part.replace(/&lt;/g, '<').replace(/&gt;/g, '>').replace(/&amp;/g, '&'));
+    }
+    return div;
+  });
 }
 
 // ---- cards ----------------------------------------------------------------------

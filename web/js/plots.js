@@ -4,7 +4,7 @@ import { isNum, num, fixed, expo, percent } from './format.js';
 
 export const COLORS = {
   front: '#4c78a8', infeasible: '#9aa3ad', A: '#1f4e9c', B: '#d62728', reference: '#6b6b6b',
-  truth: '#8c8c8c', history: '#2a9d8f',
+  truth: '#8c8c8c', history: '#2a9d8f', E: '#e07b00',
 };
 export const NAMES = {
   reference: 'Reference', deterministic: 'B (deterministic)', robust: 'A (robust)',
@@ -41,11 +41,15 @@ function baseLayout(narrow) {
   };
 }
 
-// Hover text of one design with its Taylor moments.
-function designText(title, d, m) {
+// Hover text of one design with its Taylor moments. m is a front point (f1,
+// f2, aw_std, ws_*, reliability) or a design's Taylor block mapped onto it
+// (aw_mean, aw_std, ...): μ(a_w) is f1 on the front, aw_mean elsewhere.
+export function designText(title, d, m) {
+  const mean = isNum(m.aw_mean) ? m.aw_mean : m.f1;
+  const variance = isNum(m.f2) ? m.f2 : sq(m.aw_std);
   const lines = [`<b>${title}</b>`,
-    `μ(a<sub>w</sub>) = ${fixed(m.aw_mean, 4)} m/s²`,
-    `var(a<sub>w</sub>) = ${expo(m.f2, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`];
+    `μ(a<sub>w</sub>) = ${fixed(mean, 4)} m/s²`,
+    `var(a<sub>w</sub>) = ${expo(variance, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`];
   if (d) for (const k of ['css', 'kss', 'cs1', 'ks1']) lines.push(`${k} = ${num(d[k])} ${UNITS[k]}`);
   lines.push(`ws: μ = ${fixed(m.ws_mean, 4)} m, σ = ${fixed(m.ws_std, 4)} m`);
   if (m.reliability !== undefined) lines.push(`reliability = ${percent(m.reliability, 2)} %`);
@@ -76,7 +80,7 @@ function trueFront(problem) {
   return { x: xs, y: ys };
 }
 
-export function paretoFigure(result, { yMode = 'var', narrow = false } = {}) {
+export function paretoFigure(result, { yMode = 'var', narrow = false, highlight = null, evaluated = null } = {}) {
   const layout = baseLayout(narrow);
   const pareto = result.pareto ?? [];
   const problem = result.job?.problem ?? 'suspension';
@@ -98,54 +102,168 @@ export function paretoFigure(result, { yMode = 'var', narrow = false } = {}) {
     return { data, layout };
   }
 
-  const yOf = (p) => (yMode === 'std' ? p.aw_std : p.f2);
-  const yOfTaylor = (t) => (yMode === 'std' ? t.aw_std : sq(t.aw_std));
+  return suspensionFront(result, { yMode, narrow, highlight, evaluated, layout });
+}
+
+// The design of a result's designs (A, B, reference) as a point with its
+// Taylor moments and reliability; A takes its front point when it has one.
+export function designPoint(result, key) {
+  const d = result.designs?.[key];
+  if (!d) return null;
+  const t = d.taylor ?? {};
+  const ai = d.front_index;
+  const fp = key === 'robust' && Number.isInteger(ai) ? result.pareto?.[ai] : null;
+  if (fp) return { ...fp, aw_mean: fp.f1, design: d.design, onFront: true };
+  return { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
+    reliability: isNum(t.p_fail) ? 1 - t.p_fail : null, design: d.design, onFront: false };
+}
+
+const pct = (v) => (isNum(v) ? v * 100 : null);
+const round = (v) => (Math.abs(v) >= 10 ? Math.round(v) : Number(v.toPrecision(2)));
+
+// The robust front in two panels sharing the f1 axis: above, the objectives
+// (Fig. 2 of the paper); below, each design's reliability P(ws_max <= ws_crit)
+// (Taylor) against the required one, so that the constraint, the infeasible
+// points and B's place (the deterministic optimum, below the line) show.
+// highlight: front indices to show at full strength (the others fade), or
+// null; evaluated: an evaluation ({design, taylor}) drawn as E.
+function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }) {
+  const pareto = result.pareto ?? [];
+  const job = result.job ?? {};
+  const target = isNum(job.reliability) ? job.reliability : null;
+  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const idx = pareto.map((_, i) => i);
   const feasible = idx.filter((i) => pareto[i].feasible !== false);
   const infeasible = idx.filter((i) => pareto[i].feasible === false);
-  const frontTrace = (which, name, marker) => ({
-    type: 'scatter', mode: 'markers', name,
-    x: which.map((i) => pareto[i].f1), y: which.map((i) => yOf(pareto[i])),
-    customdata: which, marker,
-    hovertext: which.map((i) => designText(`front point ${i}${pareto[i].feasible === false ? ' (infeasible)' : ''}`, pareto[i].design, pareto[i])),
-    hovertemplate: '%{hovertext}<extra></extra>',
-  });
-  data.push(frontTrace(feasible, `robust front (${feasible.length})`,
-    { color: COLORS.front, size: narrow ? 6 : 7, line: { color: '#fff', width: 0.5 } }));
-  if (infeasible.length) {
-    data.push(frontTrace(infeasible, `infeasible (${infeasible.length})`,
-      { color: 'rgba(0,0,0,0)', size: narrow ? 6 : 7, line: { color: COLORS.infeasible, width: 1.2 } }));
-  }
-  const D = result.designs;
-  const marked = (key, label, color, symbol, point) => {
-    const d = D?.[key];
-    if (!d) return;
-    const t = d.taylor ?? {};
-    const m = point ?? { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
-      reliability: isNum(t.p_fail) ? 1 - t.p_fail : null };
-    const x = point ? point.f1 : t.aw_mean;
-    const y = point ? yOf(point) : yOfTaylor(t);
-    if (!isNum(x) || !isNum(y)) return;
-    const extra = key === 'robust' ? [`utility = ${num(d.utility, 4)}`, point ? `front index ${d.front_index}` : 'not on the front: Taylor moments']
-      : key === 'deterministic' ? ['deterministic PSO optimum, at its Taylor moments'] : ['the nominal design, at its Taylor moments'];
-    data.push({
-      type: 'scatter', mode: key === 'reference' ? 'markers' : 'markers+text', name: NAMES[key],
-      x: [x], y: [y], text: [label], textposition: key === 'robust' ? 'top right' : 'bottom right',
-      textfont: { color, size: narrow ? 13 : 15, family: 'system-ui, sans-serif' },
-      marker: { color, symbol, size: narrow ? 11 : 13, line: { color: '#fff', width: 1 } },
-      hovertext: [designText(NAMES[key], d.design, { ...m, aw_mean: m.aw_mean ?? m.f1, extra })],
-      hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false,
-      visible: key === 'reference' ? 'legendonly' : true,
-    });
+  const hi = Array.isArray(highlight) ? new Set(highlight) : null;
+  const top = [];
+  const bottom = [];
+  const size = narrow ? 6 : 7;
+  const frontTrace = (which, name, group, marker) => {
+    const sel = hi ? which.map((i, k) => (hi.has(i) ? k : -1)).filter((k) => k >= 0) : undefined;
+    const base = {
+      type: 'scatter', mode: 'markers', name, legendgroup: group, customdata: which, marker,
+      hovertext: which.map((i) => designText(`front point ${i}${pareto[i].feasible === false ? ' (infeasible)' : ''}`, pareto[i].design,
+        { ...pareto[i], extra: [reliabilityVerdict(pareto[i].reliability, target)] })),
+      hovertemplate: '%{hovertext}<extra></extra>',
+      selectedpoints: sel, selected: { marker: { opacity: 1 } }, unselected: { marker: { opacity: 0.15 } },
+    };
+    top.push({ ...base, x: which.map((i) => pareto[i].f1), y: which.map((i) => yOf(pareto[i])) });
+    bottom.push({ ...base, showlegend: false, xaxis: 'x2', yaxis: 'y2',
+      x: which.map((i) => pareto[i].f1), y: which.map((i) => pct(pareto[i].reliability)) });
   };
-  const ai = D?.robust?.front_index;
-  const aPoint = Number.isInteger(ai) && pareto[ai] ? { ...pareto[ai], aw_mean: pareto[ai].f1 } : null;
-  marked('robust', 'A', COLORS.A, 'diamond', aPoint);
-  marked('deterministic', 'B', COLORS.B, 'square', null);
-  marked('reference', 'ref', COLORS.reference, 'x', null);
-  layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
-  layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
-  return { data, layout };
+  frontTrace(feasible, `robust front (${feasible.length})`, 'front',
+    { color: COLORS.front, size, line: { color: '#fff', width: 0.5 } });
+  if (infeasible.length) {
+    frontTrace(infeasible, `infeasible (${infeasible.length})`, 'infeasible',
+      { color: COLORS.infeasible, size: size + 1, symbol: 'circle-open', line: { width: 1.8 } });
+  }
+
+  const marked = (key, label, color, symbol, extra) => {
+    const pt = designPoint(result, key);
+    if (!pt || !isNum(pt.f1) || !isNum(yOf(pt))) return null;
+    const d = result.designs[key];
+    const lines = [...extra(d, pt), reliabilityVerdict(pt.reliability, target)];
+    const hover = designText(NAMES[key], d.design, { ...pt, extra: lines });
+    const visible = key === 'reference' ? 'legendonly' : true;
+    const marker = { color, symbol, size: narrow ? 11 : 13, line: { color: '#fff', width: 1 } };
+    top.push({
+      type: 'scatter', mode: key === 'reference' ? 'markers' : 'markers+text', name: NAMES[key], legendgroup: key,
+      x: [pt.f1], y: [yOf(pt)], text: [label], textposition: key === 'robust' ? 'top right' : 'bottom right',
+      textfont: { color, size: narrow ? 13 : 15, family: 'system-ui, sans-serif' }, marker,
+      hovertext: [hover], hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false, visible,
+    });
+    if (isNum(pt.reliability)) {
+      bottom.push({ type: 'scatter', mode: 'markers', name: NAMES[key], legendgroup: key, showlegend: false, xaxis: 'x2', yaxis: 'y2',
+        x: [pt.f1], y: [pct(pt.reliability)], marker: { ...marker, size: narrow ? 9 : 11 },
+        hovertext: [hover], hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false, visible });
+    }
+    return pt;
+  };
+  marked('robust', 'A', COLORS.A, 'diamond', (d, pt) => [`utility = ${num(d.utility, 4)}`,
+    pt.onFront ? `front point ${d.front_index}` : 'not on the front: Taylor moments']);
+  const bPt = marked('deterministic', 'B', COLORS.B, 'square', () => ['deterministic PSO optimum (a<sub>w</sub> at the mean parameters),',
+    'plotted at its Taylor moments']);
+  marked('reference', 'ref', COLORS.reference, 'x', () => ['the nominal design, at its Taylor moments']);
+
+  let ePt = null;
+  if (evaluated?.taylor && isNum(evaluated.taylor.aw_mean)) {
+    const t = evaluated.taylor;
+    ePt = { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
+      reliability: isNum(t.p_fail) ? 1 - t.p_fail : null };
+    const hover = designText('E (evaluated design)', evaluated.design, { ...ePt, extra: [reliabilityVerdict(ePt.reliability, target)] });
+    const marker = { color: COLORS.E, symbol: 'star', size: narrow ? 13 : 15, line: { color: '#fff', width: 1 } };
+    top.push({ type: 'scatter', mode: 'markers+text', name: 'E (evaluated)', legendgroup: 'E', x: [ePt.f1], y: [yOf(ePt)],
+      text: ['E'], textposition: 'top left', textfont: { color: COLORS.E, size: narrow ? 13 : 15 }, marker,
+      hovertext: [hover], hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false });
+    if (isNum(ePt.reliability)) {
+      bottom.push({ type: 'scatter', mode: 'markers', name: 'E (evaluated)', legendgroup: 'E', showlegend: false, xaxis: 'x2', yaxis: 'y2',
+        x: [ePt.f1], y: [pct(ePt.reliability)], marker: { ...marker, size: narrow ? 11 : 13 },
+        hovertext: [hover], hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false });
+    }
+  }
+
+  // Headroom above the highest point for the note on B (below): an invisible
+  // point, so that autorange (and a legend click on the reference) still works.
+  const shownY = top.filter((t) => t.visible !== 'legendonly').flatMap((t) => t.y).filter(isNum);
+  const shownX = top.filter((t) => t.visible !== 'legendonly').flatMap((t) => t.x).filter(isNum);
+  if (shownY.length && bPt) {
+    const y0 = Math.min(...shownY);
+    const y1 = Math.max(...shownY);
+    const span = y1 - y0 || Math.abs(y1) * 0.1 || 1;
+    top.push({ type: 'scatter', mode: 'markers', name: 'headroom', x: [Math.min(...shownX)], y: [y1 + span * (narrow ? 0.6 : 0.42)],
+      marker: { opacity: 0, size: 1 }, hoverinfo: 'skip', showlegend: false });
+  }
+
+  // The two panels: objectives above, reliability below; one zoom for both.
+  const split = narrow ? 0.36 : 0.32;
+  layout.xaxis = axis('', { anchor: 'y', showticklabels: false, domain: [0, 1] });
+  layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)',
+    { domain: [split + 0.06, 1] });
+  layout.xaxis2 = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)', { anchor: 'y2', matches: 'x', domain: [0, 1] });
+  const rels = [...bottom.flatMap((t) => t.y), target !== null ? target * 100 : null].filter(isNum);
+  const rlo = Math.min(...rels);
+  const rhi = Math.max(100, ...rels);
+  const pad = Math.max(2, (rhi - rlo) * 0.12);
+  layout.yaxis2 = axis(narrow ? 'reliability (%)' : 'reliability<br>P(ws ≤ ws<sub>crit</sub>) (%)',
+    { domain: [0, split], range: [Math.max(-2, rlo - pad), rhi + pad], anchor: 'x2' });
+  if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' };
+  layout.shapes = [];
+  layout.annotations = [];
+  if (target !== null) {
+    layout.shapes.push({ type: 'line', xref: 'x2 domain', yref: 'y2', x0: 0, x1: 1, y0: target * 100, y1: target * 100,
+      line: { color: '#111', width: 1.5, dash: 'dash' } });
+    layout.annotations.push({ xref: 'x2 domain', yref: 'y2', x: 0.005, y: target * 100, xanchor: 'left', yanchor: 'top',
+      text: `required ${num(target * 100)} %: below is infeasible`, showarrow: false,
+      font: { size: narrow ? 10 : 11, color: '#333' }, bgcolor: 'rgba(255,255,255,0.8)' });
+  }
+  // B explained on the plot: drawn left of (or below) the front, yet not
+  // better. The note sits in the top panel's upper-right corner, the region
+  // every front point dominates, so it covers none of them.
+  if (bPt && isNum(bPt.reliability)) {
+    const pf = (1 - bPt.reliability) * 100;
+    const allowed = target !== null ? (1 - target) * 100 : null;
+    const bad = allowed !== null && pf > allowed + 1e-9;
+    const sq = `<span style="color:${COLORS.B}">■ B</span>`;
+    const text = bad
+      ? (narrow ? `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates<br>the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %);<br>deterministic optimum, not on the front`
+        : `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %).<br>` +
+          'The deterministic optimum, at its Taylor moments:<br>its lower a<sub>w</sub> breaks the constraint, so it is not on the front.')
+      : `${sq}: P<sub>f</sub> ≈ ${round(pf)} %, within the target${narrow ? '' : '<br>(the deterministic optimum, at its Taylor moments)'}`;
+    layout.annotations.push({
+      xref: 'x domain', yref: 'y domain', x: 0.995, y: 0.99, xanchor: 'right', yanchor: 'top', align: 'right', showarrow: false, text,
+      font: { size: narrow ? 10 : 11.5, color: bad ? '#7a1a12' : '#1f2328' },
+      bgcolor: 'rgba(255,255,255,0.88)', bordercolor: bad ? '#e0a19b' : '#c9ced6', borderwidth: 1, borderpad: 4,
+      name: 'B-note',
+    });
+  }
+  return { data: [...top, ...bottom], layout };
+}
+
+function reliabilityVerdict(rel, target) {
+  if (!isNum(rel) || target === null) return 'reliability target: —';
+  return rel >= target ? `meets the reliability target (≥ ${num(target * 100)} %)`
+    : `<b>violates</b> the reliability target (≥ ${num(target * 100)} %)`;
 }
 
 // Pre-binned histogram of key ('aw' or 'ws') for the three designs, on their shared edges.
@@ -199,20 +317,188 @@ export function histogramFigure(designs, key, { wsCrit, narrow = false } = {}) {
   return { data, layout };
 }
 
+// The convergence of the robust optimizer. Suspension: each iteration's
+// hypervolume is on one fixed scale (the ranges of the first archive that held
+// a feasible point), which is not the scale of the indicator under the front
+// (the final front's own ranges); the curve is therefore drawn as a share of
+// its last value, so that one absolute hypervolume is on the page. zdt: both
+// are the raw objectives against (1, 1): drawn as they are, with the true
+// front's hypervolume.
+const TRUE_HV = { zdt1: 2 / 3, zdt2: 1 / 3, zdt3: 1.0444, zdt4: 2 / 3, zdt6: 0.3260 };
 export function convergenceFigure(result, { narrow = false } = {}) {
   const layout = baseLayout(narrow);
   const hist = result.history ?? [];
-  const zdt = result.job?.problem !== 'suspension';
+  const problem = result.job?.problem ?? 'suspension';
+  const zdt = problem !== 'suspension';
+  const last = hist.length ? hist[hist.length - 1].hypervolume : null;
+  const relative = !zdt && isNum(last) && last > 0;
   layout.showlegend = false;
+  const y = hist.map((r) => (relative && isNum(r.hypervolume) ? (r.hypervolume / last) * 100 : r.hypervolume));
   const data = [{
     type: 'scatter', mode: hist.length > 60 ? 'lines' : 'lines+markers', name: 'hypervolume',
-    x: hist.map((r) => r.simulations), y: hist.map((r) => r.hypervolume),
+    x: hist.map((r) => r.simulations), y,
     line: { color: COLORS.history, width: 2 }, marker: { size: 5 },
     customdata: hist.map((r) => [r.iteration, r.front_size]),
     hovertemplate: 'iteration %{customdata[0]}<br>%{x:,} ' + (zdt ? 'evaluations' : 'simulations') +
-      '<br>hypervolume %{y:.4f}<br>front size %{customdata[1]}<extra></extra>',
+      (relative ? '<br>hypervolume %{y:.1f} % of the last iteration\'s' : '<br>hypervolume %{y:.4f}') +
+      '<br>front size %{customdata[1]}<extra></extra>',
   }];
   layout.xaxis = axis(zdt ? 'evaluations' : 'simulations (model runs)', { exponentformat: 'none', separatethousands: true });
-  layout.yaxis = axis('hypervolume');
+  if (relative) {
+    layout.yaxis = axis('hypervolume (% of last)', { ticksuffix: ' %', rangemode: 'tozero' });
+  } else {
+    layout.yaxis = axis(zdt ? 'hypervolume (raw f, ref. (1, 1))' : 'hypervolume');
+    const hv = TRUE_HV[problem];
+    if (zdt && isNum(hv)) {
+      layout.shapes = [{ type: 'line', xref: 'paper', yref: 'y', x0: 0, x1: 1, y0: hv, y1: hv, line: { color: COLORS.truth, width: 1.5, dash: 'dash' } }];
+      layout.annotations = [{ xref: 'paper', yref: 'y', x: 1, y: hv, xanchor: 'right', yanchor: 'bottom', showarrow: false,
+        text: `true front ${num(hv, 4)}`, font: { size: narrow ? 10 : 11, color: '#555' } }];
+      layout.yaxis.range = [0, Math.max(hv, ...y.filter(isNum)) * 1.08];
+    }
+  }
   return { data, layout };
+}
+
+// Parallel coordinates of the front's designs: one line per front point, one
+// axis per variable (units in the labels); A's line dark, infeasible ones grey.
+// Brushing an axis sets its constraintrange; frontSelection() reads them back
+// (each dimension's name is its key: the user may reorder the axes).
+export const PARCOORDS_DIMS = [
+  { key: 'css', label: 'c_ss (N·s/m)', short: 'c_ss N·s/m', get: (p) => p.design?.css },
+  { key: 'kss', label: 'k_ss (N/m)', short: 'k_ss N/m', get: (p) => p.design?.kss },
+  { key: 'cs1', label: 'c_s1 (N·s/m)', short: 'c_s1 N·s/m', get: (p) => p.design?.cs1 },
+  { key: 'ks1', label: 'k_s1 (N/m)', short: 'k_s1 N/m', get: (p) => p.design?.ks1 },
+  { key: 'f1', label: 'f1 = μ(a_w) (m/s²)', short: 'μ(a_w) m/s²', get: (p) => p.f1 },
+  { key: 'f2', label: 'f2 = var(a_w) ((m/s²)²)', short: 'var(a_w)', get: (p) => p.f2 },
+  { key: 'ws_mean', label: 'μ(ws) (m)', short: 'μ(ws) m', get: (p) => p.ws_mean },
+  { key: 'reliability', label: 'reliability (%)', short: 'reliab. %', get: (p) => pct(p.reliability) },
+];
+export function parcoordsFigure(result, { narrow = false, constraints = {} } = {}) {
+  const pareto = result.pareto ?? [];
+  const ai = result.designs?.robust?.front_index;
+  const layout = baseLayout(narrow);
+  layout.margin = { l: narrow ? 34 : 60, r: narrow ? 40 : 60, t: narrow ? 78 : 44, b: 18, pad: 0 };
+  const dims = PARCOORDS_DIMS.map((d) => {
+    const values = pareto.map((p) => (isNum(d.get(p)) ? d.get(p) : NaN));
+    const dim = { name: d.key, label: narrow ? d.short : d.label, values };
+    if (d.key === 'f2') dim.tickformat = '.2e';
+    else if (d.key === 'f1' || d.key === 'ws_mean') dim.tickformat = '.4f';
+    else if (d.key === 'reliability') dim.tickformat = '.1f';
+    else dim.tickformat = ',.0f';
+    if (narrow) dim.tickvals = []; // no room for ticks: the range labels give each axis's extent
+    if (constraints[d.key]) dim.constraintrange = constraints[d.key];
+    return dim;
+  });
+  const color = pareto.map((p, i) => (i === ai ? 1 : p.feasible === false ? 0.5 : 0));
+  return {
+    data: [{
+      type: 'parcoords', dimensions: dims,
+      line: { color, cmin: 0, cmax: 1, colorscale: [[0, '#6f9fd6'], [0.5, '#b4b9c0'], [1, COLORS.A]], showscale: false },
+      labelangle: narrow ? -45 : 0, labelside: 'top',
+      labelfont: { size: narrow ? 10 : 12 }, tickfont: { size: narrow ? 9 : 11 }, rangefont: { size: narrow ? 8 : 9 },
+      unselected: { line: { color: '#e3e6ea', opacity: 0.6 } },
+    }],
+    layout,
+  };
+}
+
+// The front indices inside every brushed range of a parcoords figure
+// (constraints: {key: [lo, hi] or [[lo, hi], ...]}); null when nothing is brushed.
+export function frontSelection(result, constraints) {
+  const keys = Object.keys(constraints).filter((k) => constraints[k]);
+  if (!keys.length) return null;
+  const inRange = (v, r) => {
+    const ranges = Array.isArray(r[0]) ? r : [r];
+    return isNum(v) && ranges.some(([lo, hi]) => v >= lo && v <= hi);
+  };
+  return (result.pareto ?? []).map((p, i) => i).filter((i) => keys.every((k) => {
+    const d = PARCOORDS_DIMS.find((x) => x.key === k);
+    return inRange(d.get(result.pareto[i]), constraints[k]);
+  }));
+}
+
+// Several jobs' fronts, each in its colour, with their A (diamond) and B
+// (square). entries: [{ label, color, result }].
+export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
+  const layout = baseLayout(narrow);
+  const data = [];
+  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
+  const suspension = entries.every((e) => (e.result.job?.problem ?? 'suspension') === 'suspension');
+  for (const e of entries) {
+    const pareto = e.result.pareto ?? [];
+    if (!suspension) {
+      data.push({ type: 'scatter', mode: 'markers', name: escapeHtml(e.label), legendgroup: e.label,
+        x: pareto.map((p) => p.f1), y: pareto.map((p) => p.f2), marker: { color: e.color, size: 6 },
+        hovertext: pareto.map((p, i) => `<b>${escapeHtml(e.label)}</b><br>front point ${i}<br>f1 = ${num(p.f1)}<br>f2 = ${num(p.f2)}`),
+        hovertemplate: '%{hovertext}<extra></extra>' });
+      continue;
+    }
+    const feas = pareto.map((p, i) => i).filter((i) => pareto[i].feasible !== false);
+    data.push({
+      type: 'scatter', mode: 'lines+markers', name: escapeHtml(e.label), legendgroup: e.label,
+      x: feas.map((i) => pareto[i].f1), y: feas.map((i) => yOf(pareto[i])),
+      line: { color: e.color, width: 1, dash: 'dot' }, marker: { color: e.color, size: narrow ? 5 : 6 },
+      hovertext: feas.map((i) => designText(`${escapeHtml(e.label)}: front point ${i}`, pareto[i].design, pareto[i])),
+      hovertemplate: '%{hovertext}<extra></extra>',
+    });
+    for (const [key, letter, symbol] of [['robust', 'A', 'diamond'], ['deterministic', 'B', 'square']]) {
+      const pt = designPoint(e.result, key);
+      if (!pt || !isNum(pt.f1) || !isNum(yOf(pt))) continue;
+      data.push({
+        type: 'scatter', mode: 'markers', name: `${escapeHtml(e.label)}: ${letter}`, legendgroup: e.label, showlegend: false,
+        x: [pt.f1], y: [yOf(pt)], marker: { color: e.color, symbol, size: narrow ? 10 : 12, line: { color: '#fff', width: 1 } },
+        hovertext: [designText(`${escapeHtml(e.label)}: ${NAMES[key]}`, pt.design, pt)],
+        hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false,
+      });
+    }
+  }
+  if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' }; // whole job names
+  if (suspension) {
+    // Legend keys for the symbols, in neutral grey.
+    for (const [name, symbol] of [['◆ A (robust)', 'diamond'], ['■ B (deterministic)', 'square']]) {
+      data.push({ type: 'scatter', mode: 'markers', name: name.slice(2), x: [null], y: [null], hoverinfo: 'skip',
+        marker: { color: '#6b7280', symbol, size: 10 } });
+    }
+    layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
+    layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
+  } else {
+    layout.xaxis = axis('f<sub>1</sub>');
+    layout.yaxis = axis('f<sub>2</sub>');
+  }
+  return { data, layout };
+}
+
+// A and B against the one setting that differs between the compared jobs:
+// above μ(a_w), below the failure probability (Monte Carlo, with the allowed
+// one). rows: [{ x, label, color, result }] sorted by x; unit of the setting.
+export function sweepFigure(rows, { key, unit = '', narrow = false } = {}) {
+  const layout = baseLayout(narrow);
+  const data = [];
+  const series = [['robust', 'A (robust)', COLORS.A, 'diamond'], ['deterministic', 'B (deterministic)', COLORS.B, 'square']];
+  for (const [dk, name, color, symbol] of series) {
+    const pts = rows.filter((r) => r.result.designs?.[dk]);
+    const mc = (r) => r.result.designs[dk].monte_carlo ?? {};
+    const hover = pts.map((r) => `<b>${escapeHtml(r.label)}: ${name}</b><br>${escapeHtml(key)} = ${num(r.x)} ${unit}<br>` +
+      `μ(a<sub>w</sub>) = ${fixed(mc(r).aw_mean, 4)} m/s² (MC)<br>P<sub>f</sub> = ${percent(mc(r).p_fail, 2)} % (MC)`);
+    data.push({ type: 'scatter', mode: 'lines+markers', name, legendgroup: dk, x: pts.map((r) => r.x), y: pts.map((r) => mc(r).aw_mean),
+      line: { color, width: 1.5 }, marker: { color, symbol, size: 9 }, hovertext: hover, hovertemplate: '%{hovertext}<extra></extra>' });
+    data.push({ type: 'scatter', mode: 'lines+markers', name, legendgroup: dk, showlegend: false, xaxis: 'x2', yaxis: 'y2',
+      x: pts.map((r) => r.x), y: pts.map((r) => pct(mc(r).p_fail)),
+      line: { color, width: 1.5 }, marker: { color, symbol, size: 9 }, hovertext: hover, hovertemplate: '%{hovertext}<extra></extra>' });
+  }
+  data.push({ type: 'scatter', mode: 'lines', name: 'allowed P<sub>f</sub>', xaxis: 'x2', yaxis: 'y2',
+    x: rows.map((r) => r.x), y: rows.map((r) => (isNum(r.result.job?.reliability) ? (1 - r.result.job.reliability) * 100 : null)),
+    line: { color: '#111', width: 1.5, dash: 'dash' }, hovertemplate: 'allowed P<sub>f</sub> %{y:.1f} %<extra></extra>' });
+  const title = `${key}${unit ? ` (${unit})` : ''}`;
+  if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' };
+  layout.xaxis = axis('', { anchor: 'y', showticklabels: false });
+  layout.yaxis = axis(narrow ? 'μ(a<sub>w</sub>) (m/s²)' : 'μ(a<sub>w</sub>), MC (m/s²)', { domain: [0.54, 1] });
+  layout.xaxis2 = axis(escapeHtml(title), { anchor: 'y2', matches: 'x' });
+  layout.yaxis2 = axis(narrow ? 'P<sub>f</sub> (%)' : 'P<sub>f</sub>, MC (%)', { domain: [0, 0.42], rangemode: 'tozero', anchor: 'x2' });
+  return { data, layout };
+}
+
+// Job names go into Plotly's hover and legend text, which reads HTML.
+export function escapeHtml(s) {
+  return String(s).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[c]));
 }
