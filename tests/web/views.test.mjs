@@ -2,7 +2,7 @@
 // in a real browser against a real qcard: the front's hover and feasibility
 // (the reliability panel, infeasible points, the note on B), one hypervolume
 // scale, the warnings of an infeasible result, the parallel coordinates with
-// brushing and hover, the evaluate panel, Clone, and the compare view of a
+// box selection and hover, the evaluate panel, Clone, and the compare view of a
 // ws_crit sweep, with screenshots at 1280 and 400 px (tests/artifacts/web/).
 // One browser page serves the tests in turn (Plotly.js starts once).
 import { after, before, test } from 'node:test';
@@ -74,9 +74,10 @@ test('the front: each point\'s own numbers on hover, the reliability panel, B ex
   const F = P.map((p, i) => i).filter((i) => P[i].feasible !== false);
   const front = `robust front (${F.length})`;
   for (const k of [F.length - 1, Math.floor(F.length / 2)]) {
-    const i = F[k];
     const text = await hoverPoint(page, 'pareto-plot', front, k);
-    assert.ok(text.includes(`front point ${i}`), text);
+    // (the point hovered, or a neighbour drawn on top of it: each says its own numbers)
+    const i = Number(/front point (\d+)/.exec(text)?.[1]);
+    assert.ok(Math.abs(F.indexOf(i) - k) <= 1, text);
     assert.ok(text.includes(`μ(aw) = ${P[i].f1.toFixed(4)} m/s²`), `front point ${i}: ${text}`);
     assert.ok(!text.includes('μ(aw) = —'), text);
     assert.ok(text.includes(`css = ${num6(P[i].design.css)}`), text);
@@ -140,7 +141,8 @@ test('an infeasible result shows its warnings and marks its infeasible points', 
     { code: 'infeasible', message: 'no design reaches the reliability 0.9 (best 0.85)' },
     { code: 'budget', message: 'the robust optimizer spent its budget before its archive settled' },
   ];
-  const bad = [0, 1];
+  const bad = [result.pareto.length - 2, result.pareto.length - 1]; // the high-mean end, away from A
+  assert.ok(!bad.includes(result.designs.robust.front_index));
   for (const i of bad) Object.assign(doctored.pareto[i], { feasible: false, reliability: 0.85 });
   const url = `${base}/api/v1/jobs/${id}/result`;
   await page.route(url, (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(doctored) }));
@@ -160,9 +162,8 @@ test('an infeasible result shows its warnings and marks its infeasible points', 
     assert.equal(inf.length, 2, 'infeasible points in both panels');
     assert.equal(inf[0].symbol, 'circle-open');
     assert.deepEqual(inf.find((t) => t.yaxis === 'y2').y, [85, 85]);
-    // (front point 0 is A, drawn on top of it: hover the second)
     const hover = await hoverPoint(page, 'pareto-plot', 'infeasible (2)', 1);
-    assert.match(hover, /front point 1 \(infeasible\)/);
+    assert.ok(bad.some((i) => hover.includes(`front point ${i} (infeasible)`)), hover);
     assert.match(hover, /violates the reliability target/);
     await page.mouse.move(2, 2);
     await screenshot(page, 'job-infeasible-1280x800.png', false);
@@ -181,78 +182,83 @@ test('an infeasible result shows its warnings and marks its infeasible points', 
   con.clear();
 });
 
-test('parallel coordinates of the front: brushing highlights the points on the front, hover shows a design', async () => {
+test('parallel coordinates of the front: a box selects designs, highlighted on the front; hover shows a design', async () => {
   const { id, result } = jobs.s30;
   const P = result.pareto;
+  const ai = result.designs.robust.front_index;
   await openJob(id);
-  const pc = page.getByTestId('front-parcoords');
-  await pc.scrollIntoViewIfNeeded();
-  await pc.locator('svg.main-svg').first().waitFor({ timeout: 60000 });
-  await page.waitForFunction(() => document.querySelectorAll('[data-testid=front-parcoords] .axis-brush .background').length === 8);
-  const labels = await pc.locator('.axis-title').allTextContents();
-  assert.deepEqual(labels, ['c_ss (N·s/m)', 'k_ss (N/m)', 'c_s1 (N·s/m)', 'k_s1 (N/m)', 'f1 = μ(a_w) (m/s²)',
-    'f2 = var(a_w) ((m/s²)²)', 'μ(ws) (m)', 'reliability (%)']);
-  const dims = await page.evaluate(() => document.querySelector('[data-testid=front-parcoords]')._fullData[0].dimensions
-    .map((d) => [...d.values]));
-  assert.deepEqual(dims[0], P.map((p) => p.design.css));
-  assert.deepEqual(dims[7], P.map((p) => p.reliability * 100));
+  await assertPlotDrawn(page, 'front-parcoords');
+  // One axis per variable, with its unit.
+  const drawn = await plotText(page, 'front-parcoords');
+  for (const l of ['css(N·s/m)', 'kss(N/m)', 'cs1(N·s/m)', 'ks1(N/m)', 'f1 = μ(aw)(m/s²)', 'f2 = var(aw)((m/s²)²)', 'μ(ws)(m)', 'reliability(%)']) {
+    assert.ok(drawn.includes(l), `axis "${l}" in ${drawn}`);
+  }
+  // Each design crosses each axis at its value, on the axis's own scale (the front's range).
+  const markers = (await gdData('front-parcoords')).find((t) => t.name === 'designs');
+  const cols = [(p) => p.design.css, (p) => p.design.kss, (p) => p.design.cs1, (p) => p.design.ks1, (p) => p.f1, (p) => p.f2,
+    (p) => p.ws_mean, (p) => p.reliability * 100];
+  cols.forEach((f, k) => {
+    const v = P.map(f);
+    const lo = Math.min(...v);
+    const hi = Math.max(...v);
+    P.forEach((p, i) => assert.ok(Math.abs(markers.y[i * 8 + k] - (f(p) - lo) / (hi - lo)) < 1e-12, `design ${i} axis ${k}`));
+  });
   assert.match(await page.getByTestId('parcoords-status').textContent(), new RegExp(`^${P.length} designs`));
 
-  // Brush the upper part of the css axis with the mouse.
-  const bg = await pc.locator('.axis-brush .background').first().boundingBox();
-  await page.mouse.move(bg.x + bg.width / 2, bg.y + bg.height * 0.05);
+  // Hover: a marker tells its design.
+  const i = P.length - 1;
+  const tip = await hoverPoint(page, 'front-parcoords', 'designs', i * 8);
+  assert.ok(tip.includes(`front point ${i}`) && tip.includes(`css = ${num6(P[i].design.css)}`) &&
+    tip.includes(`μ(aw) = ${P[i].f1.toFixed(4)} m/s²`), tip);
+  const tipA = await hoverPoint(page, 'front-parcoords', 'designs', ai * 8 + 7);
+  assert.ok(tipA.includes(`front point ${ai} (A)`) && tipA.includes(`reliability = ${(P[ai].reliability * 100).toFixed(2)} %`), tipA);
+
+  // Select: a box over the upper half of the css axis.
+  const box = await page.evaluate(() => {
+    const gd = document.querySelector('[data-testid=front-parcoords]');
+    const fl = gd._fullLayout;
+    const r = gd.getBoundingClientRect();
+    const px = (x) => r.left + fl.xaxis._offset + fl.xaxis.l2p(x);
+    const py = (y) => r.top + fl.yaxis._offset + fl.yaxis.l2p(y);
+    return { x0: px(-0.25), x1: px(0.25), y0: py(1.03), y1: py(0.45) };
+  });
+  // (from the right of the axis: its tick labels are on its left)
+  await page.mouse.move(box.x1, box.y0);
   await page.mouse.down();
-  await page.mouse.move(bg.x + bg.width / 2, bg.y + bg.height * 0.6, { steps: 8 });
+  await page.mouse.move(box.x0, box.y1, { steps: 8 });
   await page.mouse.up();
   await page.waitForFunction(() => document.querySelector('[data-testid=front-parcoords]').dataset.selected);
-  const [range, selected] = await page.evaluate(() => {
+  const [sel, selected] = await page.evaluate(() => {
     const gd = document.querySelector('[data-testid=front-parcoords]');
-    return [gd.data[0].dimensions[0].constraintrange, gd.dataset.selected.split(',').map(Number)];
+    return [gd.layout.selections[0], gd.dataset.selected.split(',').map(Number)];
   });
-  const [lo, hi] = Array.isArray(range[0]) ? range[0] : range;
-  const expected = P.map((p, i) => i).filter((i) => P[i].design.css >= lo && P[i].design.css <= hi);
-  assert.ok(expected.length > 0 && expected.length < P.length, `the brush keeps some designs (${expected})`);
+  const [ylo, yhi] = [Math.min(sel.y0, sel.y1), Math.max(sel.y0, sel.y1)];
+  const cssV = P.map(cols[0]);
+  const cmin = Math.min(...cssV);
+  const cmax = Math.max(...cssV);
+  const expected = P.map((p, j) => j).filter((j) => {
+    const y = (cssV[j] - cmin) / (cmax - cmin);
+    return y >= ylo && y <= yhi;
+  });
+  assert.ok(expected.length > 0 && expected.length < P.length, `the box keeps some designs (${expected})`);
   assert.deepEqual(selected, expected);
-  assert.match(await page.getByTestId('parcoords-status').textContent(), new RegExp(`^${expected.length} of ${P.length} designs`));
+  assert.match(await page.getByTestId('parcoords-status').textContent(), new RegExp(`^${expected.length} of ${P.length} designs selected`));
   // The front plot shows exactly those at full strength (both panels).
   await page.waitForFunction(() => document.querySelector('[data-testid=pareto-plot]')._fullData[0].selectedpoints);
   const front = await gdData('pareto-plot');
-  const feasibleIdx = P.map((p, i) => i).filter((i) => P[i].feasible !== false);
-  const want = feasibleIdx.map((i, k) => (expected.includes(i) ? k : -1)).filter((k) => k >= 0);
+  const feasibleIdx = P.map((p, j) => j).filter((j) => P[j].feasible !== false);
+  const want = feasibleIdx.map((j, k) => (expected.includes(j) ? k : -1)).filter((k) => k >= 0);
   assert.deepEqual(front[0].selectedpoints, want);
   assert.deepEqual(front.find((t) => t.yaxis === 'y2').selectedpoints, want);
-  const faded = await page.evaluate(() => [...document.querySelectorAll('[data-testid=pareto-plot] .subplot.xy .scatterlayer .trace:first-child .point')]
+  const bright = await page.evaluate(() => [...document.querySelectorAll('[data-testid=pareto-plot] .subplot.xy .scatterlayer .trace:first-child .point')]
     .map((p) => Number(getComputedStyle(p).opacity)));
-  assert.equal(faded.filter((o) => o > 0.9).length, want.length, `bright points ${faded}`);
-
-  // Hover: sweep the mouse down between the first two axes; every line it
-  // crosses reports its design, and resting on one shows the tip.
-  const bgs = await pc.locator('.axis-brush .background').evaluateAll((els) => els.map((e) => e.getBoundingClientRect().toJSON()));
-  // The lines are one pixel wide: find one by sweeping synthetic mouse moves
-  // down the pick layer (Plotly reads the line under the pointer from it),
-  // then rest the real mouse there.
-  const x = (bgs[0].x + bgs[1].x) / 2 + 3;
-  const hitY = await page.evaluate(([px, y0, y1]) => {
-    const canvas = document.querySelector('[data-testid=front-parcoords] .gl-canvas-pick');
-    const tip = document.querySelector('[data-testid=parcoords-hover]');
-    for (let y = y0; y < y1; y += 1) {
-      canvas.dispatchEvent(new MouseEvent('mousemove', { clientX: px, clientY: y, bubbles: true }));
-      if (!tip.hidden) return y;
-    }
-    return null;
-  }, [x, bgs[0].y + 1, bgs[0].y + bgs[0].height - 1]);
-  assert.ok(hitY !== null, 'a line under the sweep');
-  await page.mouse.move(x - 40, hitY - 20);
-  await page.mouse.move(x, hitY, { steps: 3 });
-  const tip = page.getByTestId('parcoords-hover');
-  await tip.waitFor();
-  const i = Number(await tip.getAttribute('data-index'));
-  assert.ok(Number.isInteger(i) && P[i], 'the sweep crossed a line');
-  const tipText = await tip.textContent();
-  assert.ok(tipText.includes(`front point ${i}`) && tipText.includes(`css = ${num6(P[i].design.css)}`) &&
-    tipText.includes(`μ(aw) = ${P[i].f1.toFixed(4)} m/s²`), tipText);
+  assert.equal(bright.filter((o) => o > 0.9).length, want.length, `bright points ${bright}`);
+  // The selected designs' lines are drawn bold, the box stays.
+  const lines = (await gdData('front-parcoords')).find((t) => t.name === 'lines picked' || t.name === 'lines A');
+  assert.ok(lines, 'the selected lines are drawn');
+  assert.equal(await page.evaluate(() => document.querySelector('[data-testid=front-parcoords]').layout.selections?.length), 1);
   await page.mouse.move(2, 2);
-  await tip.waitFor({ state: 'hidden' });
+  await screenshot(page, 'parcoords-selected-1280x800.png', false);
 
   // Clear: every point back at full strength.
   await page.click('[data-testid=parcoords-clear]');
@@ -335,8 +341,7 @@ test('evaluate a design against the job: its numbers beside A, B and the referen
   assert.ok(await err.isHidden());
 
   // The whole view with E and the parallel coordinates drawn, wide and narrow.
-  await page.getByTestId('front-parcoords').scrollIntoViewIfNeeded();
-  await page.getByTestId('front-parcoords').locator('svg.main-svg').first().waitFor({ timeout: 60000 });
+  await assertPlotDrawn(page, 'front-parcoords');
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.mouse.move(2, 2);
   await screenshot(page, 'job-tools-1280x800.png');

@@ -10,7 +10,7 @@ import { h, dl } from './dom.js';
 import { DASH, duration, fixed, isNum, localTime, num, paretoCsv, percent, phaseLabel, shortId } from './format.js';
 import { progressBar, setProgress, statusBadge } from './joblist.js';
 import {
-  convergenceFigure, designText, frontSelection, histogramFigure, paretoFigure, parcoordsFigure, plotConfig, PARCOORDS_DIMS,
+  convergenceFigure, histogramFigure, paretoFigure, parcoordsFigure, plotConfig,
 } from './plots.js';
 import { loadPlotly } from './plotly.js';
 import { tokenMessage, tokenPrompt } from './token.js';
@@ -109,8 +109,8 @@ export function renderJob(main, id) {
   }
   const redrawAll = () => { for (const [el, p] of st.plots) draw(el, p.make, p.filename); };
   mq.addEventListener('change', redrawAll);
-  // The plots below the first screen are drawn once they come near the window
-  // (Plotly's drawing blocks the page; the WebGL parallel coordinates most).
+  // The plots below the first screen are drawn once they come into the window
+  // (Plotly's drawing blocks the page for a moment each).
   const observers = [];
   function drawWhenVisible(el, make, filename, onDrawn) {
     if (!('IntersectionObserver' in window)) { draw(el, make, filename, onDrawn); return; }
@@ -385,66 +385,53 @@ function frontSection(ctx) {
   return items;
 }
 
-// The front's designs in parallel coordinates; brushing an axis highlights the
-// designs in its range on the front plot.
+// The front's designs in parallel coordinates; a box dragged over the markers
+// keeps the designs inside it, highlighted on the front plot too.
 function parcoordsSection(ctx) {
   const { job, result, suspension } = ctx;
   const pareto = result.pareto ?? [];
   if (!suspension || pareto.length < 2) return null;
   const plot = h('div', { class: 'plot plot-parcoords', 'data-testid': 'front-parcoords' });
-  const tip = h('div', { class: 'plot-tip', 'data-testid': 'parcoords-hover', hidden: true });
   const status = h('span', { class: 'muted', 'data-testid': 'parcoords-status', role: 'status' });
-  const clear = h('button', { type: 'button', class: 'small secondary', 'data-testid': 'parcoords-clear', disabled: true }, 'Clear the brushes');
-  let constraints = {};
+  const clear = h('button', { type: 'button', class: 'small secondary', 'data-testid': 'parcoords-clear', disabled: true }, 'Clear the selection');
   const F = ctx.front;
-  const showStatus = (sel) => {
-    status.textContent = sel ? `${sel.length} of ${pareto.length} designs in the brushed ranges, highlighted on the front` :
-      `${pareto.length} designs; drag along an axis to pick a range`;
-    plot.dataset.selected = sel ? sel.join(',') : '';
-    clear.disabled = !sel;
+  let picked = null;
+  let boxes = null;
+  const showStatus = () => {
+    status.textContent = picked ? `${picked.length} of ${pareto.length} designs selected, highlighted on the front` :
+      `${pareto.length} designs; drag a box over the markers to select some`;
+    plot.dataset.selected = picked ? picked.join(',') : '';
+    clear.disabled = !picked;
   };
-  showStatus(null);
-  const make = (narrow) => parcoordsFigure(result, { narrow, constraints });
-  const onDrawn = (gd) => {
-    gd.on('plotly_restyle', () => {
-      const dims = gd.data?.[0]?.dimensions ?? [];
-      constraints = {};
-      for (const d of dims) if (d.constraintrange && PARCOORDS_DIMS.some((x) => x.key === d.name)) constraints[d.name] = d.constraintrange;
-      const sel = frontSelection(result, constraints);
-      F.highlight = sel;
-      showStatus(sel);
-      F.redraw();
-    });
-    gd.on('plotly_hover', (ev) => {
-      const i = ev?.curveNumber;
-      const p = pareto[i];
-      if (!p || !isNum(ev.clientX)) return;
-      tip.replaceChildren(...htmlLines(designText(`front point ${i}${i === result.designs?.robust?.front_index ? ' (A)' : ''}`, p.design, p)));
-      tip.dataset.index = String(i);
-      const box = plot.getBoundingClientRect();
-      const x = ev.clientX - box.left;
-      tip.hidden = false;
-      const w = tip.offsetWidth;
-      tip.style.left = `${Math.max(0, Math.min(box.width - w, x + 12))}px`;
-      tip.style.top = `${Math.max(0, ev.clientY - box.top + 12)}px`;
-    });
-    gd.on('plotly_unhover', () => { tip.hidden = true; });
-    plot.addEventListener('mouseleave', () => { tip.hidden = true; });
-  };
-  clear.addEventListener('click', () => {
-    constraints = {};
-    F.highlight = null;
-    showStatus(null);
-    ctx.draw(plot, make, `qcar-${job.id}-parcoords`);
+  showStatus();
+  const make = (narrow) => parcoordsFigure(result, { narrow, highlight: picked, selections: boxes });
+  const filename = `qcar-${job.id}-parcoords`;
+  const apply = (sel, keep) => {
+    picked = sel;
+    boxes = keep;
+    showStatus();
+    ctx.draw(plot, make, filename);
+    F.highlight = sel;
     F.redraw();
-  });
-  ctx.later.push(() => ctx.drawWhenVisible(plot, make, `qcar-${job.id}-parcoords`, onDrawn));
+  };
+  const onDrawn = (gd) => {
+    gd.on('plotly_selected', (ev) => {
+      if (!ev) return; // a click, no box
+      const sel = [...new Set((ev.points ?? []).filter((p) => p.data?.name === 'designs').map((p) => p.customdata[0]))].sort((x, y) => x - y);
+      if (picked && sel.join() === picked.join()) return; // our own redraw
+      apply(sel, gd.layout.selections ? structuredClone(gd.layout.selections) : null);
+    });
+    gd.on('plotly_deselect', () => { if (picked) apply(null, null); });
+  };
+  clear.addEventListener('click', () => apply(null, null));
+  ctx.later.push(() => ctx.drawWhenVisible(plot, make, filename, onDrawn));
   return h('section', { class: 'card span-12' },
     h('div', { class: 'card-head' }, h('h3', null, 'The front\'s designs'), clear),
-    h('div', { class: 'plot-wrap' }, plot, tip),
-    h('p', { class: 'caption' }, 'One line per design on the front: its four design variables, its Taylor objectives, its mean working space and its reliability. ',
-      'A is the dark line, infeasible designs grey. Drag along an axis to keep a range (several axes combine; click an axis outside the range to drop it); ',
-      'the designs kept stay bright on the front plot. Hover a line for its numbers.'),
+    plot,
+    h('p', { class: 'caption' }, 'One line per design on the front, across its four design variables, its Taylor objectives, its mean working space ',
+      'and its reliability, each axis scaled to the front\'s range. A is the dark line, infeasible designs dotted grey. ',
+      'Drag a box over markers to select those designs (shift-drag adds a box, double-click clears): they stay bright on the front plot. ',
+      'Hover a marker for its design.'),
     h('p', { class: 'caption' }, status));
 }
 
@@ -599,19 +586,6 @@ function evalTable(result, e, mcAsked) {
         cols.map(([k, , d]) => h('td', { 'data-design': k }, d ? f(d) : k === 'E' ? '·' : DASH)))))),
     h('caption', null, e ? `E: css ${num(e.design?.css)}, kss ${num(e.design?.kss)}, cs1 ${num(e.design?.cs1)}, ks1 ${num(e.design?.ks1)}; A, B and Ref. as the job computed them.`
       : 'E: fill in a design and press Evaluate. A, B and Ref.: as the job computed them.'));
-}
-
-// Plotly-style hover text (<b>, <sub>, <br>) as DOM nodes, never as HTML.
-function htmlLines(text) {
-  return text.split('<br>').map((line) => {
-    const div = h('div');
-    for (const part of line.split(/(<\/?b>|<sub>[^<]*<\/sub>)/)) {
-      if (!part || part === '<b>' || part === '</b>') continue;
-      const m = /^<sub>([^<]*)<\/sub>$/.exec(part);
-      div.append(m ? h('sub', null, m[1]) : part.replace(/&lt;/g, '<').replace(/&gt;/g, '>').replace(/&amp;/g, '&'));
-    }
-    return div;
-  });
 }
 
 // ---- cards ----------------------------------------------------------------------

@@ -359,62 +359,94 @@ export function convergenceFigure(result, { narrow = false } = {}) {
   return { data, layout };
 }
 
-// Parallel coordinates of the front's designs: one line per front point, one
-// axis per variable (units in the labels); A's line dark, infeasible ones grey.
-// Brushing an axis sets its constraintrange; frontSelection() reads them back
-// (each dimension's name is its key: the user may reorder the axes).
+// Parallel coordinates of the front's designs, drawn as SVG scatter traces
+// (Plotly's own parcoords is WebGL: heavy to start, and it has no hover): one
+// vertical axis per variable, each scaled to the front's range, one line per
+// design, a marker where it crosses each axis (hover it for the design). A is
+// the dark line, infeasible designs grey. Brushing is Plotly's box select on
+// the markers (dragmode 'select'): the designs with a marker inside are kept.
+// highlight: design indices to draw bold (the others fade), or null;
+// selections: the select boxes to keep across a redraw.
 export const PARCOORDS_DIMS = [
-  { key: 'css', label: 'c_ss (N·s/m)', short: 'c_ss N·s/m', get: (p) => p.design?.css },
-  { key: 'kss', label: 'k_ss (N/m)', short: 'k_ss N/m', get: (p) => p.design?.kss },
-  { key: 'cs1', label: 'c_s1 (N·s/m)', short: 'c_s1 N·s/m', get: (p) => p.design?.cs1 },
-  { key: 'ks1', label: 'k_s1 (N/m)', short: 'k_s1 N/m', get: (p) => p.design?.ks1 },
-  { key: 'f1', label: 'f1 = μ(a_w) (m/s²)', short: 'μ(a_w) m/s²', get: (p) => p.f1 },
-  { key: 'f2', label: 'f2 = var(a_w) ((m/s²)²)', short: 'var(a_w)', get: (p) => p.f2 },
-  { key: 'ws_mean', label: 'μ(ws) (m)', short: 'μ(ws) m', get: (p) => p.ws_mean },
-  { key: 'reliability', label: 'reliability (%)', short: 'reliab. %', get: (p) => pct(p.reliability) },
+  { key: 'css', label: 'c<sub>ss</sub>', unit: 'N·s/m', get: (p) => p.design?.css, fmt: (v) => Math.round(v).toLocaleString('en-US') },
+  { key: 'kss', label: 'k<sub>ss</sub>', unit: 'N/m', get: (p) => p.design?.kss, fmt: (v) => Math.round(v).toLocaleString('en-US') },
+  { key: 'cs1', label: 'c<sub>s1</sub>', unit: 'N·s/m', get: (p) => p.design?.cs1, fmt: (v) => Math.round(v).toLocaleString('en-US') },
+  { key: 'ks1', label: 'k<sub>s1</sub>', unit: 'N/m', get: (p) => p.design?.ks1, fmt: (v) => Math.round(v).toLocaleString('en-US') },
+  { key: 'f1', label: 'f<sub>1</sub> = μ(a<sub>w</sub>)', short: 'μ(a<sub>w</sub>)', unit: 'm/s²', get: (p) => p.f1, fmt: (v) => v.toFixed(4) },
+  { key: 'f2', label: 'f<sub>2</sub> = var(a<sub>w</sub>)', short: 'var(a<sub>w</sub>)', unit: '(m/s²)²', get: (p) => p.f2, fmt: (v) => v.toExponential(2) },
+  { key: 'ws_mean', label: 'μ(ws)', unit: 'm', get: (p) => p.ws_mean, fmt: (v) => v.toFixed(4) },
+  { key: 'reliability', label: 'reliability', short: 'reliab.', unit: '%', get: (p) => pct(p.reliability), fmt: (v) => v.toFixed(1) },
 ];
-export function parcoordsFigure(result, { narrow = false, constraints = {} } = {}) {
+export function parcoordsFigure(result, { narrow = false, highlight = null, selections = null } = {}) {
   const pareto = result.pareto ?? [];
   const ai = result.designs?.robust?.front_index;
   const layout = baseLayout(narrow);
-  layout.margin = { l: narrow ? 34 : 60, r: narrow ? 40 : 60, t: narrow ? 78 : 44, b: 18, pad: 0 };
-  const dims = PARCOORDS_DIMS.map((d) => {
-    const values = pareto.map((p) => (isNum(d.get(p)) ? d.get(p) : NaN));
-    const dim = { name: d.key, label: narrow ? d.short : d.label, values };
-    if (d.key === 'f2') dim.tickformat = '.2e';
-    else if (d.key === 'f1' || d.key === 'ws_mean') dim.tickformat = '.4f';
-    else if (d.key === 'reliability') dim.tickformat = '.1f';
-    else dim.tickformat = ',.0f';
-    if (narrow) dim.tickvals = []; // no room for ticks: the range labels give each axis's extent
-    if (constraints[d.key]) dim.constraintrange = constraints[d.key];
-    return dim;
+  const n = PARCOORDS_DIMS.length;
+  const scales = PARCOORDS_DIMS.map((d) => {
+    const vals = pareto.map(d.get).filter(isNum);
+    let lo = Math.min(...vals);
+    let hi = Math.max(...vals);
+    if (!vals.length) { lo = 0; hi = 1; } else if (!(hi > lo)) { const w = Math.abs(lo) * 0.01 || 1; lo -= w; hi += w; }
+    return { lo, hi };
   });
-  const color = pareto.map((p, i) => (i === ai ? 1 : p.feasible === false ? 0.5 : 0));
-  return {
-    data: [{
-      type: 'parcoords', dimensions: dims,
-      line: { color, cmin: 0, cmax: 1, colorscale: [[0, '#6f9fd6'], [0.5, '#b4b9c0'], [1, COLORS.A]], showscale: false },
-      labelangle: narrow ? -45 : 0, labelside: 'top',
-      labelfont: { size: narrow ? 10 : 12 }, tickfont: { size: narrow ? 9 : 11 }, rangefont: { size: narrow ? 8 : 9 },
-      unselected: { line: { color: '#e3e6ea', opacity: 0.6 } },
-    }],
-    layout,
+  const y = (k, v) => (isNum(v) ? (v - scales[k].lo) / (scales[k].hi - scales[k].lo) : null);
+  const picked = Array.isArray(highlight) ? new Set(highlight) : null;
+  const group = (i) => (i === ai ? 'A' : picked?.has(i) ? 'picked' : pareto[i].feasible === false ? 'infeasible' : 'front');
+  const style = {
+    front: { color: picked ? 'rgba(111,159,214,0.28)' : '#6f9fd6', width: 1.2 },
+    infeasible: { color: picked ? 'rgba(154,163,173,0.3)' : '#a4abb4', width: 1.2, dash: 'dot' },
+    picked: { color: '#2f6db5', width: 2.2 },
+    A: { color: COLORS.A, width: 2.6 },
   };
-}
-
-// The front indices inside every brushed range of a parcoords figure
-// (constraints: {key: [lo, hi] or [[lo, hi], ...]}); null when nothing is brushed.
-export function frontSelection(result, constraints) {
-  const keys = Object.keys(constraints).filter((k) => constraints[k]);
-  if (!keys.length) return null;
-  const inRange = (v, r) => {
-    const ranges = Array.isArray(r[0]) ? r : [r];
-    return isNum(v) && ranges.some(([lo, hi]) => v >= lo && v <= hi);
-  };
-  return (result.pareto ?? []).map((p, i) => i).filter((i) => keys.every((k) => {
-    const d = PARCOORDS_DIMS.find((x) => x.key === k);
-    return inRange(d.get(result.pareto[i]), constraints[k]);
-  }));
+  const data = [];
+  for (const g of ['front', 'infeasible', 'picked', 'A']) {
+    const xs = [];
+    const ys = [];
+    pareto.forEach((p, i) => {
+      if (group(i) !== g) return;
+      PARCOORDS_DIMS.forEach((d, k) => { xs.push(k); ys.push(y(k, d.get(p))); });
+      xs.push(null); ys.push(null);
+    });
+    if (xs.length) data.push({ type: 'scatter', mode: 'lines', name: `lines ${g}`, x: xs, y: ys, line: style[g], hoverinfo: 'skip', showlegend: false });
+  }
+  // The markers: what hover and box select act on.
+  const mx = [];
+  const my = [];
+  const cd = [];
+  const text = [];
+  const color = [];
+  pareto.forEach((p, i) => {
+    const hover = designText(`front point ${i}${i === ai ? ' (A)' : ''}${p.feasible === false ? ' (infeasible)' : ''}`, p.design, p);
+    PARCOORDS_DIMS.forEach((d, k) => {
+      mx.push(k); my.push(y(k, d.get(p))); cd.push([i, k]); text.push(hover);
+      color.push(i === ai ? COLORS.A : p.feasible === false ? COLORS.infeasible : COLORS.front);
+    });
+  });
+  const sel = picked ? cd.map(([i], j) => (picked.has(i) ? j : -1)).filter((j) => j >= 0) : undefined;
+  data.push({
+    type: 'scatter', mode: 'markers', name: 'designs', x: mx, y: my, customdata: cd, hovertext: text,
+    hovertemplate: '%{hovertext}<extra></extra>', showlegend: false, cliponaxis: false,
+    marker: { color, size: narrow ? 5 : 6, line: { color: '#fff', width: 0.5 } },
+    selectedpoints: sel, selected: { marker: { opacity: 1 } }, unselected: { marker: { opacity: 0.25 } },
+  });
+  layout.showlegend = false;
+  layout.dragmode = 'select';
+  layout.margin = { l: narrow ? 36 : 64, r: narrow ? 22 : 24, t: narrow ? 40 : 46, b: 10, pad: 0 };
+  layout.xaxis = { range: [-0.35, n - 0.65], visible: false, fixedrange: true };
+  layout.yaxis = { range: [-0.05, 1.05], visible: false, fixedrange: true };
+  layout.shapes = PARCOORDS_DIMS.map((_, k) => ({ type: 'line', xref: 'x', yref: 'y', x0: k, x1: k, y0: 0, y1: 1, layer: 'below',
+    line: { color: '#8a8f98', width: 1 } }));
+  const font = { size: narrow ? 9 : 10.5, color: '#4a5260' };
+  const ticks = narrow ? [0, 1] : [0, 0.5, 1];
+  layout.annotations = PARCOORDS_DIMS.flatMap((d, k) => [
+    { xref: 'x', yref: 'paper', x: k, y: 1, yanchor: 'bottom', yshift: narrow ? 4 : 8, showarrow: false,
+      text: narrow ? `${d.short ?? d.label}<br><span style="font-size:8.5px">${d.unit}</span>` : `${d.label}<br>(${d.unit})`,
+      xanchor: 'center', font: { size: narrow ? 9.5 : 12, color: '#1f2328' } },
+    ...ticks.map((t) => ({ xref: 'x', yref: 'y', x: k, y: t, xanchor: 'right', xshift: -3, showarrow: false, font,
+      text: d.fmt(scales[k].lo + t * (scales[k].hi - scales[k].lo)), bgcolor: 'rgba(255,255,255,0.7)' })),
+  ]);
+  if (selections) layout.selections = selections;
+  return { data, layout };
 }
 
 // Several jobs' fronts, each in its colour, with their A (diamond) and B
