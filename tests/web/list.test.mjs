@@ -48,15 +48,14 @@ test('under --token-read the page asks for the token, then lists the jobs and op
   assert.equal(await page.getByTestId('job-row').count(), 0);
   await formReady(page); // the form's defaults come from the open schema route
   await screenshot(page, 'home-token-prompt-1280x800.png', false);
+  // From now on every API request carries the token, reads included.
+  const seen = [];
+  page.on('request', (r) => { if (r.url().includes('/api/v1/jobs')) seen.push(r.headers().authorization); });
   await prompt.getByTestId('token-input').fill(READ);
   await prompt.getByTestId('token-use').click();
   await page.locator('[data-testid=job-row]').first().waitFor();
   assert.ok(await prompt.isHidden());
   assert.equal(await page.inputValue('#f-token'), READ, 'the form\'s token field follows');
-  // Every API request now carries the token, reads included.
-  const seen = [];
-  page.on('request', (r) => { if (r.url().includes('/api/v1/jobs')) seen.push(r.headers().authorization); });
-  await page.waitForResponse((r) => r.url().startsWith(`${base}/api/v1/jobs?`) && r.status() === 200);
   assert.ok(seen.length > 0 && seen.every((a) => a === `Bearer ${READ}`), JSON.stringify(seen));
   await screenshot(page, 'home-token-1280x800.png', false);
 

@@ -369,6 +369,12 @@ test('a benchmark job shows its front and indicators without the Monte Carlo par
   assert.ok(await page.locator('[data-testid=pareto-plot] .scatterlayer .point').count() >= result.pareto.length);
   assertShown(await page.getByTestId('igd').textContent(), result.indicators.igd, 'igd', 4);
   assertShown(await page.getByTestId('hypervolume').textContent(), result.indicators.hypervolume, 'hypervolume', 4);
+  // The convergence on the indicator's scale, with the true front's hypervolume (2/3 for zdt1).
+  const conv = await page.evaluate(() => { const gd = document.querySelector('[data-testid=convergence-plot]');
+    return { y: [...gd._fullData[0].y], shape: gd._fullLayout.shapes[0]?.y0 }; });
+  assert.deepEqual(conv.y, result.history.map((r) => r.hypervolume));
+  assert.equal(conv.shape, 2 / 3);
+  assert.match(await plotText(page, 'convergence-plot'), /true front 0\.6667/);
   assert.match(await page.getByTestId('indicators').textContent(), new RegExp(`front size${result.indicators.front_size}`));
   for (const t of ['hist-aw', 'hist-ws', 'stats-table', 'designs-table']) {
     assert.equal(await page.getByTestId(t).count(), 0, `no ${t} for a benchmark`);

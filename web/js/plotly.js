@@ -1,7 +1,9 @@
-// plotly.js - loads Plotly.js (web/node_modules/plotly.js-dist-min, served by
-// qcard) the first time a view needs a plot: it is a 4.8 MB script whose start
-// costs a second or more, which the job list does not need to pay.
-const SRC = '/node_modules/plotly.js-dist-min/plotly.min.js';
+// plotly.js - loads Plotly.js (web/node_modules/plotly.js-cartesian-dist-min,
+// served by qcard) the first time a view needs a plot. The page draws only
+// cartesian traces (scatter, bar), so it takes Plotly's cartesian bundle: a
+// third of the full one (1.5 MB against 4.8 MB), which is what the browser
+// parses before the first plot.
+const SRC = '/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js';
 let loading = null;
 
 export function loadPlotly() {

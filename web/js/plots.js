@@ -347,7 +347,7 @@ export function convergenceFigure(result, { narrow = false } = {}) {
   if (relative) {
     layout.yaxis = axis('hypervolume (% of last)', { ticksuffix: ' %', rangemode: 'tozero' });
   } else {
-    layout.yaxis = axis(zdt ? 'hypervolume (raw f, ref. (1, 1))' : 'hypervolume');
+    layout.yaxis = axis('hypervolume');
     const hv = TRUE_HV[problem];
     if (zdt && isNum(hv)) {
       layout.shapes = [{ type: 'line', xref: 'paper', yref: 'y', x0: 0, x1: 1, y0: hv, y1: hv, line: { color: COLORS.truth, width: 1.5, dash: 'dash' } }];
