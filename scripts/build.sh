@@ -2,7 +2,8 @@
 # Configure and build one of the CMake presets (CMakePresets.json): default
 # (build/), asan (build-asan/), tsan (build-tsan/), fuzz (build-fuzz/).
 #   scripts/build.sh [PRESET] [extra cmake -D options]
-# Installs web/'s npm packages first when they are missing (the page's
+# Installs web/'s npm packages first when they are missing or older than the
+# lock file (the page's
 # plotting library, which qcard serves). QCAR_TARGETS="qcard qcar" builds only
 # those targets (docker/Dockerfile does).
 set -euo pipefail
@@ -10,7 +11,8 @@ cd "$(dirname "$0")/.."
 preset=${1:-default}
 shift || true
 case "$preset" in build) preset=default ;; build-*) preset=${preset#build-} ;; esac
-if [ -f web/package.json ] && [ ! -d web/node_modules ]; then
+if [ -f web/package.json ] && { [ ! -d web/node_modules ] ||
+  [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; }; then
   (cd web && npm ci --no-audit --no-fund --loglevel=error)
 fi
 # The page's large assets pre-compressed beside themselves: qcard serves

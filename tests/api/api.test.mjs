@@ -617,7 +617,7 @@ describe('the page\'s own assets', () => {
   it('Plotly crosses the wire gzip-compressed (<= 1.6 MB) once, then 304', async () => {
     const d = await startDaemon(); // web/ of the repository, as scripts/build.sh left it
     try {
-      const p = '/node_modules/plotly.js-dist-min/plotly.min.js';
+      const p = '/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js';
       const r = await rawGet(d, p, { 'Accept-Encoding': 'gzip, deflate, br' });
       assert.equal(r.status, 200);
       assert.equal(r.headers['content-encoding'], 'gzip', 'scripts/build.sh makes the .gz twin');

@@ -287,7 +287,7 @@ check "the build stage has no host build*/ folders (.dockerignore)" \
 check "the host's web/node_modules is not in the image (.dockerignore; npm ci's instead)" \
   in_image "$img" '! test -e /srv/qcar/web/node_modules/qcar-host-marker && ! test -e /srv/qcar/.git'
 check "the image has Plotly from npm ci" \
-  in_image "$img" 'test -s /srv/qcar/web/node_modules/plotly.js-dist-min/plotly.min.js'
+  in_image "$img" 'test -s /srv/qcar/web/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js'
 check "every library of qcard and qcar is in the image (ldd)" \
   in_image "$img" 'ldd /usr/local/bin/qcard /usr/local/bin/qcar >/tmp/ldd 2>&1; ! grep "not found" /tmp/ldd'
 has_healthcheck() {
@@ -354,7 +354,7 @@ is_result() { curl -fsS "http://127.0.0.1:$1/api/v1/jobs/$2/result" | node -e '
 page() { curl -fsS "http://127.0.0.1:$1/" | grep -qi '<html'; }
 plotly() {
   local n
-  n=$(curl -fsS -o /dev/null -w '%{size_download}' "http://127.0.0.1:$1/node_modules/plotly.js-dist-min/plotly.min.js") \
+  n=$(curl -fsS -o /dev/null -w '%{size_download}' "http://127.0.0.1:$1/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js") \
     && [ "$n" -gt 1000000 ]
 }
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Browser tests of the result page: tests/web/run.sh [PATH/TO/qcard]
-# Installs the pinned npm packages when missing (tests/web: playwright-core;
+# Installs the pinned npm packages when missing or stale (tests/web: playwright-core;
 # web/: Plotly.js, which qcard serves), then runs node's test runner. The tests
 # drive Debian's chromium (/usr/bin/chromium, or $CHROMIUM; never a downloaded
 # browser) against a qcard they start on 127.0.0.1 (port 0) with a temporary
