@@ -28,9 +28,9 @@ static int simulate_fresh(const qc_job *job, const qc_exec *exec, size_t n, cons
                           double *aw, double *ws, qc_error *err)
 {
     qc_roadpool *pool;
-    int rc = qc_roadpool_create(job, job->monte_carlo.road_pool,
-                                qc_rng_stream_seed(job->seed, QC_STREAM_FRESH_ROADS), exec, &pool,
-                                err);
+    int rc =
+        qc_roadpool_create(job, job->monte_carlo.road_pool,
+                           qc_rng_stream_seed(job->seed, QC_STREAM_FRESH_ROADS), exec, &pool, err);
     if (rc != QC_OK)
         return rc;
     rc = qc_roadpool_simulate(pool, exec, 0, n, x, aw, ws);
@@ -107,8 +107,7 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         } else {
             rc = qc_ens_samples(&e, exec, 0, (size_t)mc_samples, x, aw, ws);
             if (rc != QC_OK) {
-                rc = qc_fail(err, rc, NULL, "%s",
-                             rc == QC_ECANCELLED ? "cancelled" : "simulation");
+                rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
                 goto done;
             }
         }

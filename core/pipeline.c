@@ -44,10 +44,12 @@
 #include <stdarg.h>
 #include <stdio.h>
 
-#define CKPT_MAGIC   UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
-#define CKPT_VERSION 3 /* 2: qc_moments grew (second-order means, road part); 3: verify phase, Taylor outputs for importance */
-#define MC_CHUNK     2048
-#define NAUX         2 /* ws mean, ws std carried with each robust point */
+#define CKPT_MAGIC UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
+#define CKPT_VERSION                                                                               \
+    3 /* 2: qc_moments grew (second-order means, road part); 3: verify phase, Taylor outputs for   \
+         importance */
+#define MC_CHUNK 2048
+#define NAUX     2 /* ws mean, ws std carried with each robust point */
 
 struct qc_pipeline {
     qc_job job; /* own copy */
@@ -162,20 +164,13 @@ static uint64_t job_hash(const qc_job *j)
                          j->utility_weights[1],
                          (double)j->utility_normalise};
     qc_buf_put_f64s(&b, sc, sizeof sc / sizeof sc[0]);
-    const int64_t ints[] = {j->ws_reference,
-                            j->weighting,
-                            (int64_t)j->seed,
-                            (int64_t)j->road.seed,
-                            j->road.amplitude,
-                            j->road.psd.lines,
-                            j->monte_carlo.samples,
-                            j->monte_carlo.sampling,
-                            j->monte_carlo.bins,
-                            j->monte_carlo.roads,
-                            j->monte_carlo.road_pool,
-                            j->verify.candidates,
-                            j->verify.samples,
-                            j->verify.rounds};
+    const int64_t ints[] = {j->ws_reference,          j->weighting,
+                            (int64_t)j->seed,         (int64_t)j->road.seed,
+                            j->road.amplitude,        j->road.psd.lines,
+                            j->monte_carlo.samples,   j->monte_carlo.sampling,
+                            j->monte_carlo.bins,      j->monte_carlo.roads,
+                            j->monte_carlo.road_pool, j->verify.candidates,
+                            j->verify.samples,        j->verify.rounds};
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
         qc_buf_put_i64(&b, ints[i]);
     /* The evaluation mode, the moment method and the extra outputs. */
@@ -887,8 +882,8 @@ static int step_mc(qc_pipeline *p, qc_error *err)
          * shared by the three designs: sample i runs on the same road for
          * each (qc_roadpool_road_of), as it takes the same parameters. */
         int rc = qc_roadpool_create(&p->job, p->job.monte_carlo.road_pool,
-                                    qc_rng_stream_seed(p->job.seed, QC_STREAM_FRESH_ROADS),
-                                    p->exec, &p->mc_pool, err);
+                                    qc_rng_stream_seed(p->job.seed, QC_STREAM_FRESH_ROADS), p->exec,
+                                    &p->mc_pool, err);
         return rc == QC_OK ? QC_CONTINUE : rc;
     }
     long n = p->job.monte_carlo.samples;
@@ -1098,8 +1093,8 @@ static int finish(qc_pipeline *p, qc_error *err)
             dr->violation = p->taylor_viol[d];
             qc_mc_stats_compute(p->mc_aw[d], p->mc_ws[d], n, p->job.ws_crit, &dr->mc);
             if (p->job.monte_carlo.roads == QC_ROADS_FRESH)
-                qc_roadpool_cluster_ci(p->mc_ws[d], n, p->job.monte_carlo.road_pool,
-                                       p->job.ws_crit, &dr->mc);
+                qc_roadpool_cluster_ci(p->mc_ws[d], n, p->job.monte_carlo.road_pool, p->job.ws_crit,
+                                       &dr->mc);
             alo = fmin(alo, dr->mc.aw_min);
             ahi = fmax(ahi, dr->mc.aw_max);
             wlo = fmin(wlo, dr->mc.ws_min);

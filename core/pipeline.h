@@ -71,10 +71,10 @@ typedef struct qc_design_result {
     double ws_max_std; /* road-to-road std of ws_max there (0 with one road) */
     qc_moments taylor;
     qc_mc_stats mc;
-    long *hist_aw, *hist_ws; /* bins counts each, on the result's shared edges */
-    double utility;          /* robust design only: its utility value */
-    double violation;        /* Taylor constraint violation (0 = feasible) */
-    int has_importance;      /* importance and mc_importance are set */
+    long *hist_aw, *hist_ws;     /* bins counts each, on the result's shared edges */
+    double utility;              /* robust design only: its utility value */
+    double violation;            /* Taylor constraint violation (0 = feasible) */
+    int has_importance;          /* importance and mc_importance are set */
     qc_importance importance;    /* first-order shares (from the Taylor points) */
     qc_importance mc_importance; /* Monte Carlo shares (QC_IMPORTANCE_MC_METHOD) */
     double mc_r2[2];             /* R^2 of the linear fits behind mc_importance: aw, ws */

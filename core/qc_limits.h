@@ -9,25 +9,25 @@
 #ifndef QC_LIMITS_H
 #define QC_LIMITS_H
 
-#define QC_MAX_STEPS      200000   /* time steps per simulation, round(T/dt) */
-#define QC_MAX_LINES      20000    /* spectral lines of a road */
-#define QC_MAX_PROFILE    200000   /* points of a sampled road profile */
-#define QC_MAX_PARTICLES  1000     /* particles of either optimizer */
-#define QC_MAX_BUDGET     20000000 /* simulations per optimizer */
-#define QC_MAX_MC_SAMPLES 1000000  /* Monte Carlo samples per design */
-#define QC_MAX_BINS       1000     /* histogram bins */
-#define QC_MAX_ARCHIVE    1000     /* MOQPSO archive cap */
-#define QC_MAX_DIMENSIONS 100      /* decision variables of a benchmark problem */
-#define QC_MAX_NAME       200      /* bytes of a job name */
-#define QC_MAX_REALISATIONS 64     /* road realisations of a time-domain job */
+#define QC_MAX_STEPS        200000   /* time steps per simulation, round(T/dt) */
+#define QC_MAX_LINES        20000    /* spectral lines of a road */
+#define QC_MAX_PROFILE      200000   /* points of a sampled road profile */
+#define QC_MAX_PARTICLES    1000     /* particles of either optimizer */
+#define QC_MAX_BUDGET       20000000 /* simulations per optimizer */
+#define QC_MAX_MC_SAMPLES   1000000  /* Monte Carlo samples per design */
+#define QC_MAX_BINS         1000     /* histogram bins */
+#define QC_MAX_ARCHIVE      1000     /* MOQPSO archive cap */
+#define QC_MAX_DIMENSIONS   100      /* decision variables of a benchmark problem */
+#define QC_MAX_NAME         200      /* bytes of a job name */
+#define QC_MAX_REALISATIONS 64       /* road realisations of a time-domain job */
 /* Road ensemble size: realisations x (steps + 1) samples kept in memory
  * (4 arrays of doubles each, about 128 MiB at the cap), and realisations x
  * lines x steps line-steps of synthesis (about 20 s at the cap). */
 #define QC_MAX_ROAD_SAMPLES 4000000
 #define QC_MAX_ROAD_WORK    2.0e10
-#define QC_MAX_CANDIDATES 100      /* robust.verify.candidates */
-#define QC_MIN_ROAD_POOL  16       /* monte_carlo.road_pool */
-#define QC_MAX_ROAD_POOL  4096
+#define QC_MAX_CANDIDATES   100 /* robust.verify.candidates */
+#define QC_MIN_ROAD_POOL    16  /* monte_carlo.road_pool */
+#define QC_MAX_ROAD_POOL    4096
 /* Memory of one fresh-road pool: road_pool x round(duration/dt) x 16 bytes
  * (two doubles per step: the Newmark input sums S and D). 256 roads of 5 s
  * at dt = 1e-3 take 20.5 MB; the cap allows 256 roads up to 32768 steps. */

@@ -175,8 +175,8 @@ int qc_road_build_exec(const qc_job *job, const qc_exec *exec, qc_road *road, qc
             return qc_fail(err, QC_ENOMEM, NULL, "no memory for the road lines");
         }
         qc_road_synthesise(s, lines);
-        int rc = lines_to_signal(lines, (size_t)s->psd.lines, s->speed, road->dt, nsteps,
-                                 road->xi, road->xidot, exec);
+        int rc = lines_to_signal(lines, (size_t)s->psd.lines, s->speed, road->dt, nsteps, road->xi,
+                                 road->xidot, exec);
         free(lines);
         if (rc != QC_OK) {
             qc_road_free(road);

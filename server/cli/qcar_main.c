@@ -176,8 +176,9 @@ static int parse_design(const char *s, json_t *design)
         char *end = NULL;
         double v = eq ? strtod(eq + 1, &end) : NAN;
         if (!eq || eq == tok || !end || end == eq + 1 || *end) {
-            fprintf(stderr, "qcar: --design: '%s' is not NAME=VALUE (NAME one of css, kss, cs1, "
-                            "ks1)\n",
+            fprintf(stderr,
+                    "qcar: --design: '%s' is not NAME=VALUE (NAME one of css, kss, cs1, "
+                    "ks1)\n",
                     tok);
             free(copy);
             return -1;
@@ -246,8 +247,8 @@ static int cmd_eval(int argc, char **argv)
         json_decref(dv);
         return 1;
     }
-    json_t *req = json_pack("{s:o,s:o,s:b,s:I,s:b}", "job", jobdoc, "design", dv, "taylor",
-                            taylor, "mc", (json_int_t)mc, "series", series);
+    json_t *req = json_pack("{s:o,s:o,s:b,s:I,s:b}", "job", jobdoc, "design", dv, "taylor", taylor,
+                            "mc", (json_int_t)mc, "series", series);
     qc_evalreq er;
     const qc_eval_limits lim = QC_EVAL_LIMITS_CLI;
     if (!req)
@@ -375,8 +376,7 @@ static int cmd_run(int argc, char **argv)
     json_t *warns = json_object_get(doc, "warnings");
     for (size_t i = 0; i < json_array_size(warns); i++) {
         json_t *w = json_array_get(warns, i);
-        fprintf(stderr, "qcar: warning: %s: %s\n",
-                json_string_value(json_object_get(w, "code")),
+        fprintf(stderr, "qcar: warning: %s: %s\n", json_string_value(json_object_get(w, "code")),
                 json_string_value(json_object_get(w, "message")));
     }
     if (json_is_false(json_object_get(doc, "feasible")))
@@ -394,7 +394,8 @@ static const command commands[] = {
      "with its value (defaults filled in) and the conventions in force. On errors print\n"
      "{\"errors\": [{path, message}]} on stdout, one line per error on stderr, exit 2.\n"},
     {"eval", cmd_eval,
-     "eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N] [--series] [--threads N]",
+     "eval JOB.json [--design css=V,kss=V,cs1=V,ks1=V] [--taylor] [--mc N] [--series] [--threads "
+     "N]",
      "Evaluate one design against the job's settings (road, model, deviations) and print\n"
      "its eval document: the deterministic a_w and ws_max at the mean parameters, with\n"
      "--taylor the first-order Taylor moments, with --mc N an N-sample Monte Carlo\n"

@@ -477,8 +477,9 @@ static enum MHD_Result accepted(qcd_api *api, qcd_request *rq, qcd_store *s, con
         return store_problem(rq, rc, s);
     char loc[64];
     snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
-    const char *h[] = {"Location", loc, "Retry-After", "1",
-                       replayed ? "Idempotent-Replayed" : NULL, "true", ARRAY_END};
+    const char *h[] = {
+        "Location", loc,      "Retry-After", "1", replayed ? "Idempotent-Replayed" : NULL,
+        "true",     ARRAY_END};
     json_t *j = job_json(&row, 1);
     qcd_job_row_clear(&row);
     return qcd_http_send_json(rq, 202, j, h);
@@ -831,8 +832,8 @@ static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id,
         snprintf(tag, sizeof tag, "%.*s%s\"", (int)(el - 1), etag, part_names[which]);
     else
         snprintf(tag, sizeof tag, "\"%s%s\"", etag, part_names[which]);
-    const char *h[] = {"ETag", tag, "Cache-Control", "private, no-cache", "Vary", "Accept",
-                       ARRAY_END};
+    const char *h[] = {"ETag", tag,      "Cache-Control", "private, no-cache",
+                       "Vary", "Accept", ARRAY_END};
     if (etag_matches(qcd_http_header(rq, "If-None-Match"), tag)) {
         free(body);
         return qcd_http_send(rq, 304, NULL, NULL, 0, h);
@@ -849,7 +850,8 @@ static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id,
         json_decref(doc);
         if (!csv)
             return qcd_http_problem(rq, 500, "internal", NULL, "out of memory", NULL, NULL);
-        return qcd_http_send(rq, 200, "text/csv; charset=utf-8; header=present", csv, strlen(csv), h);
+        return qcd_http_send(rq, 200, "text/csv; charset=utf-8; header=present", csv, strlen(csv),
+                             h);
     }
     json_t *out = slice(doc, which);
     json_decref(doc);
@@ -961,7 +963,8 @@ static enum MHD_Result health(qcd_api *api, qcd_request *rq)
     rc = qcd_store_check(s, 0, 0);
     if (rc == QCD_OK) {
         int64_t now = qcd_now_ms(), last = atomic_load(&api->probe_at);
-        if (now - last >= HEALTH_PROBE_MS && atomic_compare_exchange_strong(&api->probe_at, &last, now))
+        if (now - last >= HEALTH_PROBE_MS &&
+            atomic_compare_exchange_strong(&api->probe_at, &last, now))
             atomic_store(&api->probe_rc, qcd_store_check(s, 1, now));
         rc = atomic_load(&api->probe_rc);
     }
@@ -1053,12 +1056,9 @@ void qcd_api_match(const char *method, const char *url, qcd_match *mt)
         static const struct {
             const char *name;
             qcd_route r;
-        } subs[] = {{"cancel", QCD_ROUTE_CANCEL},
-                    {"result", QCD_ROUTE_RESULT},
-                    {"pareto", QCD_ROUTE_PARETO},
-                    {"statistics", QCD_ROUTE_STATISTICS},
-                    {"histograms", QCD_ROUTE_HISTOGRAMS},
-                    {"pareto.csv", QCD_ROUTE_PARETO_CSV}};
+        } subs[] = {{"cancel", QCD_ROUTE_CANCEL},         {"result", QCD_ROUTE_RESULT},
+                    {"pareto", QCD_ROUTE_PARETO},         {"statistics", QCD_ROUTE_STATISTICS},
+                    {"histograms", QCD_ROUTE_HISTOGRAMS}, {"pareto.csv", QCD_ROUTE_PARETO_CSV}};
         if (!sub)
             mt->route = QCD_ROUTE_JOB;
         for (size_t i = 0; sub && i < sizeof subs / sizeof subs[0]; i++)
@@ -1219,7 +1219,8 @@ enum MHD_Result qcd_api_handle(void *ctx, qcd_request *rq)
         /* Content negotiation: a client that asks for CSV first gets it. */
         const char *acc = qcd_http_header(rq, "Accept");
         int csv = acc && strstr(acc, "text/csv") &&
-                  (!strstr(acc, "application/json") || strstr(acc, "text/csv") < strstr(acc, "application/json"));
+                  (!strstr(acc, "application/json") ||
+                   strstr(acc, "text/csv") < strstr(acc, "application/json"));
         return get_result(api, rq, id, csv ? PART_PARETO_CSV : PART_PARETO);
     }
     case QCD_ROUTE_PARETO_CSV:

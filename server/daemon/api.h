@@ -19,15 +19,15 @@
 #include "pool.h"
 #include "worker.h"
 
-#define QCD_BODY_CAP      (1024 * 1024) /* request body, bytes */
+#define QCD_BODY_CAP (1024 * 1024) /* request body, bytes */
 /* A job's stored form: the request as stored plus its normalised spec
  * (every default written out, numbers re-serialised), bytes. A 1 MiB body
  * can come to about 2.3 MiB stored (a 200,000-point profile); past this it
  * is refused with 413 job-too-large. */
-#define QCD_JOB_STORED_MAX (2 * 1024 * 1024)
+#define QCD_JOB_STORED_MAX    (2 * 1024 * 1024)
 #define QCD_MAX_QUEUE_DEFAULT 1000 /* --max-queue when not given */
-#define QCD_LIST_DEFAULT  50
-#define QCD_LIST_MAX      500
+#define QCD_LIST_DEFAULT      50
+#define QCD_LIST_MAX          500
 
 typedef struct qcd_api_config {
     const char *db_path;

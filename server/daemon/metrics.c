@@ -193,113 +193,116 @@ char *qcd_metrics_render(const long counts[QCD_NSTATUS], size_t *len)
     qcd_sbuf b = {0};
     pthread_mutex_lock(&m.mu);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_build_info Build and library versions.\n"
-              "# TYPE qcar_build_info gauge\n"
-              "qcar_build_info{version=\"%s\",libmicrohttpd=\"%s\",sqlite=\"%s\"} 1\n",
-              QCAR_VERSION, MHD_get_version(), qcd_store_sqlite_version());
+                    "# HELP qcar_build_info Build and library versions.\n"
+                    "# TYPE qcar_build_info gauge\n"
+                    "qcar_build_info{version=\"%s\",libmicrohttpd=\"%s\",sqlite=\"%s\"} 1\n",
+                    QCAR_VERSION, MHD_get_version(), qcd_store_sqlite_version());
     qcd_sbuf_printf(&b,
-              "# HELP qcar_instance_info This qcard instance (--instance): its lease owners "
-              "are INSTANCE/wN.\n"
-              "# TYPE qcar_instance_info gauge\nqcar_instance_info{instance=\"%s\"} 1\n",
-              instance_label);
+                    "# HELP qcar_instance_info This qcard instance (--instance): its lease owners "
+                    "are INSTANCE/wN.\n"
+                    "# TYPE qcar_instance_info gauge\nqcar_instance_info{instance=\"%s\"} 1\n",
+                    instance_label);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_uptime_seconds Seconds since qcard started.\n"
-              "# TYPE qcar_uptime_seconds gauge\nqcar_uptime_seconds %.3f\n",
-              qcd_mono() - m.started);
+                    "# HELP qcar_uptime_seconds Seconds since qcard started.\n"
+                    "# TYPE qcar_uptime_seconds gauge\nqcar_uptime_seconds %.3f\n",
+                    qcd_mono() - m.started);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_workers Jobs that may run at once (--workers).\n"
-              "# TYPE qcar_workers gauge\nqcar_workers %d\n",
-              m.workers);
+                    "# HELP qcar_workers Jobs that may run at once (--workers).\n"
+                    "# TYPE qcar_workers gauge\nqcar_workers %d\n",
+                    m.workers);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_compute_threads Compute threads shared by all jobs (--threads).\n"
-              "# TYPE qcar_compute_threads gauge\nqcar_compute_threads %d\n",
-              m.threads);
+                    "# HELP qcar_compute_threads Compute threads shared by all jobs (--threads).\n"
+                    "# TYPE qcar_compute_threads gauge\nqcar_compute_threads %d\n",
+                    m.threads);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_workers_busy Workers running a job now.\n"
-              "# TYPE qcar_workers_busy gauge\nqcar_workers_busy %d\n",
-              m.running);
+                    "# HELP qcar_workers_busy Workers running a job now.\n"
+                    "# TYPE qcar_workers_busy gauge\nqcar_workers_busy %d\n",
+                    m.running);
     if (counts) {
         qcd_sbuf_printf(&b, "# HELP qcar_jobs Jobs in the database by status.\n"
-                      "# TYPE qcar_jobs gauge\n");
+                            "# TYPE qcar_jobs gauge\n");
         for (int i = 0; i < QCD_NSTATUS; i++)
             qcd_sbuf_printf(&b, "qcar_jobs{status=\"%s\"} %ld\n", qcd_status_name(i), counts[i]);
     }
     qcd_sbuf_printf(&b,
-              "# HELP qcar_jobs_submitted_total Jobs accepted by POST /api/v1/jobs.\n"
-              "# TYPE qcar_jobs_submitted_total counter\nqcar_jobs_submitted_total %ld\n",
-              m.submitted);
+                    "# HELP qcar_jobs_submitted_total Jobs accepted by POST /api/v1/jobs.\n"
+                    "# TYPE qcar_jobs_submitted_total counter\nqcar_jobs_submitted_total %ld\n",
+                    m.submitted);
     qcd_sbuf_printf(&b, "# HELP qcar_jobs_finished_total Jobs this process brought to an end.\n"
-                  "# TYPE qcar_jobs_finished_total counter\n");
+                        "# TYPE qcar_jobs_finished_total counter\n");
     for (int i = QCD_SUCCEEDED; i < QCD_NSTATUS; i++)
         qcd_sbuf_printf(&b, "qcar_jobs_finished_total{status=\"%s\"} %ld\n", qcd_status_name(i),
-                  m.finished[i]);
+                        m.finished[i]);
     qcd_sbuf_printf(&b, "# HELP qcar_job_duration_seconds Compute time of succeeded jobs.\n"
-                  "# TYPE qcar_job_duration_seconds histogram\n");
+                        "# TYPE qcar_job_duration_seconds histogram\n");
     long cum = 0;
     for (int i = 0; i < NJOBB; i++) {
         cum += m.job_hist[i];
-        qcd_sbuf_printf(&b, "qcar_job_duration_seconds_bucket{le=\"%g\"} %ld\n", job_buckets[i], cum);
+        qcd_sbuf_printf(&b, "qcar_job_duration_seconds_bucket{le=\"%g\"} %ld\n", job_buckets[i],
+                        cum);
     }
     cum += m.job_hist[NJOBB];
     qcd_sbuf_printf(&b,
-              "qcar_job_duration_seconds_bucket{le=\"+Inf\"} %ld\n"
-              "qcar_job_duration_seconds_sum %.6f\nqcar_job_duration_seconds_count %ld\n",
-              cum, m.job_sum, m.job_count);
+                    "qcar_job_duration_seconds_bucket{le=\"+Inf\"} %ld\n"
+                    "qcar_job_duration_seconds_sum %.6f\nqcar_job_duration_seconds_count %ld\n",
+                    cum, m.job_sum, m.job_count);
     long now = (long)qcd_mono(), recent = 0;
     for (int i = 0; i < RATE_WINDOW; i++)
         if (now - m.rate_sec[i] < RATE_WINDOW && m.rate_sec[i] <= now)
             recent += m.rate_bucket[i];
     qcd_sbuf_printf(&b,
-              "# HELP qcar_simulations_total Model simulations run by this process.\n"
-              "# TYPE qcar_simulations_total counter\nqcar_simulations_total %ld\n",
-              m.simulations);
+                    "# HELP qcar_simulations_total Model simulations run by this process.\n"
+                    "# TYPE qcar_simulations_total counter\nqcar_simulations_total %ld\n",
+                    m.simulations);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_simulations_per_second Simulations per second, last 10 s.\n"
-              "# TYPE qcar_simulations_per_second gauge\nqcar_simulations_per_second %.1f\n",
-              (double)recent / RATE_WINDOW);
+                    "# HELP qcar_simulations_per_second Simulations per second, last 10 s.\n"
+                    "# TYPE qcar_simulations_per_second gauge\nqcar_simulations_per_second %.1f\n",
+                    (double)recent / RATE_WINDOW);
+    qcd_sbuf_printf(
+        &b,
+        "# HELP qcar_lease_lost_total Jobs a worker stopped because its lease was taken.\n"
+        "# TYPE qcar_lease_lost_total counter\nqcar_lease_lost_total %ld\n",
+        m.lease_lost);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_lease_lost_total Jobs a worker stopped because its lease was taken.\n"
-              "# TYPE qcar_lease_lost_total counter\nqcar_lease_lost_total %ld\n",
-              m.lease_lost);
+                    "# HELP qcar_jobs_requeued_total Jobs requeued (expired lease or orphan).\n"
+                    "# TYPE qcar_jobs_requeued_total counter\nqcar_jobs_requeued_total %ld\n",
+                    m.requeued);
     qcd_sbuf_printf(&b,
-              "# HELP qcar_jobs_requeued_total Jobs requeued (expired lease or orphan).\n"
-              "# TYPE qcar_jobs_requeued_total counter\nqcar_jobs_requeued_total %ld\n",
-              m.requeued);
-    qcd_sbuf_printf(&b,
-              "# HELP qcar_sqlite_busy_total SQLITE_BUSY answers past the busy timeout.\n"
-              "# TYPE qcar_sqlite_busy_total counter\nqcar_sqlite_busy_total %ld\n",
-              qcd_store_busy_count());
+                    "# HELP qcar_sqlite_busy_total SQLITE_BUSY answers past the busy timeout.\n"
+                    "# TYPE qcar_sqlite_busy_total counter\nqcar_sqlite_busy_total %ld\n",
+                    qcd_store_busy_count());
     qcd_sbuf_printf(&b, "# HELP qcar_http_requests_total HTTP requests by route template, method "
-                  "and status code.\n# TYPE qcar_http_requests_total counter\n");
+                        "and status code.\n# TYPE qcar_http_requests_total counter\n");
     for (int r = 0; r < QCD_NROUTES; r++)
         for (int me = 0; me < NMETHODS; me++)
             for (int c = 0; c < NCODES; c++)
                 if (m.http[r][me][c]) {
                     if (codes[c])
                         qcd_sbuf_printf(&b,
-                                  "qcar_http_requests_total{route=\"%s\",method=\"%s\","
-                                  "code=\"%d\"} %ld\n",
-                                  route_labels[r], methods[me], codes[c], m.http[r][me][c]);
+                                        "qcar_http_requests_total{route=\"%s\",method=\"%s\","
+                                        "code=\"%d\"} %ld\n",
+                                        route_labels[r], methods[me], codes[c], m.http[r][me][c]);
                     else
                         qcd_sbuf_printf(&b,
-                                  "qcar_http_requests_total{route=\"%s\",method=\"%s\","
-                                  "code=\"other\"} %ld\n",
-                                  route_labels[r], methods[me], m.http[r][me][c]);
+                                        "qcar_http_requests_total{route=\"%s\",method=\"%s\","
+                                        "code=\"other\"} %ld\n",
+                                        route_labels[r], methods[me], m.http[r][me][c]);
                 }
-    qcd_sbuf_printf(&b, "# HELP qcar_http_request_duration_seconds Time to answer an HTTP request.\n"
-                  "# TYPE qcar_http_request_duration_seconds histogram\n");
+    qcd_sbuf_printf(&b,
+                    "# HELP qcar_http_request_duration_seconds Time to answer an HTTP request.\n"
+                    "# TYPE qcar_http_request_duration_seconds histogram\n");
     cum = 0;
     for (int i = 0; i < NHTTPB; i++) {
         cum += m.http_hist[i];
-        qcd_sbuf_printf(&b, "qcar_http_request_duration_seconds_bucket{le=\"%g\"} %ld\n", http_buckets[i],
-                  cum);
+        qcd_sbuf_printf(&b, "qcar_http_request_duration_seconds_bucket{le=\"%g\"} %ld\n",
+                        http_buckets[i], cum);
     }
     cum += m.http_hist[NHTTPB];
     qcd_sbuf_printf(&b,
-              "qcar_http_request_duration_seconds_bucket{le=\"+Inf\"} %ld\n"
-              "qcar_http_request_duration_seconds_sum %.6f\n"
-              "qcar_http_request_duration_seconds_count %ld\n",
-              cum, m.http_sum, m.http_count);
+                    "qcar_http_request_duration_seconds_bucket{le=\"+Inf\"} %ld\n"
+                    "qcar_http_request_duration_seconds_sum %.6f\n"
+                    "qcar_http_request_duration_seconds_count %ld\n",
+                    cum, m.http_sum, m.http_count);
     pthread_mutex_unlock(&m.mu);
     return qcd_sbuf_take(&b, len);
 }

@@ -72,7 +72,8 @@ static const option options[] = {
     {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
      "folder served at / (default ./web, relative to the current directory)"},
     {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,
-     "serve openapi.yaml and the job/result schemas from this folder (default: the copies built in)"},
+     "serve openapi.yaml and the job/result schemas from this folder (default: the copies built "
+     "in)"},
     {"--workers", "QCARD_WORKERS", OPT_LONG, OFF(workers), 1, 64,
      "jobs that run at once (default 1)"},
     {"--threads", "QCARD_THREADS", OPT_LONG, OFF(threads), 1, 256,
@@ -104,7 +105,8 @@ static const option options[] = {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: qcard [options]\n\nqcar's HTTP/JSON service: jobs in a database queue (SQLite or PostgreSQL), "
+    fprintf(f, "usage: qcard [options]\n\nqcar's HTTP/JSON service: jobs in a database queue "
+               "(SQLite or PostgreSQL), "
                "run by worker threads.\n\n");
     for (size_t i = 0; i < NOPTIONS; i++)
         fprintf(f, "  %-14s %-18s %s\n", options[i].flag, options[i].env, options[i].help);
@@ -203,7 +205,6 @@ static int parse_config(config *c, int argc, char **argv)
     }
     return 0;
 }
-
 
 static int signal_pipe[2] = {-1, -1};
 

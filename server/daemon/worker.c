@@ -270,7 +270,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
     long last_sims = pr.simulations;
     qc_phase last_phase = pr.phase;
     double last_prog = 0, last_ckpt = t0; /* progress written after the first step */
-    double ckpt_every = QCD_CHECKPOINT_S;  /* grows with the checkpoint's size */
+    double ckpt_every = QCD_CHECKPOINT_S; /* grows with the checkpoint's size */
     qcd_progress qp;
     for (;;) {
         int rc = qc_pipeline_step(p, &err);

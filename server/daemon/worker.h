@@ -26,23 +26,24 @@
 
 #include "pool.h"
 
-#define QCD_LEASE_MS     30000 /* a lease lasts this long without renewal */
+#define QCD_LEASE_MS 30000 /* a lease lasts this long without renewal */
 /* The shortest lease (--lease-seconds): three renewals fit in it, each
  * allowed to wait a second for a lock, so one slow commit of another
  * process (a checkpoint's fsync) never costs a healthy job its lease. */
 #define QCD_LEASE_MIN_MS 3000
-#define QCD_KEEPER_MS    1000  /* longest lease renewal / DB cancel poll period */
-#define QCD_REAP_MS      5000  /* reaper period */
-#define QCD_PROGRESS_S   1.0   /* progress stored at most this often */
-#define QCD_CHECKPOINT_S 2.0   /* checkpoint at most this often (and at phase changes) */
+#define QCD_KEEPER_MS    1000 /* longest lease renewal / DB cancel poll period */
+#define QCD_REAP_MS      5000 /* reaper period */
+#define QCD_PROGRESS_S   1.0  /* progress stored at most this often */
+#define QCD_CHECKPOINT_S 2.0  /* checkpoint at most this often (and at phase changes) */
 /* ... and at most this many checkpoint bytes per second of computing: after
  * a checkpoint of n bytes the next waits n / QCD_CHECKPOINT_RATE s (phase
  * changes aside). The Monte Carlo phase's checkpoint grows with the samples
  * done (16 bytes a sample per design: 41 MB into a 10^6-sample job), and one
  * every 2 s wrote 20 MB/s and held the write lock for each. */
 #define QCD_CHECKPOINT_RATE (2.0 * 1024 * 1024)
-#define QCD_PRUNE_BATCH  500   /* finished jobs deleted per reaper tick at most (--retain-finished) */
-#define QCD_MAX_ATTEMPTS 5     /* claims in a row without progress before the reaper fails a job */
+#define QCD_PRUNE_BATCH     500 /* finished jobs deleted per reaper tick at most (--retain-finished) \
+                                 */
+#define QCD_MAX_ATTEMPTS 5      /* claims in a row without progress before the reaper fails a job */
 
 typedef struct qcd_workers qcd_workers;
 

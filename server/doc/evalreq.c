@@ -138,8 +138,8 @@ int qc_evalreq_from_json(const json_t *doc, const qc_eval_limits *lim, qc_evalre
         /* Fresh roads synthesise a whole pool: the same limit, counted over
          * the pool (the default 256 roads of 5 s pass it by far over HTTP:
          * use qcar eval or a job). */
-        double pool = (double)j->monte_carlo.road_pool * road_lines(j) *
-                      ((double)qc_job_steps(j) + 1);
+        double pool =
+            (double)j->monte_carlo.road_pool * road_lines(j) * ((double)qc_job_steps(j) + 1);
         if (out->mc > 0 && j->monte_carlo.roads == QC_ROADS_FRESH && pool > lim->max_road)
             qc_spec_errors_add(errs, "/job/monte_carlo/roads",
                                "fresh roads: synthesising the pool of %d roads is %.3g "

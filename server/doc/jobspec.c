@@ -647,7 +647,10 @@ static const fdesc robust_f[] = {
     RB("mutation", mutation, 0, 0, 1),
     RB("cluster_tol", cluster_tol, 0, 0, 0.5),
     INTF(K_INT, "archive", qc_moqpso_spec, archive, 2, QC_MAX_ARCHIVE),
-    {.key = "verify", .kind = K_CUSTOM, .parse = parse_verify, .emit = emit_verify,
+    {.key = "verify",
+     .kind = K_CUSTOM,
+     .parse = parse_verify,
+     .emit = emit_verify,
      .present = verify_present},
 };
 static const odesc robust_d = OD(robust_f);
@@ -679,10 +682,18 @@ static const fdesc mc_run_f[] = {
     INTF(K_LONG, "samples", qc_job, monte_carlo.samples, 2, QC_MAX_MC_SAMPLES),
     ENUMF("sampling", qc_job, monte_carlo.sampling, sampling_names),
     INTF(K_INT, "bins", qc_job, monte_carlo.bins, 1, QC_MAX_BINS),
-    {.key = "roads", .kind = K_ENUM, .off = offsetof(qc_job, monte_carlo.roads),
-     .names = roads_names, .nnames = NELEM(roads_names), .present = roads_present},
-    {.key = "road_pool", .kind = K_INT, .off = offsetof(qc_job, monte_carlo.road_pool),
-     .ilo = QC_MIN_ROAD_POOL, .ihi = QC_MAX_ROAD_POOL, .present = pool_present},
+    {.key = "roads",
+     .kind = K_ENUM,
+     .off = offsetof(qc_job, monte_carlo.roads),
+     .names = roads_names,
+     .nnames = NELEM(roads_names),
+     .present = roads_present},
+    {.key = "road_pool",
+     .kind = K_INT,
+     .off = offsetof(qc_job, monte_carlo.road_pool),
+     .ilo = QC_MIN_ROAD_POOL,
+     .ihi = QC_MAX_ROAD_POOL,
+     .present = pool_present},
 };
 static const odesc mc_run_d = OD(mc_run_f);
 
@@ -1897,7 +1908,8 @@ json_t *qc_jobspec_conventions(const qc_job *j)
 
     double z = qc_normal_ppf(j->reliability);
     rc |= conv(o, "constraint",
-               json_pack("{s:o,s:o}", "reliability", qcd_json_real(j->reliability), "z_R", qcd_json_real(z)),
+               json_pack("{s:o,s:o}", "reliability", qcd_json_real(j->reliability), "z_R",
+                         qcd_json_real(z)),
                "Normal approximation: a design is feasible when mu_ws + z_R sigma_ws <= ws_crit "
                "(%.6g m), z_R = Phi^-1(reliability) = %.6g; violation = max(0, mu_ws + z_R "
                "sigma_ws - ws_crit).%s",
@@ -1928,11 +1940,12 @@ json_t *qc_jobspec_conventions(const qc_job *j)
 
     double phi = j->deterministic.c1 + j->deterministic.c2;
     double chi = phi > 4 ? 2.0 / fabs(2.0 - phi - sqrt(phi * phi - 4.0 * phi)) : 1.0;
-    rc |= conv(o, "pso", json_pack("{s:o,s:o}", "phi", qcd_json_real(phi), "chi", qcd_json_real(chi)),
-               "Clerc-Kennedy constriction: v <- chi (w v + c1 r1 (pbest - x) + c2 r2 (gbest - "
-               "x)), chi = 2 / |2 - phi - sqrt(phi^2 - 4 phi)| for phi = c1 + c2 > 4 (1 "
-               "otherwise); here chi = %.6g. Without it the paper's coefficients diverge.%s",
-               chi, unused);
+    rc |=
+        conv(o, "pso", json_pack("{s:o,s:o}", "phi", qcd_json_real(phi), "chi", qcd_json_real(chi)),
+             "Clerc-Kennedy constriction: v <- chi (w v + c1 r1 (pbest - x) + c2 r2 (gbest - "
+             "x)), chi = 2 / |2 - phi - sqrt(phi^2 - 4 phi)| for phi = c1 + c2 > 4 (1 "
+             "otherwise); here chi = %.6g. Without it the paper's coefficients diverge.%s",
+             chi, unused);
 
     rc |= conv(o, "optimizer_reading", json_string("ours"),
                "The MOQPSO guide rules (guide_perc, guide_prox, extreme_guide, mutation, "

@@ -162,7 +162,6 @@ static json_t *modes_json(const qc_job *job, const double design[QC_NDESIGN])
     return a;
 }
 
-
 static json_t *shares_json(const double v[QC_NX])
 {
     jb b = jb_new();
@@ -439,7 +438,8 @@ static void csv_value(csvbuf *b, const json_t *v, int first)
     if (json_is_real(v) && isfinite(json_real_value(v)))
         csv_put(b, t, (size_t)qcd_json_format_real(json_real_value(v), t));
     else if (json_is_integer(v))
-        csv_put(b, t, (size_t)snprintf(t, sizeof t, "%" JSON_INTEGER_FORMAT, json_integer_value(v)));
+        csv_put(b, t,
+                (size_t)snprintf(t, sizeof t, "%" JSON_INTEGER_FORMAT, json_integer_value(v)));
     else if (json_is_boolean(v))
         csv_put(b, json_is_true(v) ? "true" : "false", json_is_true(v) ? 4 : 5);
 }
@@ -447,11 +447,11 @@ static void csv_value(csvbuf *b, const json_t *v, int first)
 char *qc_pareto_csv(const json_t *doc)
 {
     static const char *const susp_cols[][2] = {
-        {"css", "css [N s/m]"},          {"kss", "kss [N/m]"},
-        {"cs1", "cs1 [N s/m]"},          {"ks1", "ks1 [N/m]"},
-        {"f1", "aw_mean [m/s^2]"},       {"f2", "aw_variance [(m/s^2)^2]"},
-        {"aw_std", "aw_std [m/s^2]"},    {"ws_mean", "ws_mean [m]"},
-        {"ws_std", "ws_std [m]"},        {"reliability", "reliability [1]"},
+        {"css", "css [N s/m]"},       {"kss", "kss [N/m]"},
+        {"cs1", "cs1 [N s/m]"},       {"ks1", "ks1 [N/m]"},
+        {"f1", "aw_mean [m/s^2]"},    {"f2", "aw_variance [(m/s^2)^2]"},
+        {"aw_std", "aw_std [m/s^2]"}, {"ws_mean", "ws_mean [m]"},
+        {"ws_std", "ws_std [m]"},     {"reliability", "reliability [1]"},
         {"feasible", "feasible"}};
     const json_t *front = json_object_get(doc, "pareto");
     csvbuf b = {0};
@@ -476,8 +476,9 @@ char *qc_pareto_csv(const json_t *doc)
         if (susp) {
             const json_t *d = json_object_get(p, "design");
             for (size_t c = 0; c < sizeof susp_cols / sizeof susp_cols[0]; c++)
-                csv_value(&b, c < 4 ? json_object_get(d, susp_cols[c][0])
-                                    : json_object_get(p, susp_cols[c][0]),
+                csv_value(&b,
+                          c < 4 ? json_object_get(d, susp_cols[c][0])
+                                : json_object_get(p, susp_cols[c][0]),
                           c == 0);
         } else {
             const json_t *x = json_object_get(p, "x");

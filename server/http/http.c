@@ -64,10 +64,10 @@ typedef struct watch {
     struct watch *prev, *next;
     int fd;
     watch_phase phase;
-    unsigned long long base;   /* bytes received when the connection became ready (W_WAIT) */
-    double first;              /* when the watchdog first saw a byte past base; 0 = none yet */
-    double body_since;         /* W_BODY: when the headers were complete */
-    int closed;                /* the watchdog shut it down */
+    unsigned long long base; /* bytes received when the connection became ready (W_WAIT) */
+    double first;            /* when the watchdog first saw a byte past base; 0 = none yet */
+    double body_since;       /* W_BODY: when the headers were complete */
+    int closed;              /* the watchdog shut it down */
 } watch;
 
 struct qcd_http {
@@ -207,7 +207,6 @@ static void *watchdog_main(void *arg)
     pthread_mutex_unlock(&h->wmu);
     return NULL;
 }
-
 
 typedef struct req_state {
     char *buf;

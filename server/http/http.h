@@ -25,7 +25,6 @@
 #include <microhttpd.h>
 #include <stddef.h>
 
-
 /* Request targets (path and query, before decoding) longer than this get
  * 414 problem+json. Longer than the per-connection memory (64 KiB) they never
  * reach qcard: libmicrohttpd answers 414 itself, with its own HTML body. */

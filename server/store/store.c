@@ -112,8 +112,7 @@ int qcd_store_submit_idem(qcd_store *s, const char *key, int64_t not_before, con
                           long max_queue, char existing[33])
 {
     existing[0] = '\0';
-    return s->m->submit_idem(s, key, not_before, id, name, request, spec, now, max_queue,
-                             existing);
+    return s->m->submit_idem(s, key, not_before, id, name, request, spec, now, max_queue, existing);
 }
 
 int qcd_store_get(qcd_store *s, const char *id, int with_text, qcd_job_row *out)

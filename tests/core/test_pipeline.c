@@ -44,12 +44,11 @@ static const char *VERIFY_FRESH =
     "\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{\"candidates\":3,\"samples\":600}},"
     "\"deterministic\":{\"particles\":10,\"budget\":2000},"
     "\"monte_carlo\":{\"samples\":1000,\"roads\":\"fresh\",\"road_pool\":16}}";
-static const char *VERIFY_JOB =
-    "{\"road\":{\"duration\":1},"
-    "\"robust\":{\"particles\":10,\"budget\":3000,"
-    "\"verify\":{\"candidates\":1,\"samples\":800,\"rounds\":5}},"
-    "\"deterministic\":{\"particles\":10,\"budget\":2000},"
-    "\"monte_carlo\":{\"samples\":1000}}";
+static const char *VERIFY_JOB = "{\"road\":{\"duration\":1},"
+                                "\"robust\":{\"particles\":10,\"budget\":3000,"
+                                "\"verify\":{\"candidates\":1,\"samples\":800,\"rounds\":5}},"
+                                "\"deterministic\":{\"particles\":10,\"budget\":2000},"
+                                "\"monte_carlo\":{\"samples\":1000}}";
 
 static int parse(const char *text, qc_job *job)
 {
@@ -435,8 +434,8 @@ static void check_verification(const qc_job *job, const qc_result *r, const char
     /* The validation of A is on its own samples (and roads): `eval --mc` of
      * A reproduces it, and it is not the verification's. */
     qc_design_result d;
-    qc_evaluate_design(job, NULL, r->designs[QC_DESIGN_ROBUST].design, 0,
-                       job->monte_carlo.samples, &d, &err);
+    qc_evaluate_design(job, NULL, r->designs[QC_DESIGN_ROBUST].design, 0, job->monte_carlo.samples,
+                       &d, &err);
     check(memcmp(&d.mc, &r->designs[QC_DESIGN_ROBUST].mc, sizeof d.mc) == 0,
           "%s: A's validation = qcar eval of A (same stream%s)", label,
           fresh ? ", same fresh roads" : "");
@@ -492,8 +491,8 @@ static void test_verify_fresh(void)
             qc_design_result dj;
             qc_evaluate_design(&jr, NULL, job.nominal, 0, job.monte_carlo.samples, &dj, &err);
             check(dj.mc.ws_std < d.mc.ws_std,
-                  "fresh roads spread ws_max more than the job's road (%.4f > %.4f m)",
-                  d.mc.ws_std, dj.mc.ws_std);
+                  "fresh roads spread ws_max more than the job's road (%.4f > %.4f m)", d.mc.ws_std,
+                  dj.mc.ws_std);
             qc_job_clear(&jr);
         }
         free(s);

@@ -654,7 +654,8 @@ static void test_cross_rules(void)
     EXPECT("design std against a nominal below the bounds",
            "{\"nominal\": {\"css\": 500}, \"uncertain\": {\"css\": {\"std\": 150}}}",
            "/uncertain/css/std\tmust be <= 0.2 x the nominal value = 100 (N s/m)");
-    EXPECT("design std, lower bound moved", "{\"bounds\": {\"kss\": [5000, 150000]}, "
+    EXPECT("design std, lower bound moved",
+           "{\"bounds\": {\"kss\": [5000, 150000]}, "
            "\"uncertain\": {\"kss\": {\"std\": 4000}}}",
            "/uncertain/kss/std\t= 1000 (N/m)");
     EXPECT("fresh roads on a profile",
@@ -973,9 +974,8 @@ static void test_fields(void)
     v = qc_jobspec_to_json(&j);
     mc = json_object_get(v, "monte_carlo");
     conv = json_object_get(v, "conventions");
-    check(json_integer_value(json_object_get(json_object_get(json_object_get(v, "robust"),
-                                                             "verify"),
-                                             "samples")) == 700 &&
+    check(json_integer_value(json_object_get(
+              json_object_get(json_object_get(v, "robust"), "verify"), "samples")) == 700 &&
               !strcmp(json_string_value(json_object_get(mc, "roads")), "fresh") &&
               json_integer_value(json_object_get(mc, "road_pool")) == 300 &&
               json_object_get(conv, "monte_carlo_roads") && json_object_get(conv, "verification"),

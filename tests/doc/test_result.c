@@ -395,8 +395,8 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     f.r.designs[QC_DESIGN_ROBUST].mc.p_fail_lo_roads = 0.13;
     f.r.designs[QC_DESIGN_ROBUST].mc.p_fail_hi_roads = 0.16;
     v = qc_result_to_json(&job, &f.r, &cost);
-    json_t *rmc = json_object_get(json_object_get(json_object_get(v, "designs"), "robust"),
-                                  "monte_carlo");
+    json_t *rmc =
+        json_object_get(json_object_get(json_object_get(v, "designs"), "robust"), "monte_carlo");
     check(KEYS(rmc, "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "p_fail_ci",
                "p_fail_ci_roads", "samples", "failures", "importance", "importance_r2") &&
               json_real_value(json_array_get(json_object_get(rmc, "p_fail_ci_roads"), 1)) == 0.16,
@@ -457,8 +457,8 @@ static void test_suspension(ms_ctx *ms, json_t *rs)
     check(KEYS(ver, "roads", "samples", "target", "taylor_choice", "choice", "any_passed",
                "candidates") &&
               json_integer_value(json_object_get(ver, "choice")) == 1 &&
-              json_integer_value(json_object_get(json_object_get(ver, "taylor_choice"),
-                                                 "front_index")) == 0 &&
+              json_integer_value(
+                  json_object_get(json_object_get(ver, "taylor_choice"), "front_index")) == 0 &&
               json_array_size(json_object_get(ver, "candidates")) == 2,
           "verification: the Taylor choice, the verified one, the candidates");
     json_t *c1 = json_array_get(json_object_get(ver, "candidates"), 1);

@@ -440,7 +440,9 @@ static void test_fail_and_reap(void)
     }
     qcd_store_get(s, ids[1], 0, &r);
     bcheck(r.status == QCD_FAILED && r.has_error && r.error_code == QCD_ERR_LEASE &&
-               r.error_message && strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") == 0,
+               r.error_message &&
+               strcmp(r.error_message,
+                      "the job lost its lease 3 times in a row without progress") == 0,
            "reaped job failed with a lease error (%s)", r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
     qcd_store_close(s);
@@ -503,8 +505,8 @@ static void test_reap_progress(void)
     }
     qcd_store_get(s, ids[0], 0, &r);
     bcheck(r.status == QCD_FAILED && r.attempts == 8 && r.error_message &&
-               strcmp(r.error_message, "the job lost its lease 3 times in a row without progress") ==
-                   0,
+               strcmp(r.error_message,
+                      "the job lost its lease 3 times in a row without progress") == 0,
            "failed after 3 stalls in a row, 8 claims in all (%s, %d)",
            r.error_message ? r.error_message : "-", r.attempts);
     qcd_job_row_clear(&r);
@@ -532,8 +534,8 @@ static void test_prune(void)
         qcd_claim_clear(&c);
     }
     int n = -1;
-    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 2, "prune: 2 of 4 finished deleted (%d)",
-           n);
+    bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 2,
+           "prune: 2 of 4 finished deleted (%d)", n);
     qcd_job_row r;
     for (int i = 0; i < 6; i++) {
         int rc = qcd_store_get(s, ids[i], 0, &r);
@@ -574,7 +576,8 @@ static void test_idempotency(void)
     }
     bcheck(qcd_store_delete(s, "00000000000000000000000000000a01") == QCD_OK, "idem: delete");
     bcheck(qcd_store_submit_idem(s, "key-1", 0, "00000000000000000000000000000a05", "a", "{}",
-                                 "{\"s\":1}", 6000009, 0, ex) == (B.db_clock ? QCD_OK : QCD_CONFLICT),
+                                 "{\"s\":1}", 6000009, 0,
+                                 ex) == (B.db_clock ? QCD_OK : QCD_CONFLICT),
            "idem: a deleted job frees its key (SQLite: the key names a04 now)");
     qcd_store_close(s);
 }
@@ -628,8 +631,8 @@ static void test_orphans(void)
            "an orphan at max_attempts is not requeued");
     qcd_store_get(s, c[0].id, 0, &r);
     bcheck(r.status == QCD_FAILED && r.error_code == QCD_ERR_LEASE && r.error_message &&
-               strcmp(r.error_message,
-                      "the job was orphaned 2 times in a row without progress") == 0,
+               strcmp(r.error_message, "the job was orphaned 2 times in a row without progress") ==
+                   0,
            "an orphan at max_attempts fails with the lease error (%s)",
            r.error_message ? r.error_message : "-");
     qcd_job_row_clear(&r);
