@@ -116,9 +116,10 @@ describe('crash safety: SIGKILL at random moments and inside commits', () => {
     for (let round = 0; round < ROUNDS; round++) {
       // A job orphaned QCD_MAX_ATTEMPTS (5) times in a row without storing
       // a checkpoint fails by design (a job that keeps killing its daemon
-      // must not loop forever), so a job with four such stalls is let finish
-      // before the next kill.
-      const danger = round === 0 ? [] : sql(db, "SELECT id FROM jobs WHERE status IN ('queued', 'running') AND stalls >= 4").map((r) => r.id);
+      // must not loop forever), so a job that will have four such stalls once
+      // this round's start requeues it (a running job's claim counts then,
+      // unless it stored a checkpoint) is let finish before the next kill.
+      const danger = round === 0 ? [] : sql(db, "SELECT id FROM jobs WHERE (status = 'queued' AND stalls >= 4) OR (status = 'running' AND progressed = 0 AND stalls >= 3)").map((r) => r.id);
       const aimed = !danger.length && round % 3 !== 2 && aimedQueue.length ? aimedQueue.shift() : null;
       const d = await start(db, aimed ? { QCARD_TEST_CRASH: aimed } : {});
       let how = '';
