@@ -41,9 +41,10 @@
  * done (16 bytes a sample per design: 41 MB into a 10^6-sample job), and one
  * every 2 s wrote 20 MB/s and held the write lock for each. */
 #define QCD_CHECKPOINT_RATE (2.0 * 1024 * 1024)
-#define QCD_PRUNE_BATCH     500 /* finished jobs deleted per reaper tick at most (--retain-finished) \
-                                 */
-#define QCD_MAX_ATTEMPTS 5      /* claims in a row without progress before the reaper fails a job */
+#define QCD_PRUNE_BATCH                                                                            \
+    500                    /* finished jobs deleted per reaper tick at most (--retain-finished)    \
+                            */
+#define QCD_MAX_ATTEMPTS 5 /* claims in a row without progress before the reaper fails a job */
 
 typedef struct qcd_workers qcd_workers;
 
