@@ -31,12 +31,13 @@ fi
 export QCARD_BIN="$qcard" QCAR_ROOT="$root" QCAR_API_DB_URL="$url" QCAR_PG_CLUSTER="$dir" \
   QCAR_PSQL="$bin/psql" QCAR_CREATEDB="$bin/createdb"
 echo "-- the store's contract suite on PostgreSQL (tests/store/test_store.c)"
-store_test="$(dirname "$qcard")/test_store"
+# CMake puts the test programs in tests/ beside qcard (build/tests/test_store).
+store_test="$(dirname "$qcard")/tests/test_store"
 if [ -x "$store_test" ]; then
   "$bin/createdb" --maintenance-db="$url" qcar_store_test
   QCAR_TEST_PG_URL="${url/\/qcar\?//qcar_store_test?}" "$store_test" pg
 else
-  echo "run.sh: $store_test missing (it is built next to qcard)" >&2
+  echo "run.sh: $store_test missing (it is built in tests/ beside qcard)" >&2
   exit 2
 fi
 cd "$root/tests/api"
