@@ -118,6 +118,7 @@ static const char moqpso_magic[8] = "qcmoq-1"; /* checkpoint magic and version *
 
 struct qc_moqpso {
     int dim, n, naux;
+    int variant; /* QC_MOQPSO_PAPER or QC_MOQPSO_IMPROVED */
     qc_moqpso_spec spec;
     long cost;
     long max_iter;   /* T */
@@ -173,6 +174,9 @@ static int validate(const qc_moqpso_params *p, qc_error *err)
                        QC_MAX_BUDGET);
     if (p->naux < 0 || p->naux > MAX_AUX)
         return qc_fail(err, QC_EINVAL, NULL, "naux must be 0..%d", MAX_AUX);
+    if (p->variant != QC_MOQPSO_PAPER && p->variant != QC_MOQPSO_IMPROVED)
+        return qc_fail(err, QC_EINVAL, "/robust/algorithm", "unknown MOQPSO variant %d",
+                       p->variant);
     if (s->particles < 1 || s->particles > QC_MAX_PARTICLES)
         return qc_fail(err, QC_EINVAL, "/robust/particles", "particles must be 1..%d",
                        QC_MAX_PARTICLES);
@@ -244,6 +248,7 @@ static qc_moqpso *alloc_state(const qc_moqpso_params *p)
     o->dim = p->dim;
     o->n = p->spec.particles;
     o->naux = p->naux;
+    o->variant = p->variant;
     o->spec = p->spec;
     o->cost = p->cost;
     o->max_iter = p->spec.budget / (p->cost * p->spec.particles);

@@ -42,7 +42,12 @@ typedef struct qc_moqpso_params {
     qc_moqpso_spec spec;
     long cost; /* simulations per evaluation (15 for Taylor, 1 for ZDT) */
     int naux;  /* extra values carried per point, 0..8 */
+    /* QC_MOQPSO_PAPER (0): the paper's MOQPSO, what {} runs;
+     * QC_MOQPSO_IMPROVED (2): the improved variant (robust.algorithm "moqpso2"). */
+    int variant;
 } qc_moqpso_params;
+
+enum { QC_MOQPSO_PAPER = 0, QC_MOQPSO_IMPROVED = 2 };
 
 /* Create the optimizer and draw the initial swarm. Returns QC_OK, QC_EINVAL
  * (with err naming the parameter) or QC_ENOMEM. *out is freed with
