@@ -150,9 +150,13 @@ paths:
     get:
       operationId: getJob
       tags: [jobs]
-      summary: Status, progress, timestamps, error and the normalised spec of a job.
+      summary: Status, progress, timestamps, error and outcome of a job; with ?view=full its normalised spec.
+      description: |
+        The short form (a few hundred bytes) is what a poll needs; `?view=full` adds `spec`
+        (every field with its value and the conventions). Each form has its own ETag.
       parameters:
         - $ref: '#/components/parameters/IfNoneMatch'
+        - $ref: '#/components/parameters/View'
       responses:
         '200':
           description: The job. `ETag` changes with every change of the job.
@@ -163,8 +167,13 @@ paths:
               description: present while the job is queued or running
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Job'}
+              schema:
+                description: the short form, or with ?view=full the Job with its spec
+                anyOf:
+                  - $ref: '#/components/schemas/JobSummary'
+                  - $ref: '#/components/schemas/Job'
         '304': {description: Not modified since the ETag given in If-None-Match.}
+        '400': {$ref: '#/components/responses/BadRequest'}
         '404': {$ref: '#/components/responses/NotFound'}
         '503': {$ref: '#/components/responses/Unavailable'}
         '401': {$ref: '#/components/responses/Unauthorized'}
@@ -192,10 +201,10 @@ paths:
       security: [{}, {bearer: []}]
       responses:
         '202':
-          description: Cancelled (queued job) or cancel requested (running job).
+          description: Cancelled (queued job) or cancel requested (running job); the short form.
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Job'}
+              schema: {$ref: '#/components/schemas/JobSummary'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/Conflict'}
@@ -341,8 +350,11 @@ paths:
         `qcar eval` or a job). With evaluation "spectral" a point counts its road's lines
         instead of time steps, and no road is synthesised. Past a cap: 400. With `taylor` the
         answer carries the first-order importance factors, with `mc` the Monte Carlo ones
-        (`monte_carlo.importance`).
+        (`monte_carlo.importance`). The conventions notes come only with `?view=full`
+        (`qcar eval` always prints them).
       security: [{}, {bearer: []}]
+      parameters:
+        - $ref: '#/components/parameters/View'
       requestBody:
         required: true
         content:
@@ -509,6 +521,15 @@ components:
       name: If-None-Match
       in: header
       schema: {type: string}
+    View:
+      name: view
+      in: query
+      required: false
+      description: |
+        `full` adds what a poll does not need: the job's normalised spec with its
+        `conventions` (a job resource), the conventions notes (an evaluation). Any other
+        value: 400 naming `/view`.
+      schema: {type: string, enum: [full]}
   responses:
     BadRequest:
       description: A malformed request, or a document that breaks the schema (then `errors` lists every problem found, each with its JSON pointer).
@@ -648,7 +669,7 @@ components:
     JobSummary:
       type: object
       required: [id, name, status, progress, created_at, started_at, finished_at, updated_at,
-                 attempts, cancel_requested, run_seconds, error, warnings, links]
+                 attempts, cancel_requested, run_seconds, error, warnings, outcome, links]
       properties:
         id: {type: string, pattern: '^[0-9a-f]{32}$'}
         name: {type: string}
@@ -682,6 +703,20 @@ components:
             document when it writes the result and stored with it in the same transaction, so
             that the job resource and the job list never read result documents. null while the
             job has not succeeded (and for results stored before the count existed).
+        outcome:
+          oneOf:
+            - type: 'null'
+            - type: object
+              required: [p_fail_a, aw_mean_a, aw_mean_b]
+              additionalProperties: false
+              properties:
+                p_fail_a: {type: number, minimum: 0, maximum: 1, description: "Monte Carlo failure probability of the robust design A (the result's designs.robust.monte_carlo.p_fail)"}
+                aw_mean_a: {type: number, description: 'Monte Carlo mean weighted RMS seat acceleration of A, m/s²'}
+                aw_mean_b: {type: number, description: 'the same for the deterministic design B, m/s²'}
+          description: |
+            What the job list shows of a succeeded suspension job's result, the result's own
+            numbers, stored with it like `warnings`. null for other jobs (benchmarks, not
+            succeeded, results stored before the outcome existed).
         links:
           type: object
           required: [self, result, cancel]

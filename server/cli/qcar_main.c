@@ -270,7 +270,7 @@ static int cmd_eval(int argc, char **argv)
         qc_evalreq_clear(&er);
         return 2;
     }
-    json_t *doc = qc_eval_to_json(&er.job, &res, er.taylor, er.mc);
+    json_t *doc = qc_eval_to_json(&er.job, &res, er.taylor, er.mc, 1);
     if (doc && er.series && qc_eval_add_series(doc, &er, &err) != QC_OK) {
         fprintf(stderr, "qcar: %s\n", err.message);
         json_decref(doc);

@@ -291,6 +291,17 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     json_object_set_new(j, "warnings",
                         r->status == QCD_SUCCEEDED && r->warnings >= 0 ? json_integer(r->warnings)
                                                                        : json_null());
+    /* The outcome, stored with the result likewise (migration 008): what
+     * the job list shows of a succeeded suspension job. */
+    if (r->status == QCD_SUCCEEDED && r->has_outcome) {
+        json_t *o = json_object();
+        json_object_set_new(o, "p_fail_a", qcd_json_real(r->p_fail_a));
+        json_object_set_new(o, "aw_mean_a", qcd_json_real(r->aw_mean_a));
+        json_object_set_new(o, "aw_mean_b", qcd_json_real(r->aw_mean_b));
+        json_object_set_new(j, "outcome", o);
+    } else {
+        json_object_set_new(j, "outcome", json_null());
+    }
     if (with_spec) {
         json_t *spec = r->spec ? json_loads(r->spec, 0, NULL) : NULL;
         json_object_set_new(j, "spec", spec ? spec : json_null());
@@ -305,6 +316,25 @@ static json_t *job_json(const qcd_job_row *r, int with_spec)
     json_object_set_new(links, "cancel", json_string(buf));
     json_object_set_new(j, "links", links);
     return j;
+}
+
+/* ?view=full on a job resource or an evaluation: the spec with its
+ * conventions (job), the conventions notes (evaluate). Polls stay a few
+ * hundred bytes without it. Returns 1 (full), 0 (absent) or -1 after
+ * queueing a 400 answer in *ret for any other value. */
+static void add_error(json_t *errors, const char *path, const char *message);
+
+static int view_full(qcd_request *rq, enum MHD_Result *ret)
+{
+    const char *v = qcd_http_query(rq, "view");
+    if (!v)
+        return 0;
+    if (strcmp(v, "full") == 0)
+        return 1;
+    json_t *errors = json_array();
+    add_error(errors, "/view", "view must be 'full' (or absent for the short form)");
+    *ret = qcd_http_problem(rq, 400, "bad-query", NULL, "invalid query parameters", errors, NULL);
+    return -1;
 }
 
 /* Does an If-None-Match header match etag ("..." with quotes)? */
@@ -662,14 +692,19 @@ static enum MHD_Result get_job(qcd_api *api, qcd_request *rq, const char *id)
     qcd_store *s = thread_store(api);
     if (!s)
         return no_store(rq);
+    enum MHD_Result bad;
+    int full = view_full(rq, &bad);
+    if (full < 0)
+        return bad;
     qcd_job_row row;
-    int rc = qcd_store_get(s, id, 1, &row);
+    int rc = qcd_store_get(s, id, full, &row);
     if (rc == QCD_NOTFOUND)
         return not_found_job(rq, id);
     if (rc != QCD_OK)
         return store_problem(rq, rc, s);
+    /* One ETag per representation: the short and the full form differ. */
     char etag[48];
-    snprintf(etag, sizeof etag, "\"v%" PRId64 "\"", row.row_version);
+    snprintf(etag, sizeof etag, "\"v%" PRId64 "%s\"", row.row_version, full ? "-full" : "");
     int terminal = qcd_status_terminal(row.status);
     const char *h[] = {
         "ETag", etag, "Cache-Control", "no-cache", terminal ? NULL : "Retry-After", "1", ARRAY_END};
@@ -677,7 +712,7 @@ static enum MHD_Result get_job(qcd_api *api, qcd_request *rq, const char *id)
         qcd_job_row_clear(&row);
         return qcd_http_send(rq, 304, NULL, NULL, 0, h);
     }
-    json_t *j = job_json(&row, 1);
+    json_t *j = job_json(&row, full);
     qcd_job_row_clear(&row);
     return qcd_http_send_json(rq, 200, j, h);
 }
@@ -704,10 +739,10 @@ static enum MHD_Result cancel_job(qcd_api *api, qcd_request *rq, const char *id)
         qcd_metrics_job_finished(QCD_CANCELLED, 0);
     qcd_log(QCD_LOG_INFO, "job %s: cancel requested (it was %s)", id, qcd_status_name(was));
     qcd_job_row row;
-    rc = qcd_store_get(s, id, 1, &row);
+    rc = qcd_store_get(s, id, 0, &row);
     if (rc != QCD_OK)
         return store_problem(rq, rc, s);
-    json_t *j = job_json(&row, 1);
+    json_t *j = job_json(&row, 0);
     qcd_job_row_clear(&row);
     char loc[64];
     snprintf(loc, sizeof loc, "/api/v1/jobs/%s", id);
@@ -861,6 +896,9 @@ static enum MHD_Result get_result(qcd_api *api, qcd_request *rq, const char *id,
 static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
 {
     enum MHD_Result ret;
+    int full = view_full(rq, &ret);
+    if (full < 0)
+        return ret;
     json_t *doc = parse_body(rq, &ret);
     if (!doc)
         return ret;
@@ -901,7 +939,7 @@ static enum MHD_Result evaluate(qcd_api *api, qcd_request *rq)
         return qcd_http_problem(rq, 400, "evaluate-failed", "The design could not be evaluated",
                                 err.message[0] ? err.message : qc_strerror(rc), e, NULL);
     }
-    json_t *out = qc_eval_to_json(&req.job, &d, req.taylor, req.mc);
+    json_t *out = qc_eval_to_json(&req.job, &d, req.taylor, req.mc, full);
     if (out && req.series && qc_eval_add_series(out, &req, &err) != QC_OK) {
         json_decref(out);
         qc_evalreq_clear(&req);

@@ -147,15 +147,36 @@ static void lost_lease(const char *id)
  * RESULT_RELEASED. */
 #define RESULT_RELEASED 100 /* store_result: not stored, released for the next start */
 
+/* The summary of a result document (qcd_result_summary): its warning count,
+ * and for a suspension result with Monte Carlo on A and B, Pf(A) and the
+ * mean a_w of A and B, read from the document the API serves so that the
+ * job list cannot disagree with the result. */
+static void summarize(const json_t *doc, qcd_result_summary *sum)
+{
+    memset(sum, 0, sizeof *sum);
+    sum->warnings = (int)json_array_size(json_object_get(doc, "warnings"));
+    const json_t *d = json_object_get(doc, "designs");
+    const json_t *a = json_object_get(json_object_get(d, "robust"), "monte_carlo");
+    const json_t *b = json_object_get(json_object_get(d, "deterministic"), "monte_carlo");
+    const json_t *pf = json_object_get(a, "p_fail"), *ma = json_object_get(a, "aw_mean");
+    const json_t *mb = json_object_get(b, "aw_mean");
+    if (json_is_number(pf) && json_is_number(ma) && json_is_number(mb)) {
+        sum->has_outcome = 1;
+        sum->p_fail_a = json_number_value(pf);
+        sum->aw_mean_a = json_number_value(ma);
+        sum->aw_mean_b = json_number_value(mb);
+    }
+}
+
 static int store_result(slot *s, qcd_store *st, const qcd_claim *c, qc_pipeline *p,
                         const qcd_progress *qp, double run, const char *body, size_t len,
-                        const char *etag, int nwarn)
+                        const char *etag, const qcd_result_summary *sum)
 {
     double delay = 0.5;
     for (int attempt = 1;; attempt++) {
         int rc;
         RETRY_BUSY(rc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), qp, run, body, len, etag,
-                                        nwarn));
+                                        sum));
         if (rc == QCD_OK || rc == QCD_LOST || rc == QCD_EGONE || atomic_load(&s->lost))
             return atomic_load(&s->lost) && rc != QCD_OK ? QCD_LOST : rc;
         if (atomic_load(&s->w->stop)) {
@@ -289,9 +310,12 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
                             qc_pool_threads(w->cfg.pool)};
             json_t *doc = res ? qc_result_to_json(&job, res, &cost) : NULL;
             char *body = doc ? qcd_json_dump(doc) : NULL;
-            /* The job resource shows how many warnings the result carries:
-             * counted here, from the document itself, and stored with it. */
-            int nwarn = (int)json_array_size(json_object_get(doc, "warnings"));
+            /* The job resource shows how many warnings the result carries
+             * and its outcome: taken here, from the document itself, and
+             * stored with it. */
+            qcd_result_summary sum;
+            summarize(doc, &sum);
+            int nwarn = sum.warnings;
             json_decref(doc);
             if (!body) {
                 RETRY_BUSY(wrc, qcd_store_fail(st, c->id, c->token, qcd_now_ms(), QC_ENOMEM,
@@ -302,7 +326,7 @@ static void run_job(slot *s, qcd_store *st, const qcd_claim *c)
             size_t len = strlen(body);
             char etag[64];
             snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", qc_hash64(body, len));
-            int frc = store_result(s, st, c, p, &qp, run, body, len, etag, nwarn);
+            int frc = store_result(s, st, c, p, &qp, run, body, len, etag, &sum);
             free(body);
             if (frc == QCD_LOST) {
                 lost_lease(c->id);

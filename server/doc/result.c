@@ -403,7 +403,8 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
     return jb_take(&b);
 }
 
-json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc)
+json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc,
+                        int conventions)
 {
     jb b = jb_new();
     jb_set(&b, "design", design_json(d->design));
@@ -421,7 +422,8 @@ json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor
         jb_set(&b, "response", response_json(job, d->design));
         jb_set(&b, "modes", modes_json(job, d->design));
     }
-    jb_set(&b, "conventions", qc_jobspec_conventions(job));
+    if (conventions)
+        jb_set(&b, "conventions", qc_jobspec_conventions(job));
     return jb_take(&b);
 }
 

@@ -28,9 +28,11 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
 /* One design's deterministic, Taylor and Monte Carlo numbers, as `qcar eval`
  * and POST /api/v1/evaluate print them (result.schema.json #/$defs/eval):
  * "taylor" and "importance" only when taylor != 0, "monte_carlo" (with its
- * importance) only when mc > 0. New
- * reference, NULL when out of memory. */
-json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc);
+ * importance) only when mc > 0, "conventions" only when conventions != 0
+ * (the CLI always; the API with ?view=full). New reference, NULL when out
+ * of memory. */
+json_t *qc_eval_to_json(const qc_job *job, const qc_design_result *d, int taylor, long mc,
+                        int conventions);
 
 /* The "series" object of an eval document (series.h): {dt, t, road, aw_wk,
  * seat, ws, tyre_force, aw, ws_max, road_psd: {n, gd, class_lower,

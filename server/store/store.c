@@ -174,9 +174,10 @@ int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, in
 
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag, int warnings)
+                     const char *etag, const qcd_result_summary *sum)
 {
-    return s->m->finish(s, id, token, now, p, run_seconds, body, len, etag, warnings);
+    static const qcd_result_summary none = {0};
+    return s->m->finish(s, id, token, now, p, run_seconds, body, len, etag, sum ? sum : &none);
 }
 
 int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,

@@ -157,6 +157,8 @@ typedef struct qcd_job_row {
     char *instance; /* instance (--instance) of the latest claim, NULL = never claimed */
     int warnings;   /* warnings in the result of a succeeded job; -1 = none stored (not
                        succeeded, or succeeded before migration 003) */
+    int has_outcome; /* the outcome below was stored with the result (migration 008) */
+    double p_fail_a, aw_mean_a, aw_mean_b; /* Monte Carlo Pf(A), mean a_w of A and B */
 } qcd_job_row;
 
 void qcd_job_row_clear(qcd_job_row *r);
@@ -233,13 +235,20 @@ int qcd_store_heartbeat(qcd_store *s, const char *id, int64_t token, int64_t now
 int qcd_store_renew(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                     int *cancel);
 
+/* What the job resource and the job list show of a result without reading
+ * it, taken from the document by the caller that built it (the worker). */
+typedef struct qcd_result_summary {
+    int warnings;    /* the length of the document's "warnings" list */
+    int has_outcome; /* a suspension result with Monte Carlo for A and B */
+    double p_fail_a, aw_mean_a, aw_mean_b;
+} qcd_result_summary;
+
 /* running -> succeeded with its result document (body, copied), ETag and
- * the number of warnings the document carries (its "warnings" list, counted
- * by the caller, which built it); the checkpoint is dropped. Fenced by
- * token. */
+ * its summary (sum: NULL = no warnings, no outcome); the checkpoint is
+ * dropped. Fenced by token. */
 int qcd_store_finish(qcd_store *s, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag, int warnings);
+                     const char *etag, const qcd_result_summary *sum);
 
 /* running -> failed with an error code and message. Fenced. */
 int qcd_store_fail(qcd_store *s, const char *id, int64_t token, int64_t now, int code,

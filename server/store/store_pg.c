@@ -491,7 +491,8 @@ static int pg_check(qcd_store *b, int write, int64_t now)
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance, warnings"
+    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "      \
+    "outcome_aw_mean_b"
 
 static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
 {
@@ -516,9 +517,13 @@ static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)
     o->row_version = i64(r, i, 16);
     o->instance = dup_val(r, i, 17);
     o->warnings = PQgetisnull(r, i, 18) ? -1 : (int)i64(r, i, 18);
+    o->has_outcome = !PQgetisnull(r, i, 19);
+    o->p_fail_a = dbl(r, i, 19);
+    o->aw_mean_a = dbl(r, i, 20);
+    o->aw_mean_b = dbl(r, i, 21);
     o->has_result = o->status == QCD_SUCCEEDED;
     if (!o->name ||
-        (with_text && (!(o->request = dup_val(r, i, 19)) || !(o->spec = dup_val(r, i, 20))))) {
+        (with_text && (!(o->request = dup_val(r, i, 22)) || !(o->spec = dup_val(r, i, 23))))) {
         qcd_job_row_clear(o);
         return QCD_ENOMEM;
     }
@@ -954,7 +959,7 @@ static int drop_checkpoint(pg_store *p, const char *id)
 
 static int pg_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
                      const qcd_progress *pr, double run_seconds, const void *body, size_t len,
-                     const char *etag, int warnings)
+                     const char *etag, const qcd_result_summary *sum)
 {
     pg_store *p = PG(b);
     (void)now; /* the database clock */
@@ -966,12 +971,22 @@ static int pg_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
     p_i64(&q, token);
     p_progress(&q, pr);
     p_dbl(&q, run_seconds);
-    p_i64(&q, warnings);
+    p_i64(&q, sum->warnings);
+    p_text(&q, NULL);
+    p_text(&q, NULL);
+    p_text(&q, NULL);
+    if (sum->has_outcome) {
+        q.n -= 3;
+        p_dbl(&q, sum->p_fail_a);
+        p_dbl(&q, sum->aw_mean_a);
+        p_dbl(&q, sum->aw_mean_b);
+    }
     rc = fenced(p,
                 "UPDATE jobs SET status = 'succeeded', finished_at = qcd_now_ms(), "
                 "updated_at = qcd_now_ms(), phase = $3, fraction = $4, simulations = $5, "
                 "budget = $6, run_seconds = $7, lease_owner = NULL, lease_token = NULL, "
-                "lease_until = NULL, row_version = row_version + 1, warnings = $8 "
+                "lease_until = NULL, row_version = row_version + 1, warnings = $8, "
+                "outcome_p_fail_a = $9, outcome_aw_mean_a = $10, outcome_aw_mean_b = $11 "
                 "WHERE id = $1 AND lease_token = $2 AND status = 'running'",
                 &q, NULL);
     if (rc == QCD_OK) {

@@ -88,7 +88,8 @@ enum {
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance, warnings"
+    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "      \
+    "outcome_aw_mean_b"
 
 static const char *const sql_text[ST_N] = {
     [ST_BEGIN] = "BEGIN IMMEDIATE",
@@ -135,7 +136,8 @@ static const char *const sql_text[ST_N] = {
     [ST_FINISH] = "UPDATE jobs SET status = 'succeeded', finished_at = ?3, updated_at = ?3, "
                   "phase = ?4, fraction = ?5, simulations = ?6, budget = ?7, run_seconds = ?8, "
                   "lease_owner = NULL, lease_token = NULL, lease_until = NULL, "
-                  "row_version = row_version + 1, warnings = ?9 "
+                  "row_version = row_version + 1, warnings = ?9, outcome_p_fail_a = ?10, "
+                  "outcome_aw_mean_a = ?11, outcome_aw_mean_b = ?12 "
                   "WHERE id = ?1 AND lease_token = ?2 AND status = 'running'",
     [ST_RESULT_PUT] = "INSERT INTO results (job_id, body, etag, created_at) "
                       "VALUES (?1, ?2, ?3, ?4)",
@@ -598,7 +600,7 @@ static char *dup_col(sqlite3_stmt *q, int col)
     return d;
 }
 
-/* Fill r from the ROW_COLS columns (and request, spec at 18, 19 if with_text). */
+/* Fill r from the ROW_COLS columns (and request, spec at 22, 23 if with_text). */
 static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
 {
     memset(r, 0, sizeof *r);
@@ -625,10 +627,14 @@ static int read_row(sqlite3_stmt *q, qcd_job_row *r, int with_text)
     r->row_version = sqlite3_column_int64(q, 16);
     r->instance = dup_col(q, 17);
     r->warnings = sqlite3_column_type(q, 18) == SQLITE_NULL ? -1 : sqlite3_column_int(q, 18);
+    r->has_outcome = sqlite3_column_type(q, 19) != SQLITE_NULL;
+    r->p_fail_a = sqlite3_column_double(q, 19);
+    r->aw_mean_a = sqlite3_column_double(q, 20);
+    r->aw_mean_b = sqlite3_column_double(q, 21);
     r->has_result = r->status == QCD_SUCCEEDED;
     if (with_text) {
-        r->request = dup_col(q, 19);
-        r->spec = dup_col(q, 20);
+        r->request = dup_col(q, 22);
+        r->spec = dup_col(q, 23);
         if (!r->request || !r->spec)
             goto nomem;
     }
@@ -1032,7 +1038,7 @@ static int close_job(sq_store *s, const char *id, int64_t now, const char *kind,
 
 static int sq_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
                      const qcd_progress *p, double run_seconds, const void *body, size_t len,
-                     const char *etag, int warnings)
+                     const char *etag, const qcd_result_summary *sum)
 {
     sq_store *s = SQ(b);
     int rc = begin(s);
@@ -1046,7 +1052,14 @@ static int sq_finish(qcd_store *b, const char *id, int64_t token, int64_t now,
     sqlite3_bind_int64(q, 3, now);
     bind_progress(q, 4, p);
     sqlite3_bind_double(q, 8, run_seconds);
-    sqlite3_bind_int(q, 9, warnings);
+    sqlite3_bind_int(q, 9, sum->warnings);
+    for (int i = 0; i < 3; i++) {
+        double v = i == 0 ? sum->p_fail_a : i == 1 ? sum->aw_mean_a : sum->aw_mean_b;
+        if (sum->has_outcome)
+            sqlite3_bind_double(q, 10 + i, v);
+        else
+            sqlite3_bind_null(q, 10 + i);
+    }
     rc = fenced(s, q);
     if (rc == QCD_OK) {
         q = stmt(s, ST_RESULT_PUT);

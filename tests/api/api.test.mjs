@@ -115,7 +115,7 @@ describe('qcard', () => {
       const r = await c.get('/api/v1/health');
       assert.equal(r.status, 200);
       assert.equal(r.body.database, 'ok');
-      assert.equal(r.body.schema_version, 7);
+      assert.equal(r.body.schema_version, 8);
       assert.equal(r.body.workers, 1);
       assert.equal(r.body.threads, 2);
     });
@@ -137,6 +137,26 @@ describe('qcard', () => {
       assert.ok(Date.parse(done.started_at) >= Date.parse(done.created_at));
       assert.ok(Date.parse(done.finished_at) >= Date.parse(done.started_at));
       assert.equal(done.attempts, 1);
+    });
+    it('the job resource is short; ?view=full adds the spec with its conventions, under its own ETag', async () => {
+      const r = await c.get(`/api/v1/jobs/${job.id}`);
+      assert.equal(r.status, 200);
+      assert.equal(r.body.spec, undefined, 'no spec on a poll');
+      assert.equal(r.body.outcome, null, 'a benchmark job has no suspension outcome');
+      assert.ok(r.text.length < 1000, `a poll is ${r.text.length} bytes`);
+      const f = await c.get(`/api/v1/jobs/${job.id}?view=full`);
+      assert.equal(f.status, 200);
+      assert.deepEqual(f.body.spec, job.spec, 'the same spec as the submission answered');
+      const { spec, ...rest } = f.body;
+      assert.deepEqual(rest, r.body);
+      assert.notEqual(f.headers.get('etag'), r.headers.get('etag'), 'one ETag per representation');
+      const again = await c.get(`/api/v1/jobs/${job.id}?view=full`, { headers: { 'if-none-match': f.headers.get('etag') } });
+      assert.equal(again.status, 304);
+      const short = await c.get(`/api/v1/jobs/${job.id}`, { headers: { 'if-none-match': f.headers.get('etag') } });
+      assert.equal(short.status, 200, 'the full form\'s ETag does not validate the short form');
+      const bad = await c.get(`/api/v1/jobs/${job.id}?view=spec`);
+      assert.equal(bad.status, 400);
+      assert.ok(bad.body.errors.some((e) => e.path === '/view'), bad.text);
     });
     it('the result validates, carries an ETag and answers 304', async () => {
       const r = await c.get(`/api/v1/jobs/${job.id}/result`);
@@ -244,7 +264,7 @@ describe('qcard', () => {
     it('verification and fresh roads: the verify phase, its block, the fresh-road interval', async () => {
       const job = { ...SMALL, robust: { ...SMALL.robust, verify: { candidates: 2, samples: 300 } },
         monte_carlo: { samples: 300, roads: 'fresh', road_pool: 16 } };
-      const done = await runToEnd(c, job);
+      const done = (await c.get(`/api/v1/jobs/${(await runToEnd(c, job)).id}?view=full`)).body;
       assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
       assert.deepEqual(done.spec.robust.verify, { candidates: 2, samples: 300, rounds: 1 });
       assert.equal(done.spec.monte_carlo.roads, 'fresh');
@@ -253,6 +273,14 @@ describe('qcard', () => {
       assert.equal(r.verification.candidates.length > 0, true);
       assert.equal(r.verification.roads, 'fresh');
       assert.ok(r.designs.robust.monte_carlo.p_fail_ci_roads, 'fresh roads: the cluster interval');
+      // The outcome the job list shows is the result's own numbers, exactly.
+      assert.deepEqual(done.outcome, {
+        p_fail_a: r.designs.robust.monte_carlo.p_fail,
+        aw_mean_a: r.designs.robust.monte_carlo.aw_mean,
+        aw_mean_b: r.designs.deterministic.monte_carlo.aw_mean,
+      });
+      const list = (await c.get('/api/v1/jobs?limit=20')).body;
+      assert.deepEqual(list.items.find((x) => x.id === done.id).outcome, done.outcome, 'the list carries it too');
       const s = (await c.get(`/api/v1/jobs/${done.id}/statistics`)).body;
       assert.deepEqual(s.verification, r.verification);
     });
@@ -478,10 +506,24 @@ describe('qcard', () => {
       const r = await c.post('/api/v1/evaluate', { json: {} });
       assert.equal(r.status, 200, r.text);
     });
+    it('the conventions notes only with ?view=full; another view is a 400 naming it', async () => {
+      const req = { json: { job: { road: { duration: 0.5 } }, taylor: false } };
+      const short = await c.post('/api/v1/evaluate', req);
+      assert.equal(short.status, 200, short.text);
+      assert.equal(short.body.conventions, undefined);
+      const full = await c.post('/api/v1/evaluate?view=full', req);
+      assert.equal(full.status, 200, full.text);
+      assert.ok(full.body.conventions && full.body.conventions.amplitude, Object.keys(full.body.conventions || {}).join());
+      const { conventions, ...rest } = full.body;
+      assert.deepEqual(rest, short.body, 'the same evaluation apart from the notes');
+      const bad = await c.post('/api/v1/evaluate?view=all', req);
+      assert.equal(bad.status, 400, bad.text);
+      assert.ok(bad.body.errors.some((e) => e.path === '/view' && /full/.test(e.message)), bad.text);
+    });
     it('answers the same bytes as `qcar eval` for the same request (one request parser)', async () => {
       const job = { road: { duration: 1, seed: 3 }, ws_crit: 0.29 };
       const design = { css: 2100, ks1: 27000 };
-      const r = await c.post('/api/v1/evaluate', { json: { job, design, taylor: true, mc: 300 } });
+      const r = await c.post('/api/v1/evaluate?view=full', { json: { job, design, taylor: true, mc: 300 } });
       assert.equal(r.status, 200, r.text);
       const qcar = path.join(path.dirname(QCARD), 'qcar');
       const out = execFileSync(qcar, ['eval', '-', '--design', 'css=2100,ks1=27000', '--taylor', '--mc', '300'],
@@ -502,7 +544,7 @@ describe('qcard', () => {
       assert.ok(s.road_psd.gd.every((g, i) => s.road_psd.class_lower[i] < g && g < s.road_psd.class_upper[i]), 'class C inside its band');
       const qcar = path.join(path.dirname(QCARD), 'qcar');
       const out = execFileSync(qcar, ['eval', '-', '--series'], { input: JSON.stringify(job), maxBuffer: 1 << 26 }).toString();
-      assert.equal(out, (await c.post('/api/v1/evaluate', { json: { job, taylor: false, series: true } })).text, 'same bytes as qcar eval --series');
+      assert.equal(out, (await c.post('/api/v1/evaluate?view=full', { json: { job, taylor: false, series: true } })).text, 'same bytes as qcar eval --series');
       const bad = await c.post('/api/v1/evaluate', { json: { series: 'yes' } });
       assert.equal(bad.status, 400);
       assert.ok(bad.body.errors.some((e) => e.path === '/series'));

@@ -175,7 +175,7 @@ describe('crash safety: SIGKILL at random moments and inside commits', () => {
     for (const r of rows) {
       const res = await fetch(`${d.base}/api/v1/jobs/${r.id}/result`);
       results[r.id] = { status: res.status, text: await res.text() };
-      const spec = await (await fetch(`${d.base}/api/v1/jobs/${r.id}`)).json();
+      const spec = await (await fetch(`${d.base}/api/v1/jobs/${r.id}?view=full`)).json();
       results[r.id].spec = spec.spec;
     }
     d.proc.kill('SIGTERM');

@@ -526,7 +526,7 @@ static void test_eval(ms_ctx *ms, json_t *rs)
     json_t *eval = json_object_get(json_object_get(rs, "$defs"), "eval");
     const qc_design_result *d = &f.r.designs[QC_DESIGN_REFERENCE];
 
-    json_t *v = qc_eval_to_json(&job, d, 1, 1000);
+    json_t *v = qc_eval_to_json(&job, d, 1, 1000, 1);
     check(KEYS(v, "design", "aw", "ws_max", "taylor", "importance", "monte_carlo", "conventions"),
           "eval keys with taylor and mc");
     check(json_object_get(json_object_get(v, "monte_carlo"), "importance") != NULL,
@@ -540,25 +540,25 @@ static void test_eval(ms_ctx *ms, json_t *rs)
     check(ms_validate(ms, rs, eval, v), "eval fits #/$defs/eval %s", ms->where);
     json_decref(v);
 
-    v = qc_eval_to_json(&job, d, 0, 0);
+    v = qc_eval_to_json(&job, d, 0, 0, 1);
     check(KEYS(v, "design", "aw", "ws_max", "conventions"), "eval without taylor and mc");
     check(ms_validate(ms, rs, eval, v), "plain eval fits #/$defs/eval %s", ms->where);
     json_decref(v);
 
-    v = qc_eval_to_json(&job, d, 1, 0);
+    v = qc_eval_to_json(&job, d, 1, 0, 1);
     check(KEYS(v, "design", "aw", "ws_max", "taylor", "importance", "conventions"),
           "eval with taylor only");
     check(ms_validate(ms, rs, eval, v), "eval with taylor fits #/$defs/eval %s", ms->where);
     json_decref(v);
-    v = qc_eval_to_json(&job, d, 0, 5);
+    v = qc_eval_to_json(&job, d, 0, 5, 1);
     check(KEYS(v, "design", "aw", "ws_max", "monte_carlo", "conventions"), "eval with mc only");
     json_decref(v);
 
     char *a, *b;
-    v = qc_eval_to_json(&job, d, 1, 1000);
+    v = qc_eval_to_json(&job, d, 1, 1000, 1);
     a = qcd_json_dump(v);
     json_decref(v);
-    v = qc_eval_to_json(&job, d, 1, 1000);
+    v = qc_eval_to_json(&job, d, 1, 1000, 1);
     b = qcd_json_dump(v);
     json_decref(v);
     check(a && b && strcmp(a, b) == 0, "eval: identical bytes twice");
@@ -613,7 +613,7 @@ static void test_extras(ms_ctx *ms, json_t *rs)
           "three modes sorted by f");
     json_decref(v);
 
-    v = qc_eval_to_json(&job, d, 1, 1000);
+    v = qc_eval_to_json(&job, d, 1, 1000, 1);
     check(KEYS(v, "design", "aw", "ws_max", "ws_max_std", "taylor", "importance", "monte_carlo",
                "response", "modes", "conventions"),
           "eval keys with every extra");
@@ -622,7 +622,7 @@ static void test_extras(ms_ctx *ms, json_t *rs)
 
     qc_job_defaults(&job);
     job.outputs.second_order = 1;
-    v = qc_eval_to_json(&job, d, 1, 0);
+    v = qc_eval_to_json(&job, d, 1, 0, 1);
     check(KEYS(json_object_get(v, "taylor"), "aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail",
                "aw_mean_2nd", "ws_mean_2nd"),
           "outputs.second_order alone adds the second-order means");

@@ -350,7 +350,7 @@ static void test_queue_protocol(void)
     bcheck(rc == QCD_OK && len == 6 && memcmp(data, "ckpt-2", 6) == 0,
            "checkpoint survives release");
     free(data);
-    bcheck(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"", 0) == QCD_LOST,
+    bcheck(qcd_store_finish(s, c.id, old, 7003000, &p2, 4.0, "{}", 2, "\"e\"", NULL) == QCD_LOST,
            "finish with the stale token -> LOST");
     char *body;
     char etag[64];
@@ -358,8 +358,10 @@ static void test_queue_protocol(void)
            "no result after a stale finish");
     qcd_progress pd = {"done", 1.0, 400, 400};
     const char doc[] = "{\"r\":1.0000000000000002,\"s\":\"\xc3\xa9\"}";
-    bcheck(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, doc, strlen(doc), "\"abc\"", 3) ==
-               QCD_OK,
+    /* p_fail_a 0.1 + 0.2 (not 0.3): stored as the double it is. */
+    const qcd_result_summary sum = {3, 1, 0.1 + 0.2, 0.4, 0.5};
+    bcheck(qcd_store_finish(s, c.id, c.token, 7004000, &pd, 4.0, doc, strlen(doc), "\"abc\"",
+                            &sum) == QCD_OK,
            "finish with the token");
     rc = qcd_store_result(s, c.id, &body, &len, etag);
     bcheck(rc == QCD_OK && len == strlen(doc) && strcmp(body, doc) == 0 &&
@@ -373,8 +375,10 @@ static void test_queue_protocol(void)
                strcmp(r.instance, "inst-c") == 0 && time_is(r.finished_at, 7004000),
            "the instance of the last claim stays after the end");
     bcheck(r.warnings == 3, "the result's warning count is stored with it");
+    bcheck(r.has_outcome && r.p_fail_a == 0.1 + 0.2 && r.aw_mean_a == 0.4 && r.aw_mean_b == 0.5,
+           "the result's outcome is stored with it, exactly");
     qcd_job_row_clear(&r);
-    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", 0) == QCD_LOST,
+    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", NULL) == QCD_LOST,
            "second finish -> LOST");
     qcd_claim_clear(&c);
     bcheck(qcd_store_claim(s, "inst-a/w0", 7006000, 30000, &c) == QCD_EMPTY,
@@ -530,7 +534,7 @@ static void test_prune(void)
         }
         if (B.db_clock)
             nap(5); /* distinct finished_at on the database clock */
-        qcd_store_finish(s, c.id, c.token, 7100500 + i * 1000, NULL, 0.1, "{}", 2, "\"e\"", 0);
+        qcd_store_finish(s, c.id, c.token, 7100500 + i * 1000, NULL, 0.1, "{}", 2, "\"e\"", NULL);
         qcd_claim_clear(&c);
     }
     int n = -1;
@@ -540,6 +544,9 @@ static void test_prune(void)
     for (int i = 0; i < 6; i++) {
         int rc = qcd_store_get(s, ids[i], 0, &r);
         bcheck((i < 2) == (rc == QCD_NOTFOUND), "prune: job %d %s", i, i < 2 ? "gone" : "kept");
+        if (rc == QCD_OK)
+            bcheck(!r.has_outcome && (r.status != QCD_SUCCEEDED || r.warnings == 0),
+                   "a result finished without a summary has no outcome and no warnings");
         qcd_job_row_clear(&r);
     }
     bcheck(qcd_store_prune(s, 2, 500, &n) == QCD_OK && n == 0, "prune again: nothing (%d)", n);
@@ -665,7 +672,7 @@ static void *claimer(void *arg)
         for (int i = 0; i < NCLAIM; i++)
             if (strcmp(claim_ids[i], c.id) == 0)
                 __atomic_add_fetch(&claimed_by[i], 1, __ATOMIC_SEQ_CST);
-        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"", 0);
+        qcd_store_finish(s, c.id, c.token, qcd_now_ms(), NULL, 0, "{}", 2, "\"x\"", NULL);
         qcd_claim_clear(&c);
     }
     qcd_store_close(s);
