@@ -83,7 +83,7 @@ test('submit a small job through the form, see it finish in the list, read its v
   assert.ok(await item.locator('[data-action=delete]').isEnabled());
 
   // What the form sent: its fields (the defaults) with the advanced fields merged in.
-  const job = (await api(base, 'GET', `/api/v1/jobs/${id}`)).body;
+  const job = (await api(base, 'GET', `/api/v1/jobs/${id}?view=full`)).body;
   const s = job.spec;
   assert.equal(s.name, 'browser small job');
   assert.equal(s.problem, 'suspension');
@@ -316,6 +316,12 @@ test('a running job shows its phase and progress; cancel and delete from the pag
   assert.match(await row.getByTestId('job-percent').textContent(), /^\d+ %$/);
   assert.ok(await row.locator('[data-action=cancel]').isEnabled());
   assert.ok(await row.locator('[data-action=delete]').isDisabled(), 'a running job cannot be deleted');
+  // The view polls the light resource; the spec (?view=full) is read once.
+  const gets = [];
+  page.on('request', (r) => {
+    const u = new URL(r.url());
+    if (r.method() === 'GET' && u.pathname === `/api/v1/jobs/${id}`) gets.push(u.search);
+  });
   await row.getByTestId('job-link').click();
   await page.waitForSelector('[data-testid=job-view][data-status=running]', { timeout: 20000 });
   const panel = page.getByTestId('job-progress-panel');
@@ -324,6 +330,9 @@ test('a running job shows its phase and progress; cancel and delete from the pag
   assert.equal(await page.getAttribute('[data-testid=job-phase]', 'data-phase'), 'robust');
   assert.match(await page.getByTestId('job-phase').textContent(), /Running: robust optimisation/);
   assert.match(await page.getByTestId('job-progress-counts').textContent(), /^\d+\.\d % · [\d,]+ of [\d,]+ simulations$/);
+  // Why the bar may jump: the budget is an upper bound, phases can end early.
+  assert.match(await page.getByTestId('progress-note').textContent(), /upper bound.*stop/);
+  assert.match(await page.getAttribute('[data-testid=job-progress]', 'title'), /upper bound/);
   // The bar and the counts show the API's fraction (read before ours, so at most ours).
   const [fraction, valuenow] = await page.evaluate(() => [
     Number(document.querySelector('[data-testid=job-progress-counts]').dataset.fraction),
@@ -339,6 +348,8 @@ test('a running job shows its phase and progress; cancel and delete from the pag
   assert.match(await page.getByTestId('job-error').textContent(), /cancelled/);
   assert.ok(await panel.isHidden());
   assert.equal((await api(base, 'GET', `/api/v1/jobs/${id}`)).body.status, 'cancelled');
+  assert.equal(gets.filter((q) => q === '?view=full').length, 1, `one full read: ${gets}`);
+  assert.ok(gets.filter((q) => q === '').length >= 2, `polled light: ${gets}`);
 
   // Delete from the list: the first click arms, the second deletes.
   await page.click('nav.crumbs a');

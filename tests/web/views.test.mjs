@@ -42,8 +42,9 @@ before(async () => {
   await page.setViewportSize({ width: 1280, height: 800 });
   con = watchConsole(page);
   for (const [k, id] of Object.entries(ids)) {
-    const job = await waitJob(base, id);
-    assert.equal(job.status, 'succeeded');
+    assert.equal((await waitJob(base, id)).status, 'succeeded');
+    // The full resource: GET /jobs/{id} alone is the light one (no spec).
+    const job = (await api(base, 'GET', `/api/v1/jobs/${id}?view=full`)).body;
     jobs[k] = { id, job, result: (await api(base, 'GET', `/api/v1/jobs/${id}/result`)).body };
   }
 });
@@ -375,7 +376,7 @@ test('Clone opens the form filled with the job\'s settings; submitting makes the
   await page.getByTestId('submitted-link').waitFor();
   const newId = await page.getAttribute('[data-testid=submit-status]', 'data-job-id');
   assert.notEqual(newId, id);
-  const copy = (await api(base, 'GET', `/api/v1/jobs/${newId}`)).body;
+  const copy = (await api(base, 'GET', `/api/v1/jobs/${newId}?view=full`)).body;
   assert.deepEqual({ ...copy.spec, name: job.spec.name }, job.spec, 'the same normalised job, its name aside');
   assert.equal(await page.evaluate(() => location.hash), '#/', 'a reload does not fill the form again');
   await api(base, 'POST', `/api/v1/jobs/${newId}/cancel`);

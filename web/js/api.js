@@ -1,5 +1,11 @@
 // api.js - the page's only way to the daemon: fetch() on /api/v1, JSON in and
 // out, problem+json errors turned into ApiError (status, problem, errors).
+// GET /jobs/{id} is the light resource (status, progress, outcome; no spec):
+// what polling reads. getJobFull adds ?view=full for the normalised spec,
+// which the page reads once per view (settings, clone, the evaluations).
+// POST /evaluate runs one evaluation at a time on the server (503 while
+// another runs): the page sends its own one after the other, and retries a
+// 503 (another client's evaluation) after a short wait.
 
 const BASE = '/api/v1';
 const TOKEN_KEY = 'qcar.token';
@@ -56,6 +62,24 @@ async function request(method, path, body, { raw = false } = {}) {
 
 const enc = encodeURIComponent;
 
+// The page's evaluations, one at a time (the server's own rule).
+let evalChain = Promise.resolve();
+function queued(f) {
+  const p = evalChain.then(f, f);
+  evalChain = p.catch(() => {});
+  return p;
+}
+async function evaluateRetrying(req, tries = 4) {
+  for (let i = 1; ; i++) {
+    try {
+      return await request('POST', '/evaluate', req);
+    } catch (e) {
+      if (!(e instanceof ApiError && e.status === 503) || i >= tries) throw e;
+      await new Promise((r) => setTimeout(r, 250 * i));
+    }
+  }
+}
+
 export const api = {
   listJobs(params = {}) {
     const q = new URLSearchParams();
@@ -64,12 +88,13 @@ export const api = {
     return request('GET', '/jobs' + (qs ? `?${qs}` : ''));
   },
   getJob: (id) => request('GET', `/jobs/${enc(id)}`),
+  getJobFull: (id) => request('GET', `/jobs/${enc(id)}?view=full`),
   submit: (doc) => request('POST', '/jobs', doc),
   cancel: (id) => request('POST', `/jobs/${enc(id)}/cancel`),
   remove: (id) => request('DELETE', `/jobs/${enc(id)}`),
   result: (id) => request('GET', `/jobs/${enc(id)}/result`),
   resultText: (id) => request('GET', `/jobs/${enc(id)}/result`, undefined, { raw: true }),
-  evaluate: (req) => request('POST', '/evaluate', req),
+  evaluate: (req) => queued(() => evaluateRetrying(req)),
   jobSchema: () => request('GET', '/schema/job'),
   resultUrl: (id) => `${BASE}/jobs/${enc(id)}/result`,
 };

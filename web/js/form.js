@@ -229,7 +229,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
   });
   async function cloneFrom(id) {
     try {
-      const job = await api.getJob(id);
+      const job = await api.getJobFull(id);
       if (!job.spec) throw new Error('the job carries no spec');
       fill(formValues(job.spec, cfg.defaults));
       const rest = specRest(job.spec, cfg.schema);

@@ -53,7 +53,7 @@ const SECTIONS = [
 ];
 
 export function renderJob(main, id) {
-  const st = { stopped: false, timer: null, plots: new Map(), urls: [], result: null, job: null, shownSpec: false, plotlyAsked: null };
+  const st = { stopped: false, timer: null, plots: new Map(), urls: [], result: null, job: null, spec: null, shownSpec: false, plotlyAsked: null };
   const mq = window.matchMedia(NARROW);
 
   const title = h('h2', { class: 'job-title', 'data-testid': 'job-name' }, 'Job ', h('code', { title: id }, `#${shortId(id)}`));
@@ -62,7 +62,14 @@ export function renderJob(main, id) {
   const phase = h('div', { class: 'phase', 'data-testid': 'job-phase' });
   const bar = progressBar({ status: 'queued', progress: { fraction: 0 } }, 'job-progress');
   const counts = h('div', { class: 'progress-counts', 'data-testid': 'job-progress-counts' });
-  const progressPanel = h('div', { class: 'progress-panel', 'data-testid': 'job-progress-panel', hidden: true }, phase, bar, counts);
+  // The fraction is simulations over the budget, and the budget is an upper
+  // bound: a phase that stops early (the deterministic PSO on its tolerance)
+  // leaves the rest of its share unspent, and the bar jumps to the next phase.
+  const budgetNote = 'The budget is an upper bound: each phase may stop before it has spent its share ' +
+    '(the deterministic PSO stops once it meets its tolerance), so the bar can jump ahead when a phase ends early.';
+  bar.title = budgetNote;
+  const progressNote = h('p', { class: 'progress-note', 'data-testid': 'progress-note' }, budgetNote);
+  const progressPanel = h('div', { class: 'progress-panel', 'data-testid': 'job-progress-panel', hidden: true }, phase, bar, counts, progressNote);
   const errorPanel = h('div', { class: 'error-panel', 'data-testid': 'job-error', role: 'alert', hidden: true });
   const warnPanel = h('div', { class: 'warn-panel', 'data-testid': 'warnings', role: 'alert', hidden: true });
   const note = h('p', { class: 'list-status', role: 'status' });
@@ -139,7 +146,7 @@ export function renderJob(main, id) {
     const t = (iso) => (iso ? h('time', { datetime: iso, title: `${iso} (UTC)` }, localTime(iso)) : DASH);
     meta.replaceChildren(dl([
       ['id', h('code', { 'data-testid': 'job-id' }, job.id)],
-      ['problem', job.spec?.problem ?? DASH],
+      ['problem', st.spec?.problem ?? DASH],
       ['created', t(job.created_at)],
       ['started', t(job.started_at)],
       ['finished', t(job.finished_at)],
@@ -168,7 +175,7 @@ export function renderJob(main, id) {
     } else errorPanel.hidden = true;
     cancel.disabled = !live || job.cancel_requested;
     del.disabled = live;
-    if (job.spec) {
+    if (st.spec) {
       clone.href = `#/?clone=${job.id}`;
       clone.classList.remove('disabled');
       clone.removeAttribute('aria-disabled');
@@ -177,9 +184,9 @@ export function renderJob(main, id) {
       jsonLink.download = `qcar-${job.id}-result.json`;
       setResultLink(job.id);
     }
-    if (!st.shownSpec && !st.result && job.spec) {
+    if (!st.shownSpec && !st.result && st.spec) {
       st.shownSpec = true;
-      body.replaceChildren(settingsCard(job.spec, null, job));
+      body.replaceChildren(settingsCard(st.spec, null, job));
     }
   }
   // The result JSON: the API's address; with a token (--token-read) a plain
@@ -223,8 +230,10 @@ export function renderJob(main, id) {
     clearTimeout(st.timer);
     let next = 1000;
     try {
-      const job = await api.getJob(id);
+      // The light resource each time; the spec (?view=full) once.
+      const [job, full] = await Promise.all([api.getJob(id), st.spec ? null : api.getJobFull(id)]);
       if (st.stopped) return;
+      if (full?.spec) st.spec = full.spec;
       tokenBox.hidden = true;
       updateHead(job);
       note.textContent = '';
@@ -262,7 +271,7 @@ export function renderJob(main, id) {
 
   // ---- the result -------------------------------------------------------------
   function renderResult(job, result) {
-    const spec = result.job ?? job.spec;
+    const spec = result.job ?? st.spec;
     const csv = new Blob([paretoCsv(result)], { type: 'text/csv' });
     const url = URL.createObjectURL(csv);
     st.urls.push(url);
