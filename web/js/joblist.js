@@ -3,7 +3,7 @@
 // job's view, cancel and delete, and a selection of jobs to compare.
 import { api, needsToken, TERMINAL } from './api.js';
 import { h } from './dom.js';
-import { localTime, phaseLabel, shortId } from './format.js';
+import { DASH, duration, fixed, isNum, localTime, percent, phaseLabel, shortId } from './format.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 
 const STATUSES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
@@ -148,11 +148,23 @@ export function mountJobList(container, { onMessage, pageSize = PAGE } = {}) {
     const pct = h('span', { class: 'pct', 'data-testid': 'job-percent' });
     const cancel = h('button', { type: 'button', class: 'small secondary', 'data-action': 'cancel' }, 'Cancel');
     const del = h('button', { type: 'button', class: 'small danger', 'data-action': 'delete' }, 'Delete');
+    // The outcome of a succeeded suspension job (the resource's "outcome":
+    // Monte Carlo P_f of A, mean a_w of A and B), and the run time.
+    const cell = (testid, label, title) => {
+      const v = h('span', { class: 'val', 'data-testid': testid }, DASH);
+      return [h('div', { class: 'oc', title }, h('span', { class: 'lab' }, label), v), v];
+    };
+    const [pfBox, pfA] = cell('job-pf-a', ['P', h('sub', null, 'f'), '(A)'], 'failure probability of A, Monte Carlo (%)');
+    const [awABox, awA] = cell('job-aw-a', ['μ(a', h('sub', null, 'w'), ') A'], 'mean weighted RMS seat acceleration of A, Monte Carlo (m/s²)');
+    const [awBBox, awB] = cell('job-aw-b', ['μ(a', h('sub', null, 'w'), ') B'], 'mean weighted RMS seat acceleration of B, Monte Carlo (m/s²)');
+    const [runBox, runT] = cell('job-run-time', 'run time', 'compute time of the job');
+    const outcome = h('div', { class: 'job-outcome', 'data-testid': 'job-outcome' }, pfBox, awABox, awBBox, runBox);
     const el = h('article', { class: 'job', 'data-testid': 'job-row', 'data-id': job.id },
       h('div', { class: 'job-line' }, pick, h('span', { class: 'job-label' }, link, sid), badge,
         h('div', { class: 'job-actions' }, cancel, del)),
       h('div', { class: 'job-meta' }, created, ' · ', phase),
-      h('div', { class: 'job-progress-line' }, bar, pct));
+      h('div', { class: 'job-progress-line' }, bar, pct),
+      outcome);
     let current = job;
     let armed = null;
     pick.addEventListener('change', () => {
@@ -202,6 +214,12 @@ export function mountJobList(container, { onMessage, pageSize = PAGE } = {}) {
           : j.status === 'succeeded' ? `${j.progress.simulations.toLocaleString('en-US')} ${j.progress.simulations === 1 ? 'simulation' : 'simulations'}` : j.status;
       phase.title = phase.textContent;
       setProgress(bar, j);
+      const oc = j.outcome && typeof j.outcome === 'object' ? j.outcome : null;
+      pfA.textContent = oc && isNum(oc.p_fail_a) ? `${percent(oc.p_fail_a, 2)} %` : DASH;
+      awA.textContent = oc && isNum(oc.aw_mean_a) ? `${fixed(oc.aw_mean_a, 4)} m/s²` : DASH;
+      awB.textContent = oc && isNum(oc.aw_mean_b) ? `${fixed(oc.aw_mean_b, 4)} m/s²` : DASH;
+      runT.textContent = isNum(j.run_seconds) && (j.run_seconds > 0 || TERMINAL.has(j.status)) ? duration(j.run_seconds) : DASH;
+      outcome.dataset.outcome = oc ? 'yes' : 'no';
       pct.textContent = j.status === 'succeeded' ? '100 %' : `${((j.progress?.fraction ?? 0) * 100).toFixed(0)} %`;
       cancel.disabled = TERMINAL.has(j.status) || j.cancel_requested;
       del.disabled = !TERMINAL.has(j.status);

@@ -4,15 +4,26 @@
 // and the convergence, the front's designs in parallel coordinates, the Monte
 // Carlo histograms, the statistics table (the paper's Table 2), a panel that
 // evaluates one design against the job's settings, the settings and the cost.
+// A suspension job's view also shows how its designs behave (dynamics.js):
+// what the spread of a_w and ws comes from (importance-plot: each uncertain
+// variable's share of the variances, first order or Monte Carlo), the
+// frequency responses of the reference, A and B (frf-plot: seat acceleration
+// per metre of road, raw and W_k-weighted, and the working space, on log axes
+// with the road's input band) beside their modes (modes-table), the time
+// histories of a design on the job's road (time-plot: A first, a selector or a
+// click on the front for another) and the road itself (road-plot: profile,
+// and PSD against the ISO 8608 class band). Those come from POST
+// /api/v1/evaluate, requested when the view opens.
 // The result's warnings (an infeasible problem) show in the head.
 import { api, ApiError, getToken, needsToken, TERMINAL } from './api.js';
 import { h, dl } from './dom.js';
 import { DASH, duration, fixed, isNum, localTime, num, paretoCsv, percent, phaseLabel, shortId } from './format.js';
 import { progressBar, setProgress, statusBadge } from './joblist.js';
 import {
-  convergenceFigure, histogramFigure, paretoFigure, parcoordsFigure, plotConfig,
+  convergenceFigure, histogramFigure, NAMES, paretoFigure, parcoordsFigure, plotConfig,
 } from './plots.js';
 import { loadPlotly } from './plotly.js';
+import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 
 const NARROW = '(max-width: 700px)';
@@ -40,14 +51,17 @@ const labelNode = (label) => {
 // The sections of a succeeded job's view, in page order. Each takes the view's
 // context and returns grid items (or nothing when the result has no data for
 // it); plots are drawn through ctx.draw once the items are in the page.
-// Sections still to come - frf-plot, modes-table, time-plot, road-plot,
-// importance-plot - go here, each keyed on the result field that will carry
-// its data (none does yet: the server does not compute them).
+// The dynamics sections (importance, frf with modes, time with road) are in
+// dynamics.js; frf and time read their data from POST /api/v1/evaluate
+// (ctx.dyn), the importance from the result.
 const SECTIONS = [
   { id: 'front', build: frontSection },
   { id: 'parcoords', build: parcoordsSection },
   { id: 'histograms', build: histogramSections },
   { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? statsCard(ctx.D, ctx.spec) : null) },
+  { id: 'importance', build: importanceSection },
+  { id: 'frf', build: frfSections },
+  { id: 'time', build: timeSections },
   { id: 'evaluate', build: evaluateSection },
   { id: 'settings', build: (ctx) => settingsCard(ctx.spec, ctx.result, ctx.job) },
 ];
@@ -286,8 +300,9 @@ export function renderJob(main, id) {
       draw, drawWhenVisible, later: [], isStopped: () => st.stopped,
       // What the front plot shows besides the result: the brushed designs of
       // the parallel coordinates, an evaluated design.
-      front: { yMode: 'var', highlight: null, evaluated: null, el: null, redraw: () => {} },
+      front: { yMode: 'var', highlight: null, evaluated: null, el: null, redraw: () => {}, onPick: null },
     };
+    if (ctx.suspension && ctx.D) ctx.dyn = dynamicsContext(ctx);
     const items = [];
     for (const s of SECTIONS) {
       const out = s.build(ctx);
@@ -334,8 +349,16 @@ function frontSection(ctx) {
   const pPlot = h('div', { class: 'plot plot-main', 'data-testid': 'pareto-plot' });
   const F = ctx.front;
   F.el = pPlot;
+  // A click on a front point (or on A, B, the reference) shows its time histories.
+  const keyOf = Object.fromEntries(Object.entries(NAMES).map(([k, v]) => [v, k]));
+  const onDrawn = (gd) => gd.on('plotly_click', (ev) => {
+    const p = ev?.points?.[0];
+    if (!p || !F.onPick) return;
+    if (Number.isInteger(p.customdata)) F.onPick(p.customdata);
+    else if (keyOf[p.data?.name]) F.onPick(keyOf[p.data.name]);
+  });
   F.redraw = () => ctx.draw(pPlot, (narrow) => paretoFigure(result, { yMode: F.yMode, narrow, highlight: F.highlight, evaluated: F.evaluated }),
-    `qcar-${job.id}-pareto`);
+    `qcar-${job.id}-pareto`, suspension ? onDrawn : undefined);
   const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
     [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
       type: 'button', class: m === F.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === F.yMode),

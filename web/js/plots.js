@@ -19,14 +19,14 @@ export const plotConfig = (filename) => ({
   toImageButtonOptions: { filename, format: 'png', scale: 2 },
 });
 
-function axis(title, extra = {}) {
+export function axis(title, extra = {}) {
   return {
     title: { text: title, standoff: 8 },
     automargin: true, zeroline: false, showline: true, mirror: true, linecolor: '#8a8f98',
     gridcolor: '#e6e8eb', ticks: 'outside', tickcolor: '#8a8f98', exponentformat: 'power', ...extra,
   };
 }
-function baseLayout(narrow) {
+export function baseLayout(narrow) {
   return {
     margin: { l: 10, r: 36, t: 8, b: 10, pad: 0 },
     font: { family: 'system-ui, -apple-system, "Segoe UI", Roboto, sans-serif', size: narrow ? 11 : 12, color: '#1f2328' },
