@@ -53,6 +53,11 @@ after(async () => {
   await daemon?.stop();
 });
 
+// The evaluate panel's answer: not one of the view's own evaluations (the
+// frequency responses and the series, sent when it opens).
+const panelAnswer = () => page.waitForResponse((r) => r.url() === `${base}/api/v1/evaluate` &&
+  !/"response":true|"series":true/.test(r.request().postData() ?? ''));
+
 async function openJob(id) {
   // Through another route, so that the view is made afresh even when it is
   // the one shown (the same URL would not navigate).
@@ -280,7 +285,7 @@ test('evaluate a design against the job: its numbers beside A, B and the referen
   await panel.locator('[data-fill=reference]').click();
   for (const k of ['css', 'kss', 'cs1', 'ks1']) assert.equal(Number(await page.inputValue(`[data-testid=evaluate-${k}]`)), D.reference.design[k]);
   assert.equal(await page.inputValue('[data-testid=evaluate-mc]'), '500', 'the job\'s own sample count');
-  const answer = page.waitForResponse((r) => r.url() === `${base}/api/v1/evaluate`);
+  const answer = panelAnswer();
   await page.click('[data-testid=evaluate-button]');
   const res = await answer;
   assert.equal(res.status(), 200);
@@ -310,7 +315,7 @@ test('evaluate a design against the job: its numbers beside A, B and the referen
   // Another design, Taylor only: E moves; the status says what it cost.
   await page.fill('[data-testid=evaluate-css]', '3000');
   await page.fill('[data-testid=evaluate-mc]', '0');
-  const answer2 = page.waitForResponse((r) => r.url() === `${base}/api/v1/evaluate`);
+  const answer2 = panelAnswer();
   await page.click('[data-testid=evaluate-button]');
   const ev2 = await (await answer2).json();
   assert.equal(ev2.design.css, 3000);
@@ -325,7 +330,7 @@ test('evaluate a design against the job: its numbers beside A, B and the referen
 
   // A bad value: the API's error beside the field.
   await page.fill('[data-testid=evaluate-css]', '-1');
-  const answer3 = page.waitForResponse((r) => r.url() === `${base}/api/v1/evaluate`);
+  const answer3 = panelAnswer();
   await page.click('[data-testid=evaluate-button]');
   const res3 = await answer3;
   assert.equal(res3.status(), 400);
