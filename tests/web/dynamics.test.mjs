@@ -10,7 +10,7 @@ import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import {
-  api, ARTIFACTS, assertPlotDrawn, assertShown, formReady, launchBrowser, noHorizontalOverflow, plotText, plotsFit, pointPosition,
+  api, ARTIFACTS, assertPlotDrawn, assertShown, formReady, hoverPoint, hoverText, launchBrowser, noHorizontalOverflow, plotText, plotsFit, pointPosition,
   screenshot, startDaemon, waitJob, watchConsole,
 } from './lib.mjs';
 
@@ -135,6 +135,27 @@ test('frequency responses and modes of the reference, A and B: one evaluate requ
   assert.match(text, /\|ws\/ξ\| \(m\/m\)/);
   assert.match(text, /road input band, class C at 20 m\/s/);
 
+  // Hover: the design, the frequency and the value (log axes: c2p, not l2p).
+  const k0 = 40;
+  await page.getByTestId('frf-plot').scrollIntoViewIfNeeded();
+  const pos = await page.evaluate((i) => {
+    const el = document.querySelector('[data-testid=frf-plot]');
+    const fl = el._fullLayout;
+    const tr = el._fullData.find((d) => d.name === 'A: |a<sub>seat</sub>/ξ|');
+    const r = el.getBoundingClientRect();
+    return { x: r.left + fl.xaxis._offset + fl.xaxis.c2p(tr.x[i]), y: r.top + fl.yaxis._offset + fl.yaxis.c2p(tr.y[i]) };
+  }, k0);
+  const tip = await hoverText(page, 'frf-plot', pos);
+  const RA = answers.robust.response;
+  // (the curves of the three designs are close: the nearest one answers)
+  const hit = /^(Reference|B \(deterministic\)|A \(robust\))([\d.]+) Hz\|aseat\/ξ\| = ([\d.]+) \(m\/s²\)\/m$/.exec(tip);
+  assert.ok(hit, tip);
+  const kh = { Reference: 'reference', 'B (deterministic)': 'deterministic', 'A (robust)': 'robust' }[hit[1]];
+  const j = answers[kh].response.f.findIndex((v) => Number(v.toPrecision(3)) === Number(hit[2]));
+  assert.ok(j >= 0, `${hit[2]} Hz is on the grid`);
+  assert.equal(Number(hit[3]), Number(answers[kh].response.seat[j].toPrecision(4)), tip);
+  await page.mouse.move(2, 2);
+
   // The modes: three per design, the API's frequencies and damping ratios.
   const cells = await page.$$eval('[data-testid=modes-table] td[data-mode]', (tds) => tds.map((td) => ({
     design: td.closest('tr').dataset.design, mode: Number(td.dataset.mode), q: td.dataset.q, text: td.textContent })));
@@ -187,6 +208,12 @@ test('time histories: A first, then B from the selector and a front point by a c
     return S;
   };
   const SA = await check(D.robust.design, 'A');
+  const tipT = await hoverPoint(page, 'time-plot', 'ws(t), working space', 100);
+  const ht = /^A \(robust\)t = ([\d.]+) sworking space (-?[\d.]+) m$/.exec(tipT);
+  assert.ok(ht, tipT);
+  const jt = SA.t.findIndex((v) => v.toFixed(3) === ht[1]);
+  assert.equal(ht[2], SA.ws[jt].toFixed(4), tipT);
+  await page.mouse.move(2, 2);
   const reqA = rec.seen.find((b) => b.series === true);
   assert.deepEqual(reqA.design, D.robust.design);
   assert.deepEqual(reqA.job, result.job);
