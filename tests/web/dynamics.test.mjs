@@ -289,7 +289,7 @@ test('importance: each variable\'s share of Var(a_w) and Var(ws) for the three d
   con.clear();
 });
 
-test('an evaluation that fails shows its error in the frequency-response and time cards', async () => {
+test('an evaluation that fails shows its error in the frequency-response and time cards; Try again', async () => {
   await page.route(`${base}/api/v1/evaluate`, (route) => route.fulfill({
     status: 400, contentType: 'application/problem+json',
     body: JSON.stringify({ type: 'about:blank', title: 'The evaluate request is not valid', status: 400, errors: [{ path: '', message: 'too much work' }] }),
@@ -310,6 +310,20 @@ test('an evaluation that fails shows its error in the frequency-response and tim
   } finally {
     await page.unroute(`${base}/api/v1/evaluate`);
   }
+  // Try again, with the server answering: the plots come.
+  await page.click('[data-testid=frf-retry]');
+  await page.waitForSelector('[data-testid=frf-plot][data-state=ready]');
+  assert.ok(await page.getByTestId('frf-error').isHidden());
+  await assertPlotDrawn(page, 'frf-plot');
+  assert.equal(await page.evaluate(() => document.querySelector('[data-testid=frf-plot]')._fullData.length), 10);
+  assert.equal(await page.locator('[data-testid=modes-table] td[data-mode]').count(), 18);
+  await page.click('[data-testid=time-retry]');
+  await page.waitForSelector('[data-testid=time-plot][data-state=ready][data-design=robust]');
+  await assertPlotDrawn(page, 'time-plot');
+  assert.ok(await page.getByTestId('time-error').isHidden());
+  await page.waitForSelector('[data-testid=road-plot][data-state=ready]');
+  assert.ok(await page.getByTestId('road-error').isHidden());
+  await assertPlotDrawn(page, 'road-plot');
   const left = con.seen.filter((s) => s.type !== 'warning' && !/status of 400/.test(s.text));
   assert.deepEqual(left, [], JSON.stringify(left));
   con.clear();

@@ -19,18 +19,21 @@ const KEYS = DESIGNS.map(([k]) => k);
 const COLOR = Object.fromEntries(DESIGNS);
 const errorText = (e) => (needsToken(e)
   ? (e.status === 403 ? 'the read token cannot evaluate (POST /api/v1/evaluate is a write): give the write token' : 'this qcard needs the API token')
-  : e instanceof ApiError && e.status === 503 ? `the server is busy (${e.message}); reload to try again` : e.message);
+  : e instanceof ApiError && e.status === 503 ? `the server is busy (${e.message})` : e.message);
 
 // What the dynamics sections share: the job, the designs and the requests.
 export function dynamicsContext(ctx) {
   const { spec, D } = ctx;
   const withResponse = { ...spec, outputs: { ...(spec.outputs ?? {}), response: true } };
   let responses = null;
+  let again = false;
   const series = new Map();
   return {
+    retry() { again = true; },
     // key -> evaluate answer (response, modes) or an Error; every design's request settled.
     responses() {
-      if (!responses) {
+      if (!responses || again) {
+        again = false;
         responses = Promise.all(KEYS.map((k) => (D[k]?.design
           ? api.evaluate({ job: withResponse, design: D[k].design, taylor: false, mc: 0 }).catch((e) => e)
           : Promise.resolve(new Error('no such design in the result')))))
@@ -72,8 +75,10 @@ export function frfSections(ctx) {
   message(plot, 'Computing the frequency responses (POST /api/v1/evaluate, one request per design)…');
   const band = roadBand(spec);
   const bandText = band ? `road input band, class ${spec.road_class} at ${num(spec.speed)} m/s: ${num(band[0], 3)}–${num(band[1], 3)} Hz` : '';
-  ctx.later.push(() => dyn.responses().then((all) => {
+  const retry = h('button', { type: 'button', class: 'small secondary', 'data-testid': 'frf-retry' }, 'Try again');
+  const load = () => dyn.responses().then((all) => {
     if (ctx.isStopped()) return;
+    err.hidden = true;
     const ok = {};
     const bad = [];
     for (const k of KEYS) {
@@ -84,7 +89,7 @@ export function frfSections(ctx) {
     if (bad.length) {
       err.hidden = false;
       err.replaceChildren(h('strong', null, 'The frequency responses could not be computed'),
-        h('ul', { class: 'warn-list' }, bad.map(([k, e]) => h('li', { 'data-design': k }, `${NAMES[k]}: ${errorText(e)}`))));
+        h('ul', { class: 'warn-list' }, bad.map(([k, e]) => h('li', { 'data-design': k }, `${NAMES[k]}: ${errorText(e)}`))), retry);
     }
     plot.dataset.state = Object.keys(ok).length ? 'ready' : 'failed';
     if (!Object.keys(ok).length) {
@@ -94,7 +99,15 @@ export function frfSections(ctx) {
     }
     ctx.drawWhenVisible(plot, (narrow) => frfFigure(ok, { band, bandText, narrow }), `qcar-${job.id}-frf`);
     modesBox.replaceChildren(modesTable(all));
-  }));
+  });
+  retry.addEventListener('click', () => {
+    retry.disabled = true;
+    dyn.retry();
+    plot.dataset.state = 'loading';
+    message(plot, 'Computing the frequency responses again…');
+    load().finally(() => { retry.disabled = false; });
+  });
+  ctx.later.push(load);
   return [
     h('section', { class: 'card span-7', 'data-testid': 'frf-card' },
       h('div', { class: 'card-head' }, h('h3', null, 'Frequency responses')), err, plot,
@@ -168,16 +181,19 @@ export function timeSections(ctx) {
       if (!roadDrawn) {
         roadDrawn = true;
         road.dataset.state = 'ready';
+        roadErr.hidden = true;
         ctx.drawWhenVisible(road, (narrow) => roadFigure(s, { speed: spec.speed, roadClass: spec.road_class, narrow }), `qcar-${job.id}-road`);
       }
     }, (e) => {
       if (ctx.isStopped() || n !== asked) return;
-      plot.dataset.state = 'failed';
+      plot.dataset.state = shown ? 'ready' : 'failed';
       err.hidden = false;
-      err.replaceChildren(h('strong', null, `The time histories of ${choice.label} could not be computed: `), errorText(e));
+      err.replaceChildren(h('strong', null, `The time histories of ${choice.label} could not be computed: `), errorText(e), ' ',
+        h('button', { type: 'button', class: 'small secondary', 'data-testid': 'time-retry', onclick: () => choose(choice) }, 'Try again'));
       status.textContent = '';
       if (!roadDrawn) {
         road.dataset.state = 'failed';
+
         roadErr.hidden = false;
         roadErr.replaceChildren(h('strong', null, 'The road could not be read: '), errorText(e));
         message(road, 'No road to draw.', 'error');
