@@ -357,35 +357,40 @@ test('the dynamics at 400 px: plots stacked within the window, the modes table s
   con.clear();
 });
 
-test('the job list: Pf(A), mean a_w of A and B and the run time of a finished job, a dash without an outcome', async () => {
-  const outcome = { p_fail_a: 0.0425, aw_mean_a: 0.412345, aw_mean_b: 0.398765 };
+test('the job list: Pf(A), mean a_w of A and B and the run time of a finished job as GET /jobs/{id} says, a dash without an outcome', async () => {
   const queued = (await api(base, 'POST', '/api/v1/jobs', { name: 'list queued', robust: { budget: 19000000 } })).body.id;
-  // Until the daemon sets "outcome", the list's answer gets one for the finished job.
-  await page.route(/\/api\/v1\/jobs\?/, async (route) => {
-    const res = await route.fetch();
-    const body = await res.json();
-    for (const j of body.items) if (j.id === id && !j.outcome) j.outcome = outcome;
-    await route.fulfill({ response: res, json: body });
-  });
   try {
+    const job = (await api(base, 'GET', `/api/v1/jobs/${id}`)).body;
+    const oc = job.outcome;
+    assert.ok(oc && typeof oc === 'object', `the finished job has an outcome: ${JSON.stringify(job)}`);
+    assert.equal(job.spec, undefined, 'GET /jobs/{id} is the short resource');
+    const D = result.designs;
+    assert.deepEqual(oc, { p_fail_a: D.robust.monte_carlo.p_fail, aw_mean_a: D.robust.monte_carlo.aw_mean, aw_mean_b: D.deterministic.monte_carlo.aw_mean });
     await page.goto(`${base}/#/`);
     await formReady(page);
     const row = page.locator(`[data-testid=job-row][data-id="${id}"]`);
     await row.waitFor();
-    const listed = (await api(base, 'GET', '/api/v1/jobs?limit=50')).body.items.find((j) => j.id === id);
-    const oc = listed.outcome ?? outcome;
     await page.waitForFunction((jid) => document.querySelector(`[data-testid=job-row][data-id="${jid}"] [data-testid=job-outcome]`).dataset.outcome === 'yes', id);
-    assert.equal(await row.getByTestId('job-pf-a').textContent(), `${(oc.p_fail_a * 100).toFixed(2)} %`);
-    assert.equal(await row.getByTestId('job-aw-a').textContent(), `${oc.aw_mean_a.toFixed(4)} m/s²`);
-    assert.equal(await row.getByTestId('job-aw-b').textContent(), `${oc.aw_mean_b.toFixed(4)} m/s²`);
+    const shown = async (t) => (await row.getByTestId(t).textContent()).replace(/ (%|m\/s²)$/, '');
+    assertShown(await shown('job-pf-a'), oc.p_fail_a * 100, 'Pf(A) %', 2);
+    assertShown(await shown('job-aw-a'), oc.aw_mean_a, 'mu(a_w) A', 4);
+    assertShown(await shown('job-aw-b'), oc.aw_mean_b, 'mu(a_w) B', 4);
+    assert.match(await row.getByTestId('job-pf-a').textContent(), / %$/);
+    assert.match(await row.getByTestId('job-aw-a').textContent(), / m\/s²$/);
     const run = await row.getByTestId('job-run-time').textContent();
-    assert.match(run, /^\d+(\.\d+)? (ms|s)$|min/, run);
+    const secs = job.run_seconds;
+    assert.equal(run, secs < 1 ? `${(secs * 1000).toFixed(0)} ms` : secs < 10 ? `${secs.toFixed(2)} s` : `${secs.toFixed(1)} s`, `run time of ${secs} s`);
+    // A job without an outcome (not finished): dashes.
     const q = page.locator(`[data-testid=job-row][data-id="${queued}"]`);
     await q.waitFor();
+    assert.equal((await api(base, 'GET', `/api/v1/jobs/${queued}`)).body.outcome, null);
     for (const t of ['job-pf-a', 'job-aw-a', 'job-aw-b']) assert.equal(await q.getByTestId(t).textContent(), '—', `${t} of a job without an outcome`);
     await screenshot(page, 'home-outcome-1280x800.png', false);
+    await page.setViewportSize({ width: 400, height: 800 });
+    await noHorizontalOverflow(page, 'job list with outcomes at 400 px');
+    await screenshot(page, 'home-outcome-400x800.png', false);
   } finally {
-    await page.unroute(/\/api\/v1\/jobs\?/);
+    await page.setViewportSize({ width: 1280, height: 800 });
     await api(base, 'POST', `/api/v1/jobs/${queued}/cancel`);
   }
   con.check();
