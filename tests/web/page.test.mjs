@@ -330,6 +330,12 @@ test('a running job shows its phase and progress; cancel and delete from the pag
   assert.equal(await page.getAttribute('[data-testid=job-phase]', 'data-phase'), 'robust');
   assert.match(await page.getByTestId('job-phase').textContent(), /Running: robust optimisation/);
   assert.match(await page.getByTestId('job-progress-counts').textContent(), /^\d+\.\d % · [\d,]+ of [\d,]+ simulations$/);
+  // The settings card's compute time follows the head's (both from the polled resource).
+  await page.waitForFunction(() => {
+    const dt = [...document.querySelectorAll('.job-meta-block dt')].find((d) => d.textContent === 'compute time');
+    const head = dt?.nextElementSibling?.textContent;
+    return head && head !== '—' && document.querySelector('[data-testid=cost-run-time]')?.textContent === head;
+  });
   // Why the bar may jump: the budget is an upper bound, phases can end early.
   assert.match(await page.getByTestId('progress-note').textContent(), /upper bound.*stop/);
   assert.match(await page.getAttribute('[data-testid=job-progress]', 'title'), /upper bound/);

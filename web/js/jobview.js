@@ -198,6 +198,9 @@ export function renderJob(main, id) {
       jsonLink.download = `qcar-${job.id}-result.json`;
       setResultLink(job.id);
     }
+    // The settings card's compute time follows the job (the card is drawn once).
+    const runTime = body.querySelector('[data-testid=cost-run-time]');
+    if (runTime) runTime.textContent = duration(job.run_seconds);
     if (!st.shownSpec && !st.result && st.spec) {
       st.shownSpec = true;
       body.replaceChildren(settingsCard(st.spec, null, job));
@@ -711,7 +714,7 @@ function settingsCard(spec, result, job) {
     cost ? [susp ? 'simulations' : 'evaluations', h('span', { 'data-testid': 'cost-simulations' }, cost.simulations.toLocaleString('en-US'))] : null,
     cost ? ['wall time', duration(cost.wall_seconds)] : null,
     cost ? ['threads', String(cost.threads)] : null,
-    ['compute time', duration(job?.run_seconds)],
+    ['compute time', h('span', { 'data-testid': 'cost-run-time' }, duration(job?.run_seconds))],
   ];
   const conv = spec.conventions ?? {};
   return h('section', { class: 'card span-12', 'data-testid': 'settings-card' },
