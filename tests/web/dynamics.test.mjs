@@ -237,6 +237,12 @@ test('time histories: A first, then B from the selector and a front point by a c
   assert.equal(road.axes.yaxis2.type, 'log');
   assert.match(await plotText(page, 'road-plot'), /spatial frequency n \(cycle\/m\)/);
   assert.match(await plotText(page, 'road-plot'), /elevation \(mm\)/);
+  const tipR = await hoverPoint(page, 'road-plot', 'road profile under the tyre', 300);
+  const hr = /^x = ([\d.]+) melevation (-?[\d.]+) mm$/.exec(tipR);
+  assert.ok(hr, tipR);
+  const jr = prof.x.findIndex((v) => v.toFixed(2) === hr[1]);
+  assert.ok(jr >= 0 && hr[2] === prof.y[jr].toFixed(2), tipR);
+  await page.mouse.move(2, 2);
 
   // B from the selector.
   await page.selectOption('[data-testid=time-design]', 'deterministic');
@@ -282,6 +288,18 @@ test('importance: each variable\'s share of Var(a_w) and Var(ws) for the three d
   };
   assert.equal(await page.getAttribute('[data-testid=importance-plot]', 'data-source'), 'taylor');
   await check((d) => d.importance);
+  // Hover a bar: A's share of Var(a_w) from ms.
+  await page.getByTestId('importance-plot').scrollIntoViewIfNeeded();
+  const bar = await page.evaluate(() => {
+    const el = document.querySelector('[data-testid=importance-plot]');
+    const k = el._fullData.findIndex((d) => d.name === 'A (robust)' && d.xaxis === 'x');
+    const path = el.querySelectorAll('.barlayer .trace')[k].querySelector('.point path');
+    const r = path.getBoundingClientRect();
+    return { x: r.left + r.width / 2, y: r.top + r.height / 2 };
+  });
+  const tip = await hoverText(page, 'importance-plot', bar);
+  assert.ok(tip.includes('A (robust)') && tip.includes('ms (body mass)') && tip.includes(`${(D.robust.importance.aw.ms * 100).toFixed(2)} % of Var(aw)`), tip);
+  await page.mouse.move(2, 2);
   await page.click('[data-testid=importance-card] [data-source=mc]');
   await page.waitForFunction(() => document.querySelector('[data-testid=importance-plot]').dataset.source === 'mc');
   await check((d) => d.monte_carlo.importance);
