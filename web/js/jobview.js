@@ -4,15 +4,26 @@
 // and the convergence, the front's designs in parallel coordinates, the Monte
 // Carlo histograms, the statistics table (the paper's Table 2), a panel that
 // evaluates one design against the job's settings, the settings and the cost.
+// A suspension job's view also shows how its designs behave (dynamics.js):
+// what the spread of a_w and ws comes from (importance-plot: each uncertain
+// variable's share of the variances, first order or Monte Carlo), the
+// frequency responses of the reference, A and B (frf-plot: seat acceleration
+// per metre of road, raw and W_k-weighted, and the working space, on log axes
+// with the road's input band) beside their modes (modes-table), the time
+// histories of a design on the job's road (time-plot: A first, a selector or a
+// click on the front for another) and the road itself (road-plot: profile,
+// and PSD against the ISO 8608 class band). Those come from POST
+// /api/v1/evaluate, requested when the view opens.
 // The result's warnings (an infeasible problem) show in the head.
 import { api, ApiError, getToken, needsToken, TERMINAL } from './api.js';
 import { h, dl } from './dom.js';
 import { DASH, duration, fixed, isNum, localTime, num, paretoCsv, percent, phaseLabel, shortId } from './format.js';
 import { progressBar, setProgress, statusBadge } from './joblist.js';
 import {
-  convergenceFigure, histogramFigure, paretoFigure, parcoordsFigure, plotConfig,
+  convergenceFigure, histogramFigure, NAMES, paretoFigure, parcoordsFigure, plotConfig,
 } from './plots.js';
 import { loadPlotly } from './plotly.js';
+import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 
 const NARROW = '(max-width: 700px)';
@@ -40,20 +51,23 @@ const labelNode = (label) => {
 // The sections of a succeeded job's view, in page order. Each takes the view's
 // context and returns grid items (or nothing when the result has no data for
 // it); plots are drawn through ctx.draw once the items are in the page.
-// Sections still to come - frf-plot, modes-table, time-plot, road-plot,
-// importance-plot - go here, each keyed on the result field that will carry
-// its data (none does yet: the server does not compute them).
+// The dynamics sections (importance, frf with modes, time with road) are in
+// dynamics.js; frf and time read their data from POST /api/v1/evaluate
+// (ctx.dyn), the importance from the result.
 const SECTIONS = [
   { id: 'front', build: frontSection },
   { id: 'parcoords', build: parcoordsSection },
   { id: 'histograms', build: histogramSections },
   { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? statsCard(ctx.D, ctx.spec) : null) },
+  { id: 'importance', build: importanceSection },
+  { id: 'frf', build: frfSections },
+  { id: 'time', build: timeSections },
   { id: 'evaluate', build: evaluateSection },
   { id: 'settings', build: (ctx) => settingsCard(ctx.spec, ctx.result, ctx.job) },
 ];
 
 export function renderJob(main, id) {
-  const st = { stopped: false, timer: null, plots: new Map(), urls: [], result: null, job: null, shownSpec: false, plotlyAsked: null };
+  const st = { stopped: false, timer: null, plots: new Map(), urls: [], result: null, job: null, spec: null, shownSpec: false, plotlyAsked: null };
   const mq = window.matchMedia(NARROW);
 
   const title = h('h2', { class: 'job-title', 'data-testid': 'job-name' }, 'Job ', h('code', { title: id }, `#${shortId(id)}`));
@@ -62,7 +76,14 @@ export function renderJob(main, id) {
   const phase = h('div', { class: 'phase', 'data-testid': 'job-phase' });
   const bar = progressBar({ status: 'queued', progress: { fraction: 0 } }, 'job-progress');
   const counts = h('div', { class: 'progress-counts', 'data-testid': 'job-progress-counts' });
-  const progressPanel = h('div', { class: 'progress-panel', 'data-testid': 'job-progress-panel', hidden: true }, phase, bar, counts);
+  // The fraction is simulations over the budget, and the budget is an upper
+  // bound: a phase that stops early (the deterministic PSO on its tolerance)
+  // leaves the rest of its share unspent, and the bar jumps to the next phase.
+  const budgetNote = 'The budget is an upper bound: each phase may stop before it has spent its share ' +
+    '(the deterministic PSO stops once it meets its tolerance), so the bar can jump ahead when a phase ends early.';
+  bar.title = budgetNote;
+  const progressNote = h('p', { class: 'progress-note', 'data-testid': 'progress-note' }, budgetNote);
+  const progressPanel = h('div', { class: 'progress-panel', 'data-testid': 'job-progress-panel', hidden: true }, phase, bar, counts, progressNote);
   const errorPanel = h('div', { class: 'error-panel', 'data-testid': 'job-error', role: 'alert', hidden: true });
   const warnPanel = h('div', { class: 'warn-panel', 'data-testid': 'warnings', role: 'alert', hidden: true });
   const note = h('p', { class: 'list-status', role: 'status' });
@@ -139,7 +160,7 @@ export function renderJob(main, id) {
     const t = (iso) => (iso ? h('time', { datetime: iso, title: `${iso} (UTC)` }, localTime(iso)) : DASH);
     meta.replaceChildren(dl([
       ['id', h('code', { 'data-testid': 'job-id' }, job.id)],
-      ['problem', job.spec?.problem ?? DASH],
+      ['problem', st.spec?.problem ?? DASH],
       ['created', t(job.created_at)],
       ['started', t(job.started_at)],
       ['finished', t(job.finished_at)],
@@ -168,7 +189,7 @@ export function renderJob(main, id) {
     } else errorPanel.hidden = true;
     cancel.disabled = !live || job.cancel_requested;
     del.disabled = live;
-    if (job.spec) {
+    if (st.spec) {
       clone.href = `#/?clone=${job.id}`;
       clone.classList.remove('disabled');
       clone.removeAttribute('aria-disabled');
@@ -177,9 +198,12 @@ export function renderJob(main, id) {
       jsonLink.download = `qcar-${job.id}-result.json`;
       setResultLink(job.id);
     }
-    if (!st.shownSpec && !st.result && job.spec) {
+    // The settings card's compute time follows the job (the card is drawn once).
+    const runTime = body.querySelector('[data-testid=cost-run-time]');
+    if (runTime) runTime.textContent = duration(job.run_seconds);
+    if (!st.shownSpec && !st.result && st.spec) {
       st.shownSpec = true;
-      body.replaceChildren(settingsCard(job.spec, null, job));
+      body.replaceChildren(settingsCard(st.spec, null, job));
     }
   }
   // The result JSON: the API's address; with a token (--token-read) a plain
@@ -223,8 +247,10 @@ export function renderJob(main, id) {
     clearTimeout(st.timer);
     let next = 1000;
     try {
-      const job = await api.getJob(id);
+      // The light resource each time; the spec (?view=full) once.
+      const [job, full] = await Promise.all([api.getJob(id), st.spec ? null : api.getJobFull(id)]);
       if (st.stopped) return;
+      if (full?.spec) st.spec = full.spec;
       tokenBox.hidden = true;
       updateHead(job);
       note.textContent = '';
@@ -262,7 +288,7 @@ export function renderJob(main, id) {
 
   // ---- the result -------------------------------------------------------------
   function renderResult(job, result) {
-    const spec = result.job ?? job.spec;
+    const spec = result.job ?? st.spec;
     const csv = new Blob([paretoCsv(result)], { type: 'text/csv' });
     const url = URL.createObjectURL(csv);
     st.urls.push(url);
@@ -277,8 +303,9 @@ export function renderJob(main, id) {
       draw, drawWhenVisible, later: [], isStopped: () => st.stopped,
       // What the front plot shows besides the result: the brushed designs of
       // the parallel coordinates, an evaluated design.
-      front: { yMode: 'var', highlight: null, evaluated: null, el: null, redraw: () => {} },
+      front: { yMode: 'var', highlight: null, evaluated: null, el: null, redraw: () => {}, onPick: null },
     };
+    if (ctx.suspension && ctx.D) ctx.dyn = dynamicsContext(ctx);
     const items = [];
     for (const s of SECTIONS) {
       const out = s.build(ctx);
@@ -325,8 +352,16 @@ function frontSection(ctx) {
   const pPlot = h('div', { class: 'plot plot-main', 'data-testid': 'pareto-plot' });
   const F = ctx.front;
   F.el = pPlot;
+  // A click on a front point (or on A, B, the reference) shows its time histories.
+  const keyOf = Object.fromEntries(Object.entries(NAMES).map(([k, v]) => [v, k]));
+  const onDrawn = (gd) => gd.on('plotly_click', (ev) => {
+    const p = ev?.points?.[0];
+    if (!p || !F.onPick) return;
+    if (Number.isInteger(p.customdata)) F.onPick(p.customdata);
+    else if (keyOf[p.data?.name]) F.onPick(keyOf[p.data.name]);
+  });
   F.redraw = () => ctx.draw(pPlot, (narrow) => paretoFigure(result, { yMode: F.yMode, narrow, highlight: F.highlight, evaluated: F.evaluated }),
-    `qcar-${job.id}-pareto`);
+    `qcar-${job.id}-pareto`, suspension ? onDrawn : undefined);
   const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
     [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
       type: 'button', class: m === F.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === F.yMode),
@@ -679,7 +714,7 @@ function settingsCard(spec, result, job) {
     cost ? [susp ? 'simulations' : 'evaluations', h('span', { 'data-testid': 'cost-simulations' }, cost.simulations.toLocaleString('en-US'))] : null,
     cost ? ['wall time', duration(cost.wall_seconds)] : null,
     cost ? ['threads', String(cost.threads)] : null,
-    ['compute time', duration(job?.run_seconds)],
+    ['compute time', h('span', { 'data-testid': 'cost-run-time' }, duration(job?.run_seconds))],
   ];
   const conv = spec.conventions ?? {};
   return h('section', { class: 'card span-12', 'data-testid': 'settings-card' },
