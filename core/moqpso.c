@@ -114,7 +114,30 @@
 #define GUIDE_EPS     1.0
 #define MUTATION_FADE 8.0
 
-static const char moqpso_magic[8] = "qcmoq-1"; /* checkpoint magic and version */
+/* Variant 2 constants (see the opening comment). */
+#define SCOUT_FRAC  0.2  /* fraction of each swarm spent on scouts */
+#define PM_ETA      20.0 /* polynomial mutation distribution index */
+#define STALL_LIMIT 120  /* evaluations without a pbest improvement before a restart */
+
+/* Ablation switches for bench/moqpso_zdt.c (built with QC_MOQPSO_ABLATION, it
+ * links its own copy of this file): each bit turns one variant-2 mechanism
+ * off. Never set in the library. */
+enum {
+    ABL_SCOUTS = 1,  /* no scouts: every particle moves by QPSO */
+    ABL_SPLIT = 2,   /* extreme followers take the nearer extreme (variant 0) */
+    ABL_RESTART = 4, /* no restart of stagnant particles */
+    ABL_ATTR = 8,    /* attractor blended per coordinate (variant 0) */
+    ABL_FADE = 16,   /* keep variant 0's fading one-coordinate mutation */
+    ABL_R_UNIF = 32, /* restart to a uniform position instead of near the archive */
+};
+#ifdef QC_MOQPSO_ABLATION
+extern unsigned qc_moqpso_ablation;
+#define ABLATED(bit) ((qc_moqpso_ablation & (bit)) != 0)
+#else
+#define ABLATED(bit) 0
+#endif
+
+static const char moqpso_magic[8] = "qcmoq-2"; /* checkpoint magic and version */
 
 struct qc_moqpso {
     int dim, n, naux;
@@ -141,6 +164,15 @@ struct qc_moqpso {
     size_t *gmap;  /* cap: guide-set slot -> archive slot */
     size_t *front; /* front guides (guide-set slots) */
     size_t *guide; /* n: archive slot guiding each particle */
+    size_t nfront; /* front guides of the last choose_guides */
+
+    /* Variant 2: the first nq particles move by QPSO, the other n - nq are
+     * scouts; stall[i] counts particle i's evaluations since its pbest last
+     * improved, fresh[i] marks a restarted particle whose next point becomes
+     * its pbest unconditionally. Zero and unused in variant 0. */
+    int nq;
+    long *stall;
+    unsigned char *fresh;
 
     long iter, sims;
     int done;
@@ -234,6 +266,8 @@ void qc_moqpso_free(qc_moqpso *o)
     free(o->gmap);
     free(o->front);
     free(o->guide);
+    free(o->stall);
+    free(o->fresh);
     free(o);
 }
 
@@ -253,6 +287,11 @@ static qc_moqpso *alloc_state(const qc_moqpso_params *p)
     o->cost = p->cost;
     o->max_iter = p->spec.budget / (p->cost * p->spec.particles);
     o->cap = (size_t)p->spec.archive;
+    o->nq = o->n;
+    if (o->variant == QC_MOQPSO_IMPROVED && !ABLATED(ABL_SCOUTS)) {
+        int scouts = (int)lround(SCOUT_FRAC * (double)o->n);
+        o->nq = o->n - (scouts >= o->n ? o->n - 1 : scouts);
+    }
     size_t room = o->cap + n;
     o->lo = calloc(dim, sizeof *o->lo);
     o->hi = calloc(dim, sizeof *o->hi);
@@ -273,9 +312,11 @@ static qc_moqpso *alloc_state(const qc_moqpso_params *p)
     o->gmap = calloc(o->cap, sizeof *o->gmap);
     o->front = calloc(o->cap, sizeof *o->front);
     o->guide = calloc(n, sizeof *o->guide);
+    o->stall = calloc(n, sizeof *o->stall);
+    o->fresh = calloc(n, sizeof *o->fresh);
     if (!o->lo || !o->hi || !o->x || !o->px || !o->pf || !o->pv || !o->mbest || !o->ax || !o->af ||
         !o->av || (o->naux && !o->aaux) || !o->crowd || !o->idx || !o->keep || !o->mark || !o->gf ||
-        !o->gmap || !o->front || !o->guide) {
+        !o->gmap || !o->front || !o->guide || !o->stall || !o->fresh) {
         qc_moqpso_free(o);
         return NULL;
     }
@@ -482,7 +523,7 @@ static size_t nearest(const double *gf, size_t g, const double *f, const double 
  * the opening comment. */
 static void choose_guides(qc_moqpso *o)
 {
-    const size_t k = o->k, n = (size_t)o->n;
+    const size_t k = o->k, n = (size_t)o->nq;
     double scale[2], tol[2];
 
     /* The guide set: members no other member eps-dominates at the coarser
@@ -521,8 +562,12 @@ static void choose_guides(qc_moqpso *o)
         o->front[r] = best;
     }
 
+    o->nfront = m;
+
+    /* Roles among the QPSO particles (all n in variant 0). */
     size_t n_ext = (size_t)lround(o->spec.extreme_guide * (double)n);
     size_t n_prox = (size_t)lround(o->spec.guide_prox * (double)n);
+    const int split = o->variant == QC_MOQPSO_IMPROVED && !ABLATED(ABL_SPLIT);
     if (n_ext > n)
         n_ext = n;
     if (n_prox > n - n_ext)
@@ -530,7 +575,9 @@ static void choose_guides(qc_moqpso *o)
     for (size_t i = 0; i < n; i++) {
         size_t slot;
         const double *pf = o->pf + 2 * i;
-        if (i < n_ext) {
+        if (i < n_ext && split) {
+            slot = ext[i < (n_ext + 1) / 2 ? 0 : 1];
+        } else if (i < n_ext) {
             double d0 = scaled_dist(o->gf + 2 * ext[0], pf, scale);
             double d1 = scaled_dist(o->gf + 2 * ext[1], pf, scale);
             slot = d1 < d0 ? ext[1] : ext[0];
@@ -582,6 +629,97 @@ static void move_swarm(qc_moqpso *o)
     }
 }
 
+/* --- variant 2 ------------------------------------------------------------- */
+
+/* Deb's bounded polynomial mutation of coordinate d of x (index PM_ETA). */
+static void mutate_coord(qc_moqpso *o, double *x, size_t d)
+{
+    const double lo = o->lo[d], hi = o->hi[d], w = hi - lo, mp = 1.0 / (PM_ETA + 1.0);
+    const double y = x[d], d1 = (y - lo) / w, d2 = (hi - y) / w;
+    const double r = qc_rng_uniform(&o->rng);
+    double dq;
+    if (r < 0.5) {
+        double v = 2.0 * r + (1.0 - 2.0 * r) * pow(1.0 - d1, PM_ETA + 1.0);
+        dq = pow(v, mp) - 1.0;
+    } else {
+        double v = 2.0 * (1.0 - r) + 2.0 * (r - 0.5) * pow(1.0 - d2, PM_ETA + 1.0);
+        dq = 1.0 - pow(v, mp);
+    }
+    double z = y + dq * w;
+    x[d] = z < lo ? lo : z > hi ? hi : z;
+}
+
+/* Polynomial mutation of x, each coordinate with probability 1/dim (one
+ * draw each, then one for the mutated ones); when none was picked, one
+ * uniformly drawn coordinate is (no evaluation is spent on a copy). */
+static void poly_mutate(qc_moqpso *o, double *x)
+{
+    const size_t dim = (size_t)o->dim;
+    const double pm = 1.0 / (double)dim;
+    int any = 0;
+    for (size_t d = 0; d < dim; d++)
+        if (qc_rng_uniform(&o->rng) < pm) {
+            mutate_coord(o, x, d);
+            any = 1;
+        }
+    if (!any)
+        mutate_coord(o, x, (size_t)qc_rng_below(&o->rng, dim));
+}
+
+/* x <- a polynomial mutation of a random front guide (one draw, then
+ * poly_mutate's). */
+static void mutate_front_guide(qc_moqpso *o, double *x)
+{
+    const size_t dim = (size_t)o->dim;
+    size_t slot = o->gmap[o->front[qc_rng_below(&o->rng, o->nfront)]];
+    memcpy(x, o->ax + slot * dim, dim * sizeof *x);
+    poly_mutate(o, x);
+}
+
+static void move_swarm_improved(qc_moqpso *o)
+{
+    const size_t n = (size_t)o->n, nq = (size_t)o->nq, dim = (size_t)o->dim;
+    choose_guides(o);
+    for (size_t d = 0; d < dim; d++) {
+        double s = 0.0;
+        for (size_t i = 0; i < nq; i++)
+            s += o->px[i * dim + d];
+        o->mbest[d] = s / (double)nq;
+    }
+    const double beta = beta_at(o, o->iter + 1);
+    const double pmut =
+        o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
+    for (size_t i = 0; i < nq; i++) {
+        double *x = o->x + i * dim;
+        const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
+        if (!ABLATED(ABL_RESTART) && o->stall[i] >= STALL_LIMIT) {
+            if (ABLATED(ABL_R_UNIF))
+                for (size_t d = 0; d < dim; d++)
+                    x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
+            else
+                mutate_front_guide(o, x);
+            o->stall[i] = 0;
+            o->fresh[i] = 1;
+            continue;
+        }
+        for (size_t d = 0; d < dim; d++) {
+            double phi = qc_rng_uniform(&o->rng);
+            double u = qc_rng_uniform_pos(&o->rng);
+            double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
+            double p =
+                ABLATED(ABL_ATTR) ? phi * pb[d] + (1.0 - phi) * g[d] : (phi < 0.5 ? pb[d] : g[d]);
+            double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
+            x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
+        }
+        if (ABLATED(ABL_FADE) && qc_rng_uniform(&o->rng) < pmut) {
+            size_t d = (size_t)qc_rng_below(&o->rng, dim);
+            x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
+        }
+    }
+    for (size_t i = nq; i < n; i++)
+        mutate_front_guide(o, o->x + i * dim);
+}
+
 /* --- ask / tell ------------------------------------------------------------ */
 
 const double *qc_moqpso_ask(const qc_moqpso *o, size_t *n)
@@ -613,15 +751,23 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
                            viol[i]);
     }
 
-    for (size_t i = 0; i < n; i++) {
+    const int improved = o->variant == QC_MOQPSO_IMPROVED;
+    for (size_t i = 0; i < (size_t)o->nq; i++) {
         const double *fi = f + 2 * i;
         int take;
-        if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]))
+        if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]) ||
+            (improved && o->fresh[i]))
             take = 1;
         else if (qc_pareto_dominates(o->pf + 2 * i, o->pv[i], fi, viol[i]))
             take = 0;
         else
             take = qc_rng_uniform(&o->rng) < 0.5;
+        if (improved) {
+            int better = o->iter == 0 || o->fresh[i] ||
+                         qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]);
+            o->stall[i] = better ? 0 : o->stall[i] + 1;
+            o->fresh[i] = 0;
+        }
         if (take) {
             memcpy(o->px + i * dim, o->x + i * dim, dim * sizeof *o->px);
             o->pf[2 * i] = fi[0];
@@ -636,7 +782,10 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
         o->done = 1;
         return QC_OK;
     }
-    move_swarm(o);
+    if (improved)
+        move_swarm_improved(o);
+    else
+        move_swarm(o);
     return QC_CONTINUE;
 }
 
@@ -694,6 +843,7 @@ static void put_params(qc_buf *b, const qc_moqpso_params *p)
     qc_buf_put_f64s(b, p->hi, (size_t)p->dim);
     qc_buf_put_i64(b, p->cost);
     qc_buf_put_i64(b, p->naux);
+    qc_buf_put_i64(b, p->variant);
     qc_buf_put_i64(b, s->particles);
     qc_buf_put_i64(b, s->budget);
     qc_buf_put_f64(b, s->beta_min);
@@ -709,8 +859,13 @@ static void put_params(qc_buf *b, const qc_moqpso_params *p)
 int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
 {
     const size_t n = (size_t)o->n, dim = (size_t)o->dim, k = o->k;
-    qc_moqpso_params p = {
-        .dim = o->dim, .lo = o->lo, .hi = o->hi, .spec = o->spec, .cost = o->cost, .naux = o->naux};
+    qc_moqpso_params p = {.dim = o->dim,
+                          .lo = o->lo,
+                          .hi = o->hi,
+                          .spec = o->spec,
+                          .cost = o->cost,
+                          .naux = o->naux,
+                          .variant = o->variant};
     qc_buf_put(b, moqpso_magic, sizeof moqpso_magic);
     put_params(b, &p);
     qc_buf_put_i64(b, o->iter);
@@ -722,6 +877,10 @@ int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
     qc_buf_put_f64s(b, o->px, n * dim);
     qc_buf_put_f64s(b, o->pf, 2 * n);
     qc_buf_put_f64s(b, o->pv, n);
+    for (size_t i = 0; i < n; i++) {
+        qc_buf_put_i64(b, o->stall[i]);
+        qc_buf_put_i64(b, o->fresh[i]);
+    }
     qc_buf_put_u64(b, k);
     qc_buf_put_f64s(b, o->ax, k * dim);
     qc_buf_put_f64s(b, o->af, 2 * k);
@@ -782,8 +941,16 @@ int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_
     qc_reader_f64s(r, o->px, n * dim);
     qc_reader_f64s(r, o->pf, 2 * n);
     qc_reader_f64s(r, o->pv, n);
+    int counters_ok = 1;
+    for (size_t i = 0; i < n; i++) {
+        int64_t stall = qc_reader_i64(r), fresh = qc_reader_i64(r);
+        counters_ok = counters_ok && stall >= 0 && stall <= iter && (fresh == 0 || fresh == 1) &&
+                      (o->variant == QC_MOQPSO_IMPROVED || (stall == 0 && fresh == 0));
+        o->stall[i] = counters_ok ? (long)stall : 0;
+        o->fresh[i] = (unsigned char)(fresh == 1);
+    }
     uint64_t k = qc_reader_u64(r);
-    int ok = !r->failed && k <= o->cap;
+    int ok = !r->failed && k <= o->cap && counters_ok;
     if (ok) {
         qc_reader_f64s(r, o->ax, (size_t)k * dim);
         qc_reader_f64s(r, o->af, 2 * (size_t)k);

@@ -61,3 +61,10 @@ foreach(t jobspec route)
   add_test(NAME fuzz.regress_${t} COMMAND fuzz_${t} ${replay}
                                           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regress/${t})
 endforeach()
+
+# Benchmark programs (bench/, not tests): MOQPSO on the ZDT problems, with its
+# own copy of core/moqpso.c built with the ablation switches
+# (build/tests/moqpso_zdt, see bench/moqpso_zdt.c).
+add_executable(moqpso_zdt ${PROJECT_SOURCE_DIR}/bench/moqpso_zdt.c ${PROJECT_SOURCE_DIR}/core/moqpso.c)
+target_compile_definitions(moqpso_zdt PRIVATE QC_MOQPSO_ABLATION)
+target_link_libraries(moqpso_zdt PRIVATE qccore)
