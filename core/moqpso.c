@@ -115,9 +115,18 @@
 #define MUTATION_FADE 8.0
 
 /* Variant 2 constants (see the opening comment). */
-#define SCOUT_FRAC  0.2  /* fraction of each swarm spent on scouts */
-#define PM_ETA      20.0 /* polynomial mutation distribution index */
+#ifdef QC_MOQPSO_TUNE
+extern double qc_moqpso_tune[4];
+#define SCOUT_FRAC  qc_moqpso_tune[0]
+#define PM_ETA      qc_moqpso_tune[1]
+#define STALL_LIMIT ((long)qc_moqpso_tune[2])
+#define SCOUT_EXT   ((size_t)qc_moqpso_tune[3])
+#else
+#define SCOUT_FRAC  0.4  /* fraction of each swarm spent on scouts */
+#define PM_ETA      15.0 /* polynomial mutation distribution index */
 #define STALL_LIMIT 120  /* evaluations without a pbest improvement before a restart */
+#define SCOUT_EXT   2
+#endif
 
 /* Ablation switches for bench/moqpso_zdt.c (built with QC_MOQPSO_ABLATION, it
  * links its own copy of this file): each bit turns one variant-2 mechanism
@@ -129,6 +138,8 @@ enum {
     ABL_ATTR = 8,    /* attractor blended per coordinate (variant 0) */
     ABL_FADE = 16,   /* keep variant 0's fading one-coordinate mutation */
     ABL_R_UNIF = 32, /* restart to a uniform position instead of near the archive */
+    ABL_AEXT = 64,   /* extreme followers follow the guide set's extremes, not the archive's */
+    ABL_SCEXT = 128, /* no scouts dedicated to the archive's extremes */
 };
 #ifdef QC_MOQPSO_ABLATION
 extern unsigned qc_moqpso_ablation;
@@ -160,11 +171,12 @@ struct qc_moqpso {
     double *crowd;
     size_t *idx;
     unsigned char *keep, *mark;
-    double *gf;    /* 2 x cap: objectives of the guide set */
-    size_t *gmap;  /* cap: guide-set slot -> archive slot */
-    size_t *front; /* front guides (guide-set slots) */
-    size_t *guide; /* n: archive slot guiding each particle */
-    size_t nfront; /* front guides of the last choose_guides */
+    double *gf;     /* 2 x cap: objectives of the guide set */
+    size_t *gmap;   /* cap: guide-set slot -> archive slot */
+    size_t *front;  /* front guides (guide-set slots) */
+    size_t *guide;  /* n: archive slot guiding each particle */
+    size_t nfront;  /* front guides of the last choose_guides */
+    size_t aext[2]; /* archive slots of the archive's extremes (argmin f1, f2) */
 
     /* Variant 2: the first nq particles move by QPSO, the other n - nq are
      * scouts; stall[i] counts particle i's evaluations since its pbest last
@@ -563,6 +575,8 @@ static void choose_guides(qc_moqpso *o)
     }
 
     o->nfront = m;
+    o->aext[0] = extreme(o->af, k, 0);
+    o->aext[1] = extreme(o->af, k, 1);
 
     /* Roles among the QPSO particles (all n in variant 0). */
     size_t n_ext = (size_t)lround(o->spec.extreme_guide * (double)n);
@@ -576,7 +590,13 @@ static void choose_guides(qc_moqpso *o)
         size_t slot;
         const double *pf = o->pf + 2 * i;
         if (i < n_ext && split) {
-            slot = ext[i < (n_ext + 1) / 2 ? 0 : 1];
+            int end = i < (n_ext + 1) / 2 ? 0 : 1;
+            if (ABLATED(ABL_AEXT)) {
+                slot = ext[end];
+            } else {
+                o->guide[i] = o->aext[end];
+                continue;
+            }
         } else if (i < n_ext) {
             double d0 = scaled_dist(o->gf + 2 * ext[0], pf, scale);
             double d1 = scaled_dist(o->gf + 2 * ext[1], pf, scale);
@@ -716,8 +736,15 @@ static void move_swarm_improved(qc_moqpso *o)
             x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
         }
     }
-    for (size_t i = nq; i < n; i++)
-        mutate_front_guide(o, o->x + i * dim);
+    for (size_t i = nq; i < n; i++) {
+        double *x = o->x + i * dim;
+        if (!ABLATED(ABL_SCEXT) && i - nq < SCOUT_EXT) {
+            memcpy(x, o->ax + o->aext[(i - nq) % 2] * dim, dim * sizeof *x);
+            poly_mutate(o, x);
+        } else {
+            mutate_front_guide(o, x);
+        }
+    }
 }
 
 /* --- ask / tell ------------------------------------------------------------ */
