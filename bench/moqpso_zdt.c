@@ -24,7 +24,7 @@
 
 unsigned qc_moqpso_ablation;
 #ifdef QC_MOQPSO_TUNE
-double qc_moqpso_tune[4] = {0.4, 15, 120, 2};
+double qc_moqpso_tune[3] = {0.4, 15, 2};
 #endif
 
 static int cmp_double(const void *a, const void *b)
@@ -77,8 +77,8 @@ int main(int argc, char **argv)
     spec.budget = 25000;
 #ifdef QC_MOQPSO_TUNE
     if (getenv("TUNE"))
-        sscanf(getenv("TUNE"), "%lf,%lf,%lf,%lf", &qc_moqpso_tune[0], &qc_moqpso_tune[1],
-               &qc_moqpso_tune[2], &qc_moqpso_tune[3]);
+        sscanf(getenv("TUNE"), "%lf,%lf,%lf", &qc_moqpso_tune[0], &qc_moqpso_tune[1],
+               &qc_moqpso_tune[2]);
 #endif
     while ((opt = getopt(argc, argv, "v:a:b:p:n:")) != -1) {
         switch (opt) {

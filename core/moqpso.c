@@ -116,30 +116,26 @@
 
 /* Variant 2 constants (see the opening comment). */
 #ifdef QC_MOQPSO_TUNE
-extern double qc_moqpso_tune[4];
-#define SCOUT_FRAC  qc_moqpso_tune[0]
-#define PM_ETA      qc_moqpso_tune[1]
-#define STALL_LIMIT ((long)qc_moqpso_tune[2])
-#define SCOUT_EXT   ((size_t)qc_moqpso_tune[3])
+extern double qc_moqpso_tune[3]; /* bench/moqpso_zdt.c's TUNE: the sweep */
+#define SCOUT_FRAC qc_moqpso_tune[0]
+#define PM_ETA     qc_moqpso_tune[1]
+#define SCOUT_EXT  ((size_t)qc_moqpso_tune[2])
 #else
-#define SCOUT_FRAC  0.4  /* fraction of each swarm spent on scouts */
-#define PM_ETA      15.0 /* polynomial mutation distribution index */
-#define STALL_LIMIT 120  /* evaluations without a pbest improvement before a restart */
-#define SCOUT_EXT   2
+#define SCOUT_FRAC 0.4  /* fraction of each swarm spent on scouts */
+#define PM_ETA     15.0 /* polynomial mutation distribution index */
+#define SCOUT_EXT  2    /* scouts that mutate the archive's two extremes */
 #endif
 
 /* Ablation switches for bench/moqpso_zdt.c (built with QC_MOQPSO_ABLATION, it
  * links its own copy of this file): each bit turns one variant-2 mechanism
  * off. Never set in the library. */
 enum {
-    ABL_SCOUTS = 1,  /* no scouts: every particle moves by QPSO */
-    ABL_SPLIT = 2,   /* extreme followers take the nearer extreme (variant 0) */
-    ABL_RESTART = 4, /* no restart of stagnant particles */
-    ABL_ATTR = 8,    /* attractor blended per coordinate (variant 0) */
-    ABL_FADE = 16,   /* keep variant 0's fading one-coordinate mutation */
-    ABL_R_UNIF = 32, /* restart to a uniform position instead of near the archive */
-    ABL_AEXT = 64,   /* extreme followers follow the guide set's extremes, not the archive's */
-    ABL_SCEXT = 128, /* no scouts dedicated to the archive's extremes */
+    ABL_SCOUTS = 1, /* no scouts: every particle moves by QPSO */
+    ABL_SPLIT = 2,  /* extreme followers take the nearer extreme (variant 0) */
+    ABL_ATTR = 4,   /* attractor blended on every coordinate (variant 0) */
+    ABL_FADE = 8,   /* keep variant 0's fading one-coordinate mutation */
+    ABL_AEXT = 16,  /* extreme followers follow the guide set's extremes, not the archive's */
+    ABL_SCEXT = 32, /* no scouts dedicated to the archive's extremes */
 };
 #ifdef QC_MOQPSO_ABLATION
 extern unsigned qc_moqpso_ablation;
@@ -179,12 +175,8 @@ struct qc_moqpso {
     size_t aext[2]; /* archive slots of the archive's extremes (argmin f1, f2) */
 
     /* Variant 2: the first nq particles move by QPSO, the other n - nq are
-     * scouts; stall[i] counts particle i's evaluations since its pbest last
-     * improved, fresh[i] marks a restarted particle whose next point becomes
-     * its pbest unconditionally. Zero and unused in variant 0. */
+     * scouts (variant 0: nq = n). */
     int nq;
-    long *stall;
-    unsigned char *fresh;
 
     long iter, sims;
     int done;
@@ -278,8 +270,6 @@ void qc_moqpso_free(qc_moqpso *o)
     free(o->gmap);
     free(o->front);
     free(o->guide);
-    free(o->stall);
-    free(o->fresh);
     free(o);
 }
 
@@ -324,11 +314,9 @@ static qc_moqpso *alloc_state(const qc_moqpso_params *p)
     o->gmap = calloc(o->cap, sizeof *o->gmap);
     o->front = calloc(o->cap, sizeof *o->front);
     o->guide = calloc(n, sizeof *o->guide);
-    o->stall = calloc(n, sizeof *o->stall);
-    o->fresh = calloc(n, sizeof *o->fresh);
     if (!o->lo || !o->hi || !o->x || !o->px || !o->pf || !o->pv || !o->mbest || !o->ax || !o->af ||
         !o->av || (o->naux && !o->aaux) || !o->crowd || !o->idx || !o->keep || !o->mark || !o->gf ||
-        !o->gmap || !o->front || !o->guide || !o->stall || !o->fresh) {
+        !o->gmap || !o->front || !o->guide) {
         qc_moqpso_free(o);
         return NULL;
     }
@@ -712,16 +700,6 @@ static void move_swarm_improved(qc_moqpso *o)
     for (size_t i = 0; i < nq; i++) {
         double *x = o->x + i * dim;
         const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
-        if (!ABLATED(ABL_RESTART) && o->stall[i] >= STALL_LIMIT) {
-            if (ABLATED(ABL_R_UNIF))
-                for (size_t d = 0; d < dim; d++)
-                    x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
-            else
-                mutate_front_guide(o, x);
-            o->stall[i] = 0;
-            o->fresh[i] = 1;
-            continue;
-        }
         for (size_t d = 0; d < dim; d++) {
             double phi = qc_rng_uniform(&o->rng);
             double u = qc_rng_uniform_pos(&o->rng);
@@ -778,23 +756,16 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
                            viol[i]);
     }
 
-    const int improved = o->variant == QC_MOQPSO_IMPROVED;
+    /* Scouts (variant 2, slots nq..n-1) have no personal best. */
     for (size_t i = 0; i < (size_t)o->nq; i++) {
         const double *fi = f + 2 * i;
         int take;
-        if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]) ||
-            (improved && o->fresh[i]))
+        if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]))
             take = 1;
         else if (qc_pareto_dominates(o->pf + 2 * i, o->pv[i], fi, viol[i]))
             take = 0;
         else
             take = qc_rng_uniform(&o->rng) < 0.5;
-        if (improved) {
-            int better = o->iter == 0 || o->fresh[i] ||
-                         qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]);
-            o->stall[i] = better ? 0 : o->stall[i] + 1;
-            o->fresh[i] = 0;
-        }
         if (take) {
             memcpy(o->px + i * dim, o->x + i * dim, dim * sizeof *o->px);
             o->pf[2 * i] = fi[0];
@@ -809,7 +780,7 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
         o->done = 1;
         return QC_OK;
     }
-    if (improved)
+    if (o->variant == QC_MOQPSO_IMPROVED)
         move_swarm_improved(o);
     else
         move_swarm(o);
@@ -904,10 +875,6 @@ int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
     qc_buf_put_f64s(b, o->px, n * dim);
     qc_buf_put_f64s(b, o->pf, 2 * n);
     qc_buf_put_f64s(b, o->pv, n);
-    for (size_t i = 0; i < n; i++) {
-        qc_buf_put_i64(b, o->stall[i]);
-        qc_buf_put_i64(b, o->fresh[i]);
-    }
     qc_buf_put_u64(b, k);
     qc_buf_put_f64s(b, o->ax, k * dim);
     qc_buf_put_f64s(b, o->af, 2 * k);
@@ -968,16 +935,8 @@ int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_
     qc_reader_f64s(r, o->px, n * dim);
     qc_reader_f64s(r, o->pf, 2 * n);
     qc_reader_f64s(r, o->pv, n);
-    int counters_ok = 1;
-    for (size_t i = 0; i < n; i++) {
-        int64_t stall = qc_reader_i64(r), fresh = qc_reader_i64(r);
-        counters_ok = counters_ok && stall >= 0 && stall <= iter && (fresh == 0 || fresh == 1) &&
-                      (o->variant == QC_MOQPSO_IMPROVED || (stall == 0 && fresh == 0));
-        o->stall[i] = counters_ok ? (long)stall : 0;
-        o->fresh[i] = (unsigned char)(fresh == 1);
-    }
     uint64_t k = qc_reader_u64(r);
-    int ok = !r->failed && k <= o->cap && counters_ok;
+    int ok = !r->failed && k <= o->cap;
     if (ok) {
         qc_reader_f64s(r, o->ax, (size_t)k * dim);
         qc_reader_f64s(r, o->af, 2 * (size_t)k);
