@@ -85,12 +85,95 @@
  * 0.11): early on a point at the clipped bound x1 = 0 dominates everything. A fade exponent of 14
  * lets that happen on some seeds, 5 leaves too much late noise for ZDT6; 8 sits between.
  *
+ * Variant 2 (QC_MOQPSO_IMPROVED, robust.algorithm "moqpso2"). Everything
+ * above holds (QPSO move, archive, guide set, pbest rule, beta schedule,
+ * budget: still N = particles positions per ask, N x cost simulations per
+ * tell) except for four changes. What each one answers, in the issue's
+ * reading of variant 0's weaknesses: the QPSO step beta |mbest - x| ln(1/u)
+ * shrinks with the swarm, so nothing makes basin-sized jumps once it has
+ * converged (ZDT4: HV 0 on every seed); the fading mutation is negligible
+ * after 40 % of the budget; only 12 of 40 particles follow an extreme, each
+ * the nearer of the two; and the guide set's extremes can sit one GUIDE_EPS
+ * spacing (1 % of the range) inside the archive's, which on the suspension
+ * problem is the 5e-4 of mu(a_w) between variant 0's 0.3980 and 0.3975.
+ *   1. Scouts. The last round(SCOUT_FRAC N) = 16 of 40 positions are not
+ *      particles: each is a polynomial mutation (Deb's bounded form, index
+ *      PM_ETA = 15, each coordinate with probability 1/dim, one uniformly
+ *      drawn coordinate when none was picked) of an archive member: the
+ *      first SCOUT_EXT = 2 scouts mutate the archive's two extremes (argmin
+ *      f1, argmin f2), the others a random front guide (the least-crowded
+ *      members, as above). Scouts have no personal best: their points only
+ *      go to the archive, and mbest averages the nq = N - scouts particles
+ *      (24 of 40), among which the guide roles (extreme_guide, guide_prox,
+ *      the rest) are shared out as above.
+ *      At index 15 a mutated coordinate moves by about 5 % of its range
+ *      (0.5 of ZDT4's [-5, 5], one basin of its cos(4 pi x)), at every
+ *      point of the run, not only early.
+ *   2. Split extreme followers. The first round(extreme_guide nq) particles
+ *      follow an extreme by index, the first half (rounded up) the low-f1
+ *      end, the others the low-f2 end, instead of each the nearer one.
+ *   3. The archive's own extremes (argmin f1, argmin f2 over the archive,
+ *      ties as in the guide set) are what the extreme followers and the two
+ *      extreme scouts use, not the guide set's. The archive is all-feasible
+ *      once a feasible point is known (constrained domination), so on a
+ *      constrained problem these are the feasible extremes: the sub-swarm
+ *      and scouts refining min f1 sit on the constraint's best feasible
+ *      design.
+ *   4. Discrete attractor: p_d = pbest_d when phi < 1/2, else guide_d
+ *      (the same phi draw), instead of the blend phi pbest_d + (1 - phi)
+ *      guide_d; and no fading one-coordinate mutation (the scouts replace
+ *      it).
+ * Measured (bench/moqpso_zdt: ZDT1,2,3 n = 30, ZDT4,6 n = 10, 25000
+ * evaluations, 40 particles, archive 100, seeds 1000-1004 as the seed, HV
+ * against (1, 1); ZDT4 also over seeds 1000-1014; suspension: best feasible
+ * mu(a_w) of `qcar run` on {"seed": S}, S = 1000..1004, road seed 1,
+ * default budget), HV median / minimum, each row variant 2 with one
+ * mechanism switched off (bench -a MASK):
+ *
+ *   HV median/min     ZDT1       ZDT2       ZDT3        ZDT4       ZDT6
+ *   variant 0      .6577/.6573 .3283/.3281 1.0313/1.0303   0/0     .3147/.3103
+ *   variant 2      .6618/.6617 .3287/.3287 1.0413/1.0411 .6614/.6599 .3222/.3221
+ *   - scouts      1 .6608/.6605 .3285/.3284 1.0381/1.0369   0/0     .3207/.3178
+ *   - split       2 .6615/.6613 .3287/.3286 1.0412/1.0408 .6575/.6444 .3222/.3222
+ *   - discrete    4 .6619/.6618 .3287/.3287 1.0415/1.0414 .6505/.6208 .3221/.3221
+ *   + fade        8 .6618/.6618 .3287/.3287 1.0414/1.0410 .6613/.6563 .3223/.3222
+ *   - archive ext 16 .6615/.6613 .3287/.3287 1.0413/1.0411 .6604/.6310 .3223/.3222
+ *   - ext scouts 32 .6617/.6615 .3287/.3287 1.0413/1.0409 .6614/.6589 .3223/.3221
+ *
+ *                    ZDT4 x15 seeds   suspension: median (range), bar <= .3975 each
+ *   variant 0            0/0          .39829 (.39719-.39995)
+ *   variant 2        .6614/.6599      .39717 (.39703-.39726)
+ *   - scouts      1      0/0          .39714 (.39696-.39743)
+ *   - split       2  .6597/.6444      .39709 (.39699-.39762)
+ *   - discrete    4  .6505/.5501      .39709 (.39699-.39724)
+ *   + fade        8  .6612/.4712      .39713 (.39697-.39717)
+ *   - archive ext 16 .6604/.6310      .39712 (.39695-.39767)
+ *   - ext scouts 32 .6614/.6589      .39757 (.39713-.39784)
+ *
+ * Scouts carry ZDT3 and ZDT4; split followers, the archive's extremes and
+ * the extreme scouts each keep one to three suspension seeds under 0.3975
+ * and ZDT4's worst seed up; the discrete attractor costs ZDT3 0.0002 and
+ * lifts ZDT4's worst seed by 0.04 (5 seeds) and 0.11 (15); the fading mutation, kept on top,
+ * drops one ZDT4 seed of 15 to 0.47. Sweeps (TUNE in the bench, made while
+ * a restart, below, was still on): at index 20, scouts 20 / 30 / 40 / 50 %
+ * gave ZDT4 x15 minima 0.17 / 0.29 / 0.65 / 0.65; at 20 % scouts, index
+ * 5 / 10 / 20 gave medians 0.29 / 0.66 / 0.47; at 40 %, index 12 / 15 / 20
+ * gave minima 0.6602 / 0.6600 / 0.6549 (15 kept, the other problems equal
+ * within 0.0003). A restart of particles whose pbest had not improved for
+ * 120 evaluations (to a mutated front guide, or a uniform point) was tried
+ * and dropped: with the discrete attractor it moved ZDT4's minimum by 0.0001
+ * and the suspension seeds by at most 0.0002, in either direction.
+ *
  * Randomness. One qc_rng per object; draws happen only in create (initial
  * swarm, particle by particle, dimension by dimension) and in tell, in this
  * order: pbest ties (particle order), front-guide draws (particle order),
  * then per particle: per dimension phi, u, sign; then the mutation draws.
- * Evaluation consumes none, so results do not depend on how the caller
- * evaluates.
+ * Variant 2: pbest ties and front-guide draws over the nq particles, per
+ * particle per dimension phi, u, sign, then the scouts in order: a parent
+ * draw (not for the two extreme scouts), then per coordinate the pick draw,
+ * followed at once by the mutation draw of a picked coordinate (and, when
+ * none was picked, an index draw and its mutation draw). Evaluation
+ * consumes none, so results do not depend on how the caller evaluates.
  *
  * Not thread-safe per object; distinct objects are independent.
  */

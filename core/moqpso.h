@@ -43,7 +43,11 @@ typedef struct qc_moqpso_params {
     long cost; /* simulations per evaluation (15 for Taylor, 1 for ZDT) */
     int naux;  /* extra values carried per point, 0..8 */
     /* QC_MOQPSO_PAPER (0): the paper's MOQPSO, what {} runs;
-     * QC_MOQPSO_IMPROVED (2): the improved variant (robust.algorithm "moqpso2"). */
+     * QC_MOQPSO_IMPROVED (2): the improved variant (robust.algorithm "moqpso2"):
+     * 40 % of each swarm's positions are polynomial mutations of archive
+     * members ("scouts"), the rest QPSO particles with split extreme
+     * followers (moqpso.c's opening comment). Same spec, same budget
+     * accounting, still n = particles positions per ask. */
     int variant;
 } qc_moqpso_params;
 
@@ -80,7 +84,8 @@ const double *qc_moqpso_archive_aux(const qc_moqpso *o);
 
 /* Whole state (positions, personal bests, archive, generator, counters) to
  * bytes and back. A restored object continues bit-identically. load checks
- * that the params match those saved (QC_EFORMAT otherwise). */
+ * that the params (variant included) match those saved (QC_EFORMAT
+ * otherwise); checkpoints of the qcmoq-1 format are refused. */
 int qc_moqpso_save(const qc_moqpso *o, qc_buf *b);
 int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_error *err);
 
