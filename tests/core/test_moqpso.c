@@ -120,7 +120,7 @@ static double median(double *v, int n)
 
 /* --- benchmarks ------------------------------------------------------------ */
 
-static void test_zdt(qc_problem zp, int dim, double hv_min, double igd_max)
+static void test_zdt(qc_problem zp, int dim, int variant, double hv_min, double igd_max)
 {
     const double ref[2] = {1, 1};
     static double front[2 * 1000];
@@ -128,9 +128,11 @@ static void test_zdt(qc_problem zp, int dim, double hv_min, double igd_max)
     qc_moqpso_spec spec = default_spec();
     spec.budget = 25000;
     qc_moqpso_params p = make_params(&pr, spec, 0);
+    p.variant = variant;
     double hv[NSEEDS], igd[NSEEDS];
     qc_zdt_front(zp, 1000, front);
-    printf("ZDT%d (n=%d, 25000 evaluations, 40 particles, archive 100):\n", (int)zp, dim);
+    printf("ZDT%d (n=%d, 25000 evaluations, 40 particles, archive 100, variant %d):\n", (int)zp,
+           dim, variant);
     for (int s = 0; s < NSEEDS; s++) {
         qc_moqpso *o;
         qc_error err;
@@ -153,7 +155,8 @@ static void test_zdt(qc_problem zp, int dim, double hv_min, double igd_max)
     double hv_med = median(hv, NSEEDS), igd_med = median(igd, NSEEDS);
     printf("  median HV %.4f  IGD %.5f\n", hv_med, igd_med);
     if (hv_min > 0)
-        check(hv_med >= hv_min, "ZDT%d median HV >= %.2f (got %.4f)", (int)zp, hv_min, hv_med);
+        check(hv_med >= hv_min, "ZDT%d variant %d median HV >= %.4f (got %.4f)", (int)zp, variant,
+              hv_min, hv_med);
     if (igd_max > 0)
         check(igd_med <= igd_max, "ZDT%d median IGD %.5f <= %g", (int)zp, igd_med, igd_max);
 }
@@ -328,7 +331,7 @@ static int same_archive(const qc_moqpso *a, const qc_moqpso *b, int dim, int nau
                                 k * naux * sizeof(double)) == 0);
 }
 
-static void test_determinism_and_checkpoints(void)
+static void test_determinism_and_checkpoints(int variant)
 {
     const int naux = 2;
     problem pr = make_toy(1.9); /* starts infeasible: exercises violations too */
@@ -336,6 +339,8 @@ static void test_determinism_and_checkpoints(void)
     spec.budget = 4000; /* 100 evaluations */
     spec.archive = 30;  /* the cap is active */
     qc_moqpso_params p = make_params(&pr, spec, naux);
+    p.variant = variant;
+    printf("checkpoints, variant %d\n", variant);
     qc_moqpso *ref, *again, *other;
     qc_moqpso_create(&p, 42, &ref, NULL);
     qc_moqpso_create(&p, 42, &again, NULL);
@@ -407,6 +412,11 @@ static void test_determinism_and_checkpoints(void)
         qc_reader_init(&r, b.data, b.len);
         rc = qc_moqpso_load(&q, &r, &o, &err);
         check(rc == QC_EFORMAT && o == NULL, "other cost -> QC_EFORMAT");
+        q = p;
+        q.variant = variant == QC_MOQPSO_PAPER ? QC_MOQPSO_IMPROVED : QC_MOQPSO_PAPER;
+        qc_reader_init(&r, b.data, b.len);
+        rc = qc_moqpso_load(&q, &r, &o, &err);
+        check(rc == QC_EFORMAT && o == NULL, "other variant -> QC_EFORMAT");
         /* Corruption of the magic. */
         b.data[0] ^= 1;
         qc_reader_init(&r, b.data, b.len);
@@ -453,21 +463,82 @@ static void test_refused_tell(void)
     qc_moqpso_free(o);
 }
 
+/* Variant 2: the ask stays n = particles, every asked position (scouts
+ * included) is inside the bounds, and the run is not variant 0's. ZDT4's
+ * [-5, 5] bounds and x1 in [0, 1] get mutations pushed against them. */
+static void test_improved(void)
+{
+    problem pr = make_zdt(QC_PROBLEM_ZDT4, 10);
+    qc_moqpso_spec spec = default_spec();
+    spec.budget = 8000; /* 200 evaluations */
+    qc_moqpso_params p = make_params(&pr, spec, 0);
+    qc_moqpso *o0, *o2;
+    qc_moqpso_create(&p, 7, &o0, NULL);
+    p.variant = QC_MOQPSO_IMPROVED;
+    int rc = qc_moqpso_create(&p, 7, &o2, NULL);
+    check(rc == QC_OK, "variant 2 create");
+    if (rc)
+        return;
+    size_t n0, n2;
+    const double *x0 = qc_moqpso_ask(o0, &n0), *x2 = qc_moqpso_ask(o2, &n2);
+    check(n0 == 40 && n2 == 40 && memcmp(x0, x2, 40 * 10 * sizeof(double)) == 0,
+          "both variants draw the same initial swarm of 40");
+    static double f[80], viol[40];
+    int inside = 1, sizes = 1;
+    rc = QC_CONTINUE;
+    while (rc == QC_CONTINUE) {
+        x2 = qc_moqpso_ask(o2, &n2);
+        sizes = sizes && n2 == 40;
+        for (size_t i = 0; i < n2 * 10; i++)
+            inside = inside && x2[i] >= pr.lo[i % 10] && x2[i] <= pr.hi[i % 10];
+        evaluate(&pr, x2, n2, f, viol, NULL, 0);
+        rc = qc_moqpso_tell(o2, f, viol, NULL, NULL);
+    }
+    drive(o0, &pr, 0, -1);
+    check(rc == QC_OK && qc_moqpso_simulations(o2) == 8000 && qc_moqpso_iteration(o2) == 200,
+          "variant 2 spends the budget as variant 0 (%ld simulations)", qc_moqpso_simulations(o2));
+    check(sizes, "variant 2 asks 40 positions every time");
+    check(inside, "variant 2: every asked position inside the bounds");
+    check(archive_nondominated(o2), "variant 2 archive non-dominated");
+    check(!same_archive(o0, o2, 10, 0), "variant 2 is not variant 0");
+    qc_moqpso_free(o0);
+    qc_moqpso_free(o2);
+
+    /* One particle: no room for a scout, the swarm is that particle. */
+    p = make_params(&pr, spec, 0);
+    p.variant = QC_MOQPSO_IMPROVED;
+    p.spec.particles = 1;
+    p.spec.archive = 1;
+    p.spec.budget = 50;
+    rc = qc_moqpso_create(&p, 1, &o2, NULL);
+    check(rc == QC_OK && drive(o2, &pr, 0, -1) == QC_OK && qc_moqpso_iteration(o2) == 50,
+          "variant 2 with one particle runs 50 evaluations");
+    qc_moqpso_free(o2);
+}
+
 int main(void)
 {
     test_params();
     test_budget();
     test_refused_tell();
-    test_determinism_and_checkpoints();
+    test_determinism_and_checkpoints(QC_MOQPSO_PAPER);
+    test_determinism_and_checkpoints(QC_MOQPSO_IMPROVED);
+    test_improved();
     test_constrained(1.0);
     test_constrained(1.9);
-    test_zdt(QC_PROBLEM_ZDT1, 30, 0.65, 0.01);
-    test_zdt(QC_PROBLEM_ZDT2, 30, 0.32, 0);
-    test_zdt(QC_PROBLEM_ZDT3, 30, 1.03, 0);
-    test_zdt(QC_PROBLEM_ZDT6, 10, 0.31, 0);
+    test_zdt(QC_PROBLEM_ZDT1, 30, QC_MOQPSO_PAPER, 0.65, 0.01);
+    test_zdt(QC_PROBLEM_ZDT2, 30, QC_MOQPSO_PAPER, 0.32, 0);
+    test_zdt(QC_PROBLEM_ZDT3, 30, QC_MOQPSO_PAPER, 1.03, 0);
+    test_zdt(QC_PROBLEM_ZDT6, 10, QC_MOQPSO_PAPER, 0.31, 0);
     /* ZDT4 is only reported: its 21^9 local fronts trap PSO-type swarms
      * (the reason SMPSO exists, ANCHORS.md 1.3); this one stalls on a local
      * front, and no threshold would say anything useful. */
-    test_zdt(QC_PROBLEM_ZDT4, 10, 0, 0);
+    test_zdt(QC_PROBLEM_ZDT4, 10, QC_MOQPSO_PAPER, 0, 0);
+    /* Variant 2 at the bar (medians; bench/moqpso_zdt prints more). */
+    test_zdt(QC_PROBLEM_ZDT1, 30, QC_MOQPSO_IMPROVED, 0.6594, 0);
+    test_zdt(QC_PROBLEM_ZDT2, 30, QC_MOQPSO_IMPROVED, 0.3280, 0);
+    test_zdt(QC_PROBLEM_ZDT3, 30, QC_MOQPSO_IMPROVED, 1.0400, 0);
+    test_zdt(QC_PROBLEM_ZDT4, 10, QC_MOQPSO_IMPROVED, 0.650, 0);
+    test_zdt(QC_PROBLEM_ZDT6, 10, QC_MOQPSO_IMPROVED, 0.3153, 0);
     return check_summary("moqpso");
 }
