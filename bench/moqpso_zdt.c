@@ -5,12 +5,18 @@
  * archive against (1, 1) on the raw objectives (qc_pareto_hypervolume).
  * Prints one row per problem: HV per seed, median, minimum.
  *
- *     build/bench/moqpso_zdt [-v VARIANT] [-a MASK] [-b BUDGET] [-p 12346] [-n SEEDS]
+ *     build/tests/moqpso_zdt [-v VARIANT] [-a MASK] [-b BUDGET] [-p 12346] [-n SEEDS]
  *
- * -a switches variant-2 mechanisms off (the ABL_* bits of core/moqpso.c):
- * this program links its own copy of moqpso.c built with
- * QC_MOQPSO_ABLATION, so the opening comment's ablation table can be
- * re-measured. MASK 0 is exactly the library's code path.
+ * -a toggles variant-2 mechanisms (the ABL_* bits of core/moqpso.c: 1 no
+ * scouts, 2 nearer extreme, 4 blended attractor, 8 add the fading mutation,
+ * 16 guide-set extremes, 32 no extreme scouts): this program links its own
+ * copy of moqpso.c built with QC_MOQPSO_ABLATION, so the opening comment's
+ * ablation table can be re-measured. MASK 0 is exactly the library's code
+ * path. The constant sweep needs a build with QC_MOQPSO_TUNE as well, e.g.
+ *
+ *     gcc -O2 -DQC_MOQPSO_ABLATION -DQC_MOQPSO_TUNE -Icore bench/moqpso_zdt.c \
+ *         core/moqpso.c build/core/libqccore.a -lm -o /tmp/tz
+ *     TUNE=0.4,15,2 /tmp/tz -p 4 -n 15     # scout fraction, PM index, extreme scouts
  */
 #include <stdio.h>
 #include <stdlib.h>

@@ -740,9 +740,10 @@ static void mutate_coord(qc_moqpso *o, double *x, size_t d)
     x[d] = z < lo ? lo : z > hi ? hi : z;
 }
 
-/* Polynomial mutation of x, each coordinate with probability 1/dim (one
- * draw each, then one for the mutated ones); when none was picked, one
- * uniformly drawn coordinate is (no evaluation is spent on a copy). */
+/* Polynomial mutation of x, each coordinate with probability 1/dim (a pick
+ * draw per coordinate, followed at once by mutate_coord's draw when picked);
+ * when none was picked, one uniformly drawn coordinate is (no evaluation is
+ * spent on a copy of an archive member). */
 static void poly_mutate(qc_moqpso *o, double *x)
 {
     const size_t dim = (size_t)o->dim;
