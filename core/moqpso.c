@@ -85,12 +85,95 @@
  * 0.11): early on a point at the clipped bound x1 = 0 dominates everything. A fade exponent of 14
  * lets that happen on some seeds, 5 leaves too much late noise for ZDT6; 8 sits between.
  *
+ * Variant 2 (QC_MOQPSO_IMPROVED, robust.algorithm "moqpso2"). Everything
+ * above holds (QPSO move, archive, guide set, pbest rule, beta schedule,
+ * budget: still N = particles positions per ask, N x cost simulations per
+ * tell) except for four changes. What each one answers, in the issue's
+ * reading of variant 0's weaknesses: the QPSO step beta |mbest - x| ln(1/u)
+ * shrinks with the swarm, so nothing makes basin-sized jumps once it has
+ * converged (ZDT4: HV 0 on every seed); the fading mutation is negligible
+ * after 40 % of the budget; only 12 of 40 particles follow an extreme, each
+ * the nearer of the two; and the guide set's extremes can sit one GUIDE_EPS
+ * spacing (1 % of the range) inside the archive's, which on the suspension
+ * problem is the 5e-4 of mu(a_w) between variant 0's 0.3980 and 0.3975.
+ *   1. Scouts. The last round(SCOUT_FRAC N) = 16 of 40 positions are not
+ *      particles: each is a polynomial mutation (Deb's bounded form, index
+ *      PM_ETA = 15, each coordinate with probability 1/dim, one uniformly
+ *      drawn coordinate when none was picked) of an archive member: the
+ *      first SCOUT_EXT = 2 scouts mutate the archive's two extremes (argmin
+ *      f1, argmin f2), the others a random front guide (the least-crowded
+ *      members, as above). Scouts have no personal best: their points only
+ *      go to the archive, and mbest averages the nq = N - scouts particles
+ *      (24 of 40), among which the guide roles (extreme_guide, guide_prox,
+ *      the rest) are shared out as above.
+ *      At index 15 a mutated coordinate moves by about 5 % of its range
+ *      (0.5 of ZDT4's [-5, 5], one basin of its cos(4 pi x)), at every
+ *      point of the run, not only early.
+ *   2. Split extreme followers. The first round(extreme_guide nq) particles
+ *      follow an extreme by index, the first half (rounded up) the low-f1
+ *      end, the others the low-f2 end, instead of each the nearer one.
+ *   3. The archive's own extremes (argmin f1, argmin f2 over the archive,
+ *      ties as in the guide set) are what the extreme followers and the two
+ *      extreme scouts use, not the guide set's. The archive is all-feasible
+ *      once a feasible point is known (constrained domination), so on a
+ *      constrained problem these are the feasible extremes: the sub-swarm
+ *      and scouts refining min f1 sit on the constraint's best feasible
+ *      design.
+ *   4. Discrete attractor: p_d = pbest_d when phi < 1/2, else guide_d
+ *      (the same phi draw), instead of the blend phi pbest_d + (1 - phi)
+ *      guide_d; and no fading one-coordinate mutation (the scouts replace
+ *      it).
+ * Measured (bench/moqpso_zdt: ZDT1,2,3 n = 30, ZDT4,6 n = 10, 25000
+ * evaluations, 40 particles, archive 100, seeds 1000-1004 as the seed, HV
+ * against (1, 1); ZDT4 also over seeds 1000-1014; suspension: best feasible
+ * mu(a_w) of `qcar run` on {"seed": S}, S = 1000..1004, road seed 1,
+ * default budget), HV median / minimum, each row variant 2 with one
+ * mechanism switched off (bench -a MASK):
+ *
+ *   HV median/min     ZDT1       ZDT2       ZDT3        ZDT4       ZDT6
+ *   variant 0      .6577/.6573 .3283/.3281 1.0313/1.0303   0/0     .3147/.3103
+ *   variant 2      .6618/.6617 .3287/.3287 1.0413/1.0411 .6614/.6599 .3222/.3221
+ *   - scouts      1 .6608/.6605 .3285/.3284 1.0381/1.0369   0/0     .3207/.3178
+ *   - split       2 .6615/.6613 .3287/.3286 1.0412/1.0408 .6575/.6444 .3222/.3222
+ *   - discrete    4 .6619/.6618 .3287/.3287 1.0415/1.0414 .6505/.6208 .3221/.3221
+ *   + fade        8 .6618/.6618 .3287/.3287 1.0414/1.0410 .6613/.6563 .3223/.3222
+ *   - archive ext 16 .6615/.6613 .3287/.3287 1.0413/1.0411 .6604/.6310 .3223/.3222
+ *   - ext scouts 32 .6617/.6615 .3287/.3287 1.0413/1.0409 .6614/.6589 .3223/.3221
+ *
+ *                    ZDT4 x15 seeds   suspension: median (range), bar <= .3975 each
+ *   variant 0            0/0          .39829 (.39719-.39995)
+ *   variant 2        .6614/.6599      .39717 (.39703-.39726)
+ *   - scouts      1      0/0          .39714 (.39696-.39743)
+ *   - split       2  .6597/.6444      .39709 (.39699-.39762)
+ *   - discrete    4  .6505/.5501      .39709 (.39699-.39724)
+ *   + fade        8  .6612/.4712      .39713 (.39697-.39717)
+ *   - archive ext 16 .6604/.6310      .39712 (.39695-.39767)
+ *   - ext scouts 32 .6614/.6589      .39757 (.39713-.39784)
+ *
+ * Scouts carry ZDT3 and ZDT4; split followers, the archive's extremes and
+ * the extreme scouts each keep one to three suspension seeds under 0.3975
+ * and ZDT4's worst seed up; the discrete attractor costs ZDT3 0.0002 and
+ * lifts ZDT4's worst seed by 0.04 (5 seeds) and 0.11 (15); the fading mutation, kept on top,
+ * drops one ZDT4 seed of 15 to 0.47. Sweeps (TUNE in the bench, made while
+ * a restart, below, was still on): at index 20, scouts 20 / 30 / 40 / 50 %
+ * gave ZDT4 x15 minima 0.17 / 0.29 / 0.65 / 0.65; at 20 % scouts, index
+ * 5 / 10 / 20 gave medians 0.29 / 0.66 / 0.47; at 40 %, index 12 / 15 / 20
+ * gave minima 0.6602 / 0.6600 / 0.6549 (15 kept, the other problems equal
+ * within 0.0003). A restart of particles whose pbest had not improved for
+ * 120 evaluations (to a mutated front guide, or a uniform point) was tried
+ * and dropped: with the discrete attractor it moved ZDT4's minimum by 0.0001
+ * and the suspension seeds by at most 0.0002, in either direction.
+ *
  * Randomness. One qc_rng per object; draws happen only in create (initial
  * swarm, particle by particle, dimension by dimension) and in tell, in this
  * order: pbest ties (particle order), front-guide draws (particle order),
  * then per particle: per dimension phi, u, sign; then the mutation draws.
- * Evaluation consumes none, so results do not depend on how the caller
- * evaluates.
+ * Variant 2: pbest ties and front-guide draws over the nq particles, per
+ * particle per dimension phi, u, sign, then the scouts in order: a parent
+ * draw (not for the two extreme scouts), then per coordinate the pick draw,
+ * followed at once by the mutation draw of a picked coordinate (and, when
+ * none was picked, an index draw and its mutation draw). Evaluation
+ * consumes none, so results do not depend on how the caller evaluates.
  *
  * Not thread-safe per object; distinct objects are independent.
  */
@@ -114,7 +197,37 @@
 #define GUIDE_EPS     1.0
 #define MUTATION_FADE 8.0
 
-static const char moqpso_magic[8] = "qcmoq-1"; /* checkpoint magic and version */
+/* Variant 2 constants (see the opening comment). */
+#ifdef QC_MOQPSO_TUNE
+extern double qc_moqpso_tune[3]; /* bench/moqpso_zdt.c's TUNE: the sweep */
+#define SCOUT_FRAC qc_moqpso_tune[0]
+#define PM_ETA     qc_moqpso_tune[1]
+#define SCOUT_EXT  ((size_t)qc_moqpso_tune[2])
+#else
+#define SCOUT_FRAC 0.4  /* fraction of each swarm spent on scouts */
+#define PM_ETA     15.0 /* polynomial mutation distribution index */
+#define SCOUT_EXT  2    /* scouts that mutate the archive's two extremes */
+#endif
+
+/* Ablation switches for bench/moqpso_zdt.c (built with QC_MOQPSO_ABLATION, it
+ * links its own copy of this file): each bit turns one variant-2 mechanism
+ * off. Never set in the library. */
+enum {
+    ABL_SCOUTS = 1, /* no scouts: every particle moves by QPSO */
+    ABL_SPLIT = 2,  /* extreme followers take the nearer extreme (variant 0) */
+    ABL_ATTR = 4,   /* attractor blended on every coordinate (variant 0) */
+    ABL_FADE = 8,   /* keep variant 0's fading one-coordinate mutation */
+    ABL_AEXT = 16,  /* extreme followers follow the guide set's extremes, not the archive's */
+    ABL_SCEXT = 32, /* no scouts dedicated to the archive's extremes */
+};
+#ifdef QC_MOQPSO_ABLATION
+extern unsigned qc_moqpso_ablation;
+#define ABLATED(bit) ((qc_moqpso_ablation & (bit)) != 0)
+#else
+#define ABLATED(bit) 0
+#endif
+
+static const char moqpso_magic[8] = "qcmoq-2"; /* checkpoint magic and version */
 
 struct qc_moqpso {
     int dim, n, naux;
@@ -137,10 +250,16 @@ struct qc_moqpso {
     double *crowd;
     size_t *idx;
     unsigned char *keep, *mark;
-    double *gf;    /* 2 x cap: objectives of the guide set */
-    size_t *gmap;  /* cap: guide-set slot -> archive slot */
-    size_t *front; /* front guides (guide-set slots) */
-    size_t *guide; /* n: archive slot guiding each particle */
+    double *gf;     /* 2 x cap: objectives of the guide set */
+    size_t *gmap;   /* cap: guide-set slot -> archive slot */
+    size_t *front;  /* front guides (guide-set slots) */
+    size_t *guide;  /* n: archive slot guiding each particle */
+    size_t nfront;  /* front guides of the last choose_guides */
+    size_t aext[2]; /* archive slots of the archive's extremes (argmin f1, f2) */
+
+    /* Variant 2: the first nq particles move by QPSO, the other n - nq are
+     * scouts (variant 0: nq = n). */
+    int nq;
 
     long iter, sims;
     int done;
@@ -253,6 +372,11 @@ static qc_moqpso *alloc_state(const qc_moqpso_params *p)
     o->cost = p->cost;
     o->max_iter = p->spec.budget / (p->cost * p->spec.particles);
     o->cap = (size_t)p->spec.archive;
+    o->nq = o->n;
+    if (o->variant == QC_MOQPSO_IMPROVED && !ABLATED(ABL_SCOUTS)) {
+        int scouts = (int)lround(SCOUT_FRAC * (double)o->n);
+        o->nq = o->n - (scouts >= o->n ? o->n - 1 : scouts);
+    }
     size_t room = o->cap + n;
     o->lo = calloc(dim, sizeof *o->lo);
     o->hi = calloc(dim, sizeof *o->hi);
@@ -482,7 +606,7 @@ static size_t nearest(const double *gf, size_t g, const double *f, const double 
  * the opening comment. */
 static void choose_guides(qc_moqpso *o)
 {
-    const size_t k = o->k, n = (size_t)o->n;
+    const size_t k = o->k, n = (size_t)o->nq;
     double scale[2], tol[2];
 
     /* The guide set: members no other member eps-dominates at the coarser
@@ -521,8 +645,14 @@ static void choose_guides(qc_moqpso *o)
         o->front[r] = best;
     }
 
+    o->nfront = m;
+    o->aext[0] = extreme(o->af, k, 0);
+    o->aext[1] = extreme(o->af, k, 1);
+
+    /* Roles among the QPSO particles (all n in variant 0). */
     size_t n_ext = (size_t)lround(o->spec.extreme_guide * (double)n);
     size_t n_prox = (size_t)lround(o->spec.guide_prox * (double)n);
+    const int split = o->variant == QC_MOQPSO_IMPROVED && !ABLATED(ABL_SPLIT);
     if (n_ext > n)
         n_ext = n;
     if (n_prox > n - n_ext)
@@ -530,7 +660,15 @@ static void choose_guides(qc_moqpso *o)
     for (size_t i = 0; i < n; i++) {
         size_t slot;
         const double *pf = o->pf + 2 * i;
-        if (i < n_ext) {
+        if (i < n_ext && split) {
+            int end = i < (n_ext + 1) / 2 ? 0 : 1;
+            if (ABLATED(ABL_AEXT)) {
+                slot = ext[end];
+            } else {
+                o->guide[i] = o->aext[end];
+                continue;
+            }
+        } else if (i < n_ext) {
             double d0 = scaled_dist(o->gf + 2 * ext[0], pf, scale);
             double d1 = scaled_dist(o->gf + 2 * ext[1], pf, scale);
             slot = d1 < d0 ? ext[1] : ext[0];
@@ -582,6 +720,95 @@ static void move_swarm(qc_moqpso *o)
     }
 }
 
+/* --- variant 2 ------------------------------------------------------------- */
+
+/* Deb's bounded polynomial mutation of coordinate d of x (index PM_ETA). */
+static void mutate_coord(qc_moqpso *o, double *x, size_t d)
+{
+    const double lo = o->lo[d], hi = o->hi[d], w = hi - lo, mp = 1.0 / (PM_ETA + 1.0);
+    const double y = x[d], d1 = (y - lo) / w, d2 = (hi - y) / w;
+    const double r = qc_rng_uniform(&o->rng);
+    double dq;
+    if (r < 0.5) {
+        double v = 2.0 * r + (1.0 - 2.0 * r) * pow(1.0 - d1, PM_ETA + 1.0);
+        dq = pow(v, mp) - 1.0;
+    } else {
+        double v = 2.0 * (1.0 - r) + 2.0 * (r - 0.5) * pow(1.0 - d2, PM_ETA + 1.0);
+        dq = 1.0 - pow(v, mp);
+    }
+    double z = y + dq * w;
+    x[d] = z < lo ? lo : z > hi ? hi : z;
+}
+
+/* Polynomial mutation of x, each coordinate with probability 1/dim (a pick
+ * draw per coordinate, followed at once by mutate_coord's draw when picked);
+ * when none was picked, one uniformly drawn coordinate is (no evaluation is
+ * spent on a copy of an archive member). */
+static void poly_mutate(qc_moqpso *o, double *x)
+{
+    const size_t dim = (size_t)o->dim;
+    const double pm = 1.0 / (double)dim;
+    int any = 0;
+    for (size_t d = 0; d < dim; d++)
+        if (qc_rng_uniform(&o->rng) < pm) {
+            mutate_coord(o, x, d);
+            any = 1;
+        }
+    if (!any)
+        mutate_coord(o, x, (size_t)qc_rng_below(&o->rng, dim));
+}
+
+/* x <- a polynomial mutation of a random front guide (one draw, then
+ * poly_mutate's). */
+static void mutate_front_guide(qc_moqpso *o, double *x)
+{
+    const size_t dim = (size_t)o->dim;
+    size_t slot = o->gmap[o->front[qc_rng_below(&o->rng, o->nfront)]];
+    memcpy(x, o->ax + slot * dim, dim * sizeof *x);
+    poly_mutate(o, x);
+}
+
+static void move_swarm_improved(qc_moqpso *o)
+{
+    const size_t n = (size_t)o->n, nq = (size_t)o->nq, dim = (size_t)o->dim;
+    choose_guides(o);
+    for (size_t d = 0; d < dim; d++) {
+        double s = 0.0;
+        for (size_t i = 0; i < nq; i++)
+            s += o->px[i * dim + d];
+        o->mbest[d] = s / (double)nq;
+    }
+    const double beta = beta_at(o, o->iter + 1);
+    const double pmut =
+        o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
+    for (size_t i = 0; i < nq; i++) {
+        double *x = o->x + i * dim;
+        const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
+        for (size_t d = 0; d < dim; d++) {
+            double phi = qc_rng_uniform(&o->rng);
+            double u = qc_rng_uniform_pos(&o->rng);
+            double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
+            double p =
+                ABLATED(ABL_ATTR) ? phi * pb[d] + (1.0 - phi) * g[d] : (phi < 0.5 ? pb[d] : g[d]);
+            double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
+            x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
+        }
+        if (ABLATED(ABL_FADE) && qc_rng_uniform(&o->rng) < pmut) {
+            size_t d = (size_t)qc_rng_below(&o->rng, dim);
+            x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
+        }
+    }
+    for (size_t i = nq; i < n; i++) {
+        double *x = o->x + i * dim;
+        if (!ABLATED(ABL_SCEXT) && i - nq < SCOUT_EXT) {
+            memcpy(x, o->ax + o->aext[(i - nq) % 2] * dim, dim * sizeof *x);
+            poly_mutate(o, x);
+        } else {
+            mutate_front_guide(o, x);
+        }
+    }
+}
+
 /* --- ask / tell ------------------------------------------------------------ */
 
 const double *qc_moqpso_ask(const qc_moqpso *o, size_t *n)
@@ -613,7 +840,8 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
                            viol[i]);
     }
 
-    for (size_t i = 0; i < n; i++) {
+    /* Scouts (variant 2, slots nq..n-1) have no personal best. */
+    for (size_t i = 0; i < (size_t)o->nq; i++) {
         const double *fi = f + 2 * i;
         int take;
         if (o->iter == 0 || qc_pareto_dominates(fi, viol[i], o->pf + 2 * i, o->pv[i]))
@@ -636,7 +864,10 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
         o->done = 1;
         return QC_OK;
     }
-    move_swarm(o);
+    if (o->variant == QC_MOQPSO_IMPROVED)
+        move_swarm_improved(o);
+    else
+        move_swarm(o);
     return QC_CONTINUE;
 }
 
@@ -694,6 +925,7 @@ static void put_params(qc_buf *b, const qc_moqpso_params *p)
     qc_buf_put_f64s(b, p->hi, (size_t)p->dim);
     qc_buf_put_i64(b, p->cost);
     qc_buf_put_i64(b, p->naux);
+    qc_buf_put_i64(b, p->variant);
     qc_buf_put_i64(b, s->particles);
     qc_buf_put_i64(b, s->budget);
     qc_buf_put_f64(b, s->beta_min);
@@ -709,8 +941,13 @@ static void put_params(qc_buf *b, const qc_moqpso_params *p)
 int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
 {
     const size_t n = (size_t)o->n, dim = (size_t)o->dim, k = o->k;
-    qc_moqpso_params p = {
-        .dim = o->dim, .lo = o->lo, .hi = o->hi, .spec = o->spec, .cost = o->cost, .naux = o->naux};
+    qc_moqpso_params p = {.dim = o->dim,
+                          .lo = o->lo,
+                          .hi = o->hi,
+                          .spec = o->spec,
+                          .cost = o->cost,
+                          .naux = o->naux,
+                          .variant = o->variant};
     qc_buf_put(b, moqpso_magic, sizeof moqpso_magic);
     put_params(b, &p);
     qc_buf_put_i64(b, o->iter);
