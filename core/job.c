@@ -79,7 +79,8 @@ void qc_job_defaults(qc_job *j)
                                  .extreme_guide = 0.30,
                                  .mutation = 0.12,
                                  .cluster_tol = 1e-6,
-                                 .archive = 100};
+                                 .archive = 100,
+                                 .algorithm = QC_ALG_MOQPSO};
     j->deterministic = (qc_pso_spec){.particles = 100,
                                      .budget = 200460,
                                      .inertia = 0.9,

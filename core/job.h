@@ -114,6 +114,17 @@ typedef struct qc_normal_spec {
     double mean, std;
 } qc_normal_spec;
 
+/* The multi-objective optimizer of the robust phase (robust.algorithm;
+ * core/mo.h runs whichever is chosen). Numbers are appended, never reused. */
+typedef enum qc_algorithm {
+    QC_ALG_MOQPSO = 0,  /* the paper's MOQPSO (core/moqpso.c, variant 0): what {} runs */
+    QC_ALG_MOQPSO2 = 1, /* the improved MOQPSO (core/moqpso.c, variant 2) */
+    QC_ALG_NSGA2 = 2    /* NSGA-II (Deb et al. 2002, core/nsga2.c) */
+} qc_algorithm;
+
+/* The robust optimizer's settings. particles is the swarm or the population
+ * size whatever the algorithm; budget is always in simulations; beta_min ..
+ * cluster_tol and archive are read by MOQPSO only. */
 typedef struct qc_moqpso_spec {
     int particles;
     long budget; /* simulations */
@@ -122,6 +133,7 @@ typedef struct qc_moqpso_spec {
     double mutation;
     double cluster_tol;
     int archive;
+    qc_algorithm algorithm; /* default QC_ALG_MOQPSO (0), so a zeroed spec is the paper's */
 } qc_moqpso_spec;
 
 typedef struct qc_pso_spec {

@@ -2,7 +2,8 @@
  * pipeline.c - the robust-design run as a resumable state machine.
  *
  * DESIGN. The job's seed feeds one generator that draws three stream seeds
- * at creation: MOQPSO, PSO and Monte Carlo each get their own stream, so a
+ * at creation: the robust optimizer (robust.algorithm: MOQPSO or NSGA-II,
+ * core/mo.h), PSO and Monte Carlo each get their own stream, so a
  * phase's draws never depend on how many another phase made. Model
  * evaluations run through qc_model_simulate (parallel, no random draws), so
  * results do not depend on the thread count. A step is one optimizer
@@ -12,7 +13,8 @@
  *
  * Checkpoint layout (native byte order, see buf.h): magic, version, the
  * job's hash, phase, counters, stream generator states, history, then the
- * phase's own state: the MOQPSO blob (robust), or the front, design A and
+ * phase's own state: the optimizer's blob (robust; qc_mo_save, which starts
+ * with the algorithm's number), or the front, design A and
  * the verification's outcome, then the verification blob (verify), or the
  * PSO blob (deterministic), or B, the Taylor moments and points and the
  * Monte Carlo outputs done so far (monte_carlo). The Monte Carlo sample
@@ -33,7 +35,7 @@
 #include <string.h>
 
 #include "ensemble.h"
-#include "moqpso.h"
+#include "mo.h"
 #include "pareto.h"
 #include "pso.h"
 #include "rng.h"
@@ -46,8 +48,8 @@
 
 #define CKPT_MAGIC UINT64_C(0x31544b5052414351) /* "QCARPKT1" */
 #define CKPT_VERSION                                                                               \
-    3 /* 2: qc_moments grew (second-order means, road part); 3: verify phase, Taylor outputs for   \
-         importance */
+    4 /* 2: qc_moments grew (second-order means, road part); 3: verify phase, Taylor outputs for   \
+         importance; 4: the robust blob is qc_mo's (algorithm number first) */
 #define MC_CHUNK 2048
 #define NAUX     2 /* ws mean, ws std carried with each robust point */
 
@@ -65,7 +67,7 @@ struct qc_pipeline {
      * the verification once it is done) and by the PSO, once finished. */
     long robust_sims, det_sims;
 
-    qc_moqpso *mo;
+    qc_mo *mo; /* the robust optimizer (robust.algorithm) */
     qc_pso *pso;
 
     /* Evaluation buffers, sized for the larger swarm; aw and ws hold one
@@ -181,6 +183,9 @@ static uint64_t job_hash(const qc_job *j)
     for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++)
         qc_buf_put_i64(&b, modes[i]);
     qc_buf_put(&b, &j->robust, sizeof j->robust);
+    /* In the bytes above too; named here so that it survives a change of the
+     * struct's layout. */
+    qc_buf_put_i64(&b, j->robust.algorithm);
     qc_buf_put(&b, &j->deterministic, sizeof j->deterministic);
     if (j->road.lines)
         qc_buf_put(&b, j->road.lines, j->road.nlines * sizeof *j->road.lines);
@@ -207,7 +212,7 @@ static long point_cost(const qc_pipeline *p)
     return p->zdt ? 1 : qc_ens_cost(&p->ens);
 }
 
-static qc_moqpso_params mo_params(const qc_pipeline *p, double *lo, double *hi)
+static qc_mo_params mo_params(const qc_pipeline *p, double *lo, double *hi)
 {
     if (p->zdt) {
         qc_zdt_bounds(p->job.problem, p->dim, lo, hi);
@@ -215,12 +220,12 @@ static qc_moqpso_params mo_params(const qc_pipeline *p, double *lo, double *hi)
         memcpy(lo, p->job.bounds_lo, sizeof(double) * QC_NDESIGN);
         memcpy(hi, p->job.bounds_hi, sizeof(double) * QC_NDESIGN);
     }
-    qc_moqpso_params mp = {.dim = p->dim,
-                           .lo = lo,
-                           .hi = hi,
-                           .spec = p->job.robust,
-                           .cost = p->zdt ? 1 : QC_TAYLOR_POINTS * point_cost(p),
-                           .naux = p->zdt ? 0 : NAUX};
+    qc_mo_params mp = {.dim = p->dim,
+                       .lo = lo,
+                       .hi = hi,
+                       .spec = p->job.robust,
+                       .cost = p->zdt ? 1 : QC_TAYLOR_POINTS * point_cost(p),
+                       .naux = p->zdt ? 0 : NAUX};
     return mp;
 }
 
@@ -292,10 +297,10 @@ static void feasible_range(const double *f, const double *viol, size_t n, double
 
 static void record_history(qc_pipeline *p)
 {
-    size_t k = qc_moqpso_archive_size(p->mo);
-    const double *f = qc_moqpso_archive_f(p->mo), *v = qc_moqpso_archive_viol(p->mo);
+    size_t k = qc_mo_archive_size(p->mo);
+    const double *f = qc_mo_archive_f(p->mo), *v = qc_mo_archive_viol(p->mo);
     qc_history_row row = {
-        .iteration = qc_moqpso_iteration(p->mo), .simulations = p->sims, .front_size = (long)k};
+        .iteration = qc_mo_iteration(p->mo), .simulations = p->sims, .front_size = (long)k};
     double ref[2];
     if (p->zdt) {
         const double lo[2] = {0, 0}, sc[2] = {1, 1};
@@ -447,7 +452,7 @@ void qc_pipeline_free(qc_pipeline *p)
 {
     if (!p)
         return;
-    qc_moqpso_free(p->mo);
+    qc_mo_free(p->mo);
     qc_pso_free(p->pso);
     qc_ens_free(&p->ens);
     free(p->x);
@@ -567,7 +572,7 @@ static void plan_budget(qc_pipeline *p)
     long det_plan = p->job.deterministic.budget / (p->job.deterministic.particles * cost) *
                     p->job.deterministic.particles * cost;
     int det_done = p->phase == QC_PHASE_MONTE_CARLO || p->phase == QC_PHASE_DONE;
-    p->budget_total = p->mo ? qc_moqpso_budget_used_max(p->mo) : p->robust_sims;
+    p->budget_total = p->mo ? qc_mo_budget_used_max(p->mo) : p->robust_sims;
     if (p->zdt)
         return;
     if (p->phase == QC_PHASE_ROBUST)
@@ -588,8 +593,8 @@ int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out
     if (rc != QC_OK)
         return rc;
     double lo[QC_MAX_DIMENSIONS], hi[QC_MAX_DIMENSIONS];
-    qc_moqpso_params mp = mo_params(p, lo, hi);
-    rc = qc_moqpso_create(&mp, p->seed_mo, &p->mo, err);
+    qc_mo_params mp = mo_params(p, lo, hi);
+    rc = qc_mo_create(&mp, p->seed_mo, &p->mo, err);
     if (rc != QC_OK) {
         qc_pipeline_free(p);
         return rc;
@@ -626,9 +631,9 @@ static void front_utilities(const qc_pipeline *p, double *u, int *any)
 /* Copy the archive out as the front, sorted by f1, and choose A. */
 static int keep_front(qc_pipeline *p, qc_error *err)
 {
-    size_t k = qc_moqpso_archive_size(p->mo);
-    const double *ax = qc_moqpso_archive_x(p->mo), *af = qc_moqpso_archive_f(p->mo);
-    const double *av = qc_moqpso_archive_viol(p->mo), *aa = qc_moqpso_archive_aux(p->mo);
+    size_t k = qc_mo_archive_size(p->mo);
+    const double *ax = qc_mo_archive_x(p->mo), *af = qc_mo_archive_f(p->mo);
+    const double *av = qc_mo_archive_viol(p->mo), *aa = qc_mo_archive_aux(p->mo);
     int fail = 0;
     size_t dim = (size_t)p->dim;
     p->front_x = xcalloc(k * dim, sizeof(double), &fail);
@@ -695,7 +700,7 @@ static int start_verify(qc_pipeline *p, qc_error *err);
 static int step_robust(qc_pipeline *p, qc_error *err)
 {
     size_t n;
-    const double *x = qc_moqpso_ask(p->mo, &n);
+    const double *x = qc_mo_ask(p->mo, &n);
     int rc;
     if (p->zdt) {
         if (qc_exec_cancelled(p->exec))
@@ -710,7 +715,7 @@ static int step_robust(qc_pipeline *p, qc_error *err)
         if (rc != QC_OK)
             return rc;
     }
-    rc = qc_moqpso_tell(p->mo, p->f, p->viol, p->zdt ? NULL : p->aux, err);
+    rc = qc_mo_tell(p->mo, p->f, p->viol, p->zdt ? NULL : p->aux, err);
     if (rc != QC_CONTINUE && rc != QC_OK)
         return rc;
     record_history(p);
@@ -719,7 +724,7 @@ static int step_robust(qc_pipeline *p, qc_error *err)
     rc = keep_front(p, err);
     if (rc != QC_OK)
         return rc;
-    qc_moqpso_free(p->mo);
+    qc_mo_free(p->mo);
     p->mo = NULL;
     p->robust_sims = p->sims;
     if (p->zdt) {
@@ -1218,7 +1223,7 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
     if (p->phase == QC_PHASE_ROBUST) {
         qc_buf blob;
         qc_buf_init(&blob);
-        int rc = qc_moqpso_save(p->mo, &blob);
+        int rc = qc_mo_save(p->mo, &blob);
         put_blob(b, &blob);
         qc_buf_free(&blob);
         if (rc != QC_OK)
@@ -1318,11 +1323,11 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     }
     if (p->phase == QC_PHASE_ROBUST) {
         double lo[QC_MAX_DIMENSIONS], hi[QC_MAX_DIMENSIONS];
-        qc_moqpso_params mp = mo_params(p, lo, hi);
+        qc_mo_params mp = mo_params(p, lo, hi);
         qc_reader blob;
         if (get_blob(r, &blob) != 0)
             return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
-        int rc = qc_moqpso_load(&mp, &blob, &p->mo, err);
+        int rc = qc_mo_load(&mp, &blob, &p->mo, err);
         return rc != QC_OK ? rc : (r->failed ? qc_fail(err, QC_EFORMAT, NULL, "%s", bad) : QC_OK);
     }
     size_t dim = (size_t)p->dim;

@@ -69,6 +69,7 @@ _Static_assert(sizeof(qc_ws_reference) == sizeof(int), "enums are stored as int"
 _Static_assert(sizeof(qc_weighting) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(qc_sampling) == sizeof(int), "enums are stored as int");
 _Static_assert(sizeof(qc_mc_roads) == sizeof(int), "enums are stored as int");
+_Static_assert(sizeof(qc_algorithm) == sizeof(int), "enums are stored as int");
 
 #define MAX_SEED    9007199254740991LL /* 2^53 - 1: exact in a double, so in JSON */
 #define TAYLOR_SIMS 15                 /* simulations per robust evaluation: 1 + 2 x 7 */
@@ -442,7 +443,8 @@ static const char *const evaluation_names[] = {"time", "spectral"};
 static const char *const uq_names[] = {"taylor", "taylor_sigma", "unscented"};
 static const char *const utility_names[] = {"none", "front"};
 static const char *const roads_names[] = {"job", "fresh"};
-static const char *const moqpso_names[] = {"moqpso"};
+/* robust.algorithm, indexed by qc_algorithm (core/job.h). */
+static const char *const algorithm_names[] = {"moqpso", "moqpso2", "nsga2"};
 static const char *const pso_names[] = {"pso"};
 static const char *const design_names[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 
@@ -636,7 +638,7 @@ static const odesc outputs_d = OD(outputs_f);
 
 #define RB(k, m, lo_, lopen, hi_) REAL(k, qc_moqpso_spec, m, lo_, lopen, hi_, 0, NULL)
 static const fdesc robust_f[] = {
-    FIXED("algorithm", moqpso_names),
+    ENUMF("algorithm", qc_moqpso_spec, algorithm, algorithm_names),
     INTF(K_INT, "particles", qc_moqpso_spec, particles, 2, QC_MAX_PARTICLES),
     INTF(K_LONG, "budget", qc_moqpso_spec, budget, 1, QC_MAX_BUDGET),
     RB("beta_min", beta_min, 0, 1, 3),
@@ -1947,10 +1949,21 @@ json_t *qc_jobspec_conventions(const qc_job *j)
              "otherwise); here chi = %.6g. Without it the paper's coefficients diverge.%s",
              chi, unused);
 
-    rc |= conv(o, "optimizer_reading", json_string("ours"),
-               "The MOQPSO guide rules (guide_perc, guide_prox, extreme_guide, mutation, "
-               "cluster_tol, archive) are our reading of the paper's parameter names: the "
-               "original MOQPSO rules are not public.");
+    if (j->robust.algorithm == QC_ALG_NSGA2)
+        rc |= conv(o, "optimizer_reading", json_string("ours"),
+                   "robust.algorithm = nsga2: NSGA-II (Deb et al. 2002) with Deb's constrained "
+                   "tournament, SBX (eta 20, p 0.9) and polynomial mutation (eta 20, p 1/n for n "
+                   "variables), "
+                   "population robust.particles; the front is the non-dominated part of the final "
+                   "population. The MOQPSO settings (beta_min .. archive) are not used.");
+    else
+        rc |= conv(o, "optimizer_reading", json_string("ours"),
+                   "The MOQPSO guide rules (guide_perc, guide_prox, extreme_guide, mutation, "
+                   "cluster_tol, archive) are our reading of the paper's parameter names: the "
+                   "original MOQPSO rules are not public.%s",
+                   j->robust.algorithm == QC_ALG_MOQPSO2
+                       ? " robust.algorithm = moqpso2: the improved MOQPSO variant (core/moqpso.c)."
+                       : "");
     rc |= conv(o, "utility", json_string(j->utility_normalise ? "front" : "none"),
                j->utility_normalise
                    ? "Design A = argmin(w1 f1n + w2 f2n) over the feasible front, each objective "

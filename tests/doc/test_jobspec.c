@@ -403,8 +403,10 @@ static void test_types(void)
     EXPECT("sampling", "{\"monte_carlo\": {\"sampling\": \"sobol\"}}",
            "/monte_carlo/sampling\tmust be one of \"lhs\", \"random\"");
     EXPECT("amplitude", "{\"road\": {\"amplitude\": \"ISO\"}}", "/road/amplitude\tmust be one of");
-    EXPECT("only algorithm", "{\"robust\": {\"algorithm\": \"nsga2\"}}",
-           "/robust/algorithm\tmust be \"moqpso\"");
+    EXPECT("robust algorithm", "{\"robust\": {\"algorithm\": \"nsga3\"}}",
+           "/robust/algorithm\tmust be one of \"moqpso\", \"moqpso2\", \"nsga2\"");
+    EXPECT("robust algorithm type", "{\"robust\": {\"algorithm\": 2}}",
+           "/robust/algorithm\tmust be one of");
     EXPECT("only pso", "{\"deterministic\": {\"algorithm\": \"de\"}}",
            "/deterministic/algorithm\tmust be \"pso\"");
     EXPECT("zdt5 is not offered", "{\"problem\": \"zdt5\"}", "/problem");
