@@ -21,12 +21,16 @@ qc_add_tests(store qcstore)
 # Slow tests (over ~5 s; scripts/test.sh runs them apart with ctest -L slow):
 # the spectral evaluation against 2 x 16 time-domain roads of 100 s.
 set_tests_properties(core.test_fidelity PROPERTIES LABELS slow)
+# The optimizers against external reference hypervolumes (ZDT, 5 seeds each).
+set_tests_properties(core.test_mo_targets PROPERTIES LABELS slow)
 
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)
 # The road pool is built and simulated on the thread pool too.
 target_link_libraries(test_roadpool PRIVATE qcsys)
+# NSGA-II and the optimizer interface run pipelines on the thread pool.
+target_link_libraries(test_nsga2 PRIVATE qcsys)
 
 # Slow tests (paper-sized runs, several seconds each): label "slow", run by
 # scripts/test.sh as `ctest -L slow` on the plain build only.

@@ -909,6 +909,24 @@ static void test_fields(void)
     expect_ok("zdt6 with 5", "{\"problem\": \"zdt6\", \"dimensions\": 5}", &j);
     check(j.problem == QC_PROBLEM_ZDT6 && j.dimensions == 5 && qc_job_nvars(&j) == 5, "zdt6 x 5");
     round_trip("zdt6 x 5", &j);
+    /* robust.algorithm: each name parses to its qc_algorithm, renders back
+     * by name and round-trips; {} keeps "moqpso". */
+    const char *const algs[] = {"moqpso", "moqpso2", "nsga2"};
+    for (int a = 0; a < 3; a++) {
+        char doc[96];
+        snprintf(doc, sizeof doc, "{\"problem\": \"zdt2\", \"robust\": {\"algorithm\": \"%s\"}}",
+                 algs[a]);
+        expect_ok(algs[a], doc, &j);
+        check((int)j.robust.algorithm == a, "robust.algorithm %s is %d", algs[a], a);
+        json_t *w = qc_jobspec_to_json(&j);
+        const char *got =
+            json_string_value(json_object_get(json_object_get(w, "robust"), "algorithm"));
+        check(got && strcmp(got, algs[a]) == 0, "robust.algorithm %s renders by name", algs[a]);
+        json_decref(w);
+        round_trip(algs[a], &j);
+    }
+    expect_ok("{} algorithm", "{}", &j);
+    check(j.robust.algorithm == QC_ALG_MOQPSO, "{}: robust.algorithm is moqpso");
     expect_ok("dimensions null", "{\"dimensions\": null}", &j);
     check(j.dimensions == 0, "dimensions null on the suspension");
 
