@@ -91,6 +91,10 @@ paths:
                   robust: {particles: 10, budget: 3000}
                   deterministic: {particles: 10, budget: 2000}
                   monte_carlo: {samples: 200}
+              nsga2:
+                summary: the paper's case with NSGA-II as the robust optimizer (robust.algorithm)
+                value:
+                  robust: {algorithm: nsga2}
       responses:
         '202':
           description: Accepted and queued (or, with a replayed Idempotency-Key, the job the first submission created, in its current state). `Location` is the job's status URL.
