@@ -83,7 +83,7 @@ if [ $susp = 1 ]; then
     for s in $seeds; do
       echo "{\"seed\":$s,\"road\":{\"seed\":1}}" |
         python3 -c "import json,sys; j=json.load(sys.stdin); j['robust']={'algorithm':'$a'}; print(json.dumps(j))" |
-        "$qcar" run - --quiet > "$tmp/susp.$a.$s.json"
+        "$qcar" run - --quiet > "$tmp/susp.$a.$s.json" 2>> "$tmp/susp.err" # warnings
     done
   done
 fi
