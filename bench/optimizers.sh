@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # bench/optimizers.sh - the robust-phase optimizers side by side (README,
 # "Optimizers"): moqpso, moqpso2 and nsga2 on ZDT1, 2, 3, 4, 6 (ZDT5 is a
-# binary-string problem, which qcar does not offer) with population 100 and
-# 25,000 evaluations, over the job seeds 1000-1004, through `qcar run`.
+# binary-string problem, which qcar does not offer) with 25,000 evaluations
+# (NSGA-II: population 100; MOQPSO: its default swarm of 40), over the job
+# seeds 1000-1004, through `qcar run`.
 # Prints per problem and algorithm the median (min-max) over the seeds of the
 # hypervolume (raw objectives, reference (1, 1)) and of the IGD against the
 # 1000-point true front (qc_zdt_front) - the numbers the result document's
@@ -56,7 +57,10 @@ trap 'rm -rf "$tmp"' EXIT
 for p in $problems; do
   for a in $algs; do
     for s in $seeds; do
-      echo "{\"problem\":\"$p\",\"seed\":$s,\"robust\":{\"algorithm\":\"$a\",\"particles\":100,\"budget\":25000}}" |
+      # NSGA-II: population 100 (the setting); MOQPSO: its default
+      # swarm of 40 (the "MOQPSO today" column), the same budget.
+      np=40; [ "$a" = nsga2 ] && np=100
+      echo "{\"problem\":\"$p\",\"seed\":$s,\"robust\":{\"algorithm\":\"$a\",\"particles\":$np,\"budget\":25000}}" |
         "$qcar" run - --quiet --threads 1 > "$tmp/zdt.$p.$a.$s.json"
     done
   done
@@ -110,7 +114,7 @@ if os.path.exists(f"{tmp}/pagmo.tsv"):
         pag.setdefault(p, []).append((float(hv), float(igd)))
 
 cols = algs + (["pagmo nsga2"] if pag else [])
-print(f"ZDT, population 100, 25,000 evaluations, seeds 1000-{999 + nseeds}: median (min-max)")
+print(f"ZDT, 25,000 evaluations (NSGA-II population 100, MOQPSO 40 particles), seeds 1000-{999 + nseeds}: median (min-max)")
 print("HV: raw objectives, reference (1, 1); IGD: against the 1000-point true front.")
 print("ZDT5 is binary-coded and not offered.")
 same2 = None
