@@ -175,8 +175,8 @@ static int store_result(slot *s, qcd_store *st, const qcd_claim *c, qc_pipeline 
     double delay = 0.5;
     for (int attempt = 1;; attempt++) {
         int rc;
-        RETRY_BUSY(rc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), qp, run, body, len, etag,
-                                        sum));
+        RETRY_BUSY(
+            rc, qcd_store_finish(st, c->id, c->token, qcd_now_ms(), qp, run, body, len, etag, sum));
         if (rc == QCD_OK || rc == QCD_LOST || rc == QCD_EGONE || atomic_load(&s->lost))
             return atomic_load(&s->lost) && rc != QCD_OK ? QCD_LOST : rc;
         if (atomic_load(&s->w->stop)) {

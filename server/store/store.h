@@ -154,9 +154,9 @@ typedef struct qcd_job_row {
     char *error_message;
     int64_t row_version;
     int has_result;
-    char *instance; /* instance (--instance) of the latest claim, NULL = never claimed */
-    int warnings;   /* warnings in the result of a succeeded job; -1 = none stored (not
-                       succeeded, or succeeded before migration 003) */
+    char *instance;  /* instance (--instance) of the latest claim, NULL = never claimed */
+    int warnings;    /* warnings in the result of a succeeded job; -1 = none stored (not
+                        succeeded, or succeeded before migration 003) */
     int has_outcome; /* the outcome below was stored with the result (migration 008) */
     double p_fail_a, aw_mean_a, aw_mean_b; /* Monte Carlo Pf(A), mean a_w of A and B */
 } qcd_job_row;

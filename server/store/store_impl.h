@@ -89,7 +89,8 @@ struct qcd_store_methods {
     int (*renew)(qcd_store *s, const char *id, int64_t token, int64_t now, int64_t lease_ms,
                  int *cancel);
     int (*finish)(qcd_store *s, const char *id, int64_t token, int64_t now, const qcd_progress *p,
-                  double run_seconds, const void *body, size_t len, const char *etag, const qcd_result_summary *sum);
+                  double run_seconds, const void *body, size_t len, const char *etag,
+                  const qcd_result_summary *sum);
     int (*fail)(qcd_store *s, const char *id, int64_t token, int64_t now, int code,
                 const char *message, double run_seconds);
     int (*mark_cancelled)(qcd_store *s, const char *id, int64_t token, int64_t now,

@@ -491,7 +491,7 @@ static int pg_check(qcd_store *b, int write, int64_t now)
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "      \
+    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "        \
     "outcome_aw_mean_b"
 
 static int read_row(PGresult *r, int i, qcd_job_row *o, int with_text)

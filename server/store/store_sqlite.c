@@ -88,7 +88,7 @@ enum {
 #define ROW_COLS                                                                                   \
     "id, name, status, created_at, started_at, finished_at, updated_at, attempts, "                \
     "cancel_requested, phase, fraction, simulations, budget, run_seconds, error_code, "            \
-    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "      \
+    "error_message, row_version, instance, warnings, outcome_p_fail_a, outcome_aw_mean_a, "        \
     "outcome_aw_mean_b"
 
 static const char *const sql_text[ST_N] = {

@@ -40,7 +40,6 @@
 #include "pipeline.h"
 #include "qctest.h"
 
-
 #define NSEEDS 5
 #define NPROB  5
 
