@@ -9,10 +9,11 @@
  *
  * -a toggles variant-2 mechanisms (the ABL_* bits of core/moqpso.c: 1 no
  * scouts, 2 nearer extreme, 4 blended attractor, 8 add the fading mutation,
- * 16 guide-set extremes, 32 no extreme scouts): this program links its own
- * copy of moqpso.c built with QC_MOQPSO_ABLATION, so the opening comment's
- * ablation table can be re-measured. MASK 0 is exactly the library's code
- * path. The constant sweep needs a build with QC_MOQPSO_TUNE as well, e.g.
+ * 16 guide-set extremes, 32 no extreme scouts, 64 no boundary scouts, which
+ * only run on constrained problems and so never on ZDT): this program links
+ * its own copy of moqpso.c built with QC_MOQPSO_ABLATION, so the opening
+ * comment's ablation table can be re-measured. MASK 0 is exactly the
+ * library's code path. The constant sweep needs a build with QC_MOQPSO_TUNE as well, e.g.
  *
  *     gcc -O2 -DQC_MOQPSO_ABLATION -DQC_MOQPSO_TUNE -Icore bench/moqpso_zdt.c \
  *         core/moqpso.c build/core/libqccore.a -lm -o /tmp/tz

@@ -88,14 +88,16 @@
  * Variant 2 (QC_MOQPSO_IMPROVED, robust.algorithm "moqpso2"). Everything
  * above holds (QPSO move, archive, guide set, pbest rule, beta schedule,
  * budget: still N = particles positions per ask, N x cost simulations per
- * tell) except for four changes. What each one answers, in the issue's
+ * tell) except for five changes. What each one answers, in the issue's
  * reading of variant 0's weaknesses: the QPSO step beta |mbest - x| ln(1/u)
  * shrinks with the swarm, so nothing makes basin-sized jumps once it has
  * converged (ZDT4: HV 0 on every seed); the fading mutation is negligible
  * after 40 % of the budget; only 12 of 40 particles follow an extreme, each
  * the nearer of the two; and the guide set's extremes can sit one GUIDE_EPS
  * spacing (1 % of the range) inside the archive's, which on the suspension
- * problem is the 5e-4 of mu(a_w) between variant 0's 0.3980 and 0.3975.
+ * problem is the 5e-4 of mu(a_w) between variant 0's 0.3980 and 0.3975;
+ * and a 1/dim polynomial mutation mostly moves one coordinate, which cannot
+ * follow a constraint boundary that needs several to move together.
  *   1. Scouts. The last round(SCOUT_FRAC N) = 16 of 40 positions are not
  *      particles: each is a polynomial mutation (Deb's bounded form, index
  *      PM_ETA = 15, each coordinate with probability 1/dim, one uniformly
@@ -123,12 +125,45 @@
  *      (the same phi draw), instead of the blend phi pbest_d + (1 - phi)
  *      guide_d; and no fading one-coordinate mutation (the scouts replace
  *      it).
+ *   5. Boundary scouts, on a constrained problem only (once some told point
+ *      was infeasible: a flag, saved in the checkpoint). The DE_SCOUTS = 4
+ *      scouts after the two extreme scouts are differential moves at the
+ *      archive's low-f1 extreme e instead of front-guide mutations:
+ *          x = e + F (a - b),  F ~ U(-1, 1),
+ *      a one of the DE_K = 20 archive members nearest to e (objectives
+ *      normalised by the archive's range; ties: the earlier), b another of
+ *      them, or e itself when b's draw repeats a's; x clipped into the
+ *      bounds (no neighbour: a polynomial mutation of e). The archive's
+ *      low-f1 end lies on the constraint boundary, so its members'
+ *      differences are chords of it: the move changes all coordinates
+ *      together, in the proportions the boundary allows. Why: on the
+ *      suspension problem the low-mean end (design A) is on
+ *      mu_ws + z sigma_ws = ws_crit, along which cs1 moves by 5 % of its
+ *      range only with ks1 moving by 0.2 % of its own; the one-coordinate
+ *      mutations left A at cs1 1423.5, css 2627.7, mu 0.39804 on the
+ *      default job seed 1 (NSGA-II, whose SBX between two near-boundary
+ *      parents makes such moves: cs1 1350, 0.39704). Job seeds 1-20 and
+ *      1000-1004 (monte_carlo.samples 100), median / worst: 0.39722 /
+ *      0.39804 before (seeds 1 and 19 above 0.3975), 0.39708 / 0.39727 with
+ *      them; seeds 21-40, not used to choose the constants: 0.39722 /
+ *      0.39748 before, 0.39710 / 0.39735. Extrapolation from one neighbour
+ *      through e (x = e + F (e - a), F ~ U(0, 1)), SBX between e and a
+ *      neighbour, and a polynomial mutation of e on each coordinate with
+ *      probability 1/2 each left one to five of the 25 seeds above 0.3975;
+ *      DE_K 5 / 10 / 20 / 30 / 100 with 2 to 8 scouts gave medians
+ *      0.3970-0.3972, 4 and 20 about the best worst seed over both sets.
+ *      Not on unconstrained problems: on ZDT the same move at f1's extreme
+ *      leaves more of ZDT4's seeds on a local front (seeds 1000-1039: 13
+ *      below HV 0.652, the worst 0.27, against 1 and 0.61 without), so the
+ *      ZDT numbers below are unchanged by it.
  * Measured (bench/moqpso_zdt: ZDT1,2,3 n = 30, ZDT4,6 n = 10, 25000
  * evaluations, 40 particles, archive 100, seeds 1000-1004 as the seed, HV
  * against (1, 1); ZDT4 also over seeds 1000-1014; suspension: best feasible
  * mu(a_w) of `qcar run` on {"seed": S}, S = 1000..1004, road seed 1,
  * default budget), HV median / minimum, each row variant 2 with one
- * mechanism switched off (bench -a MASK):
+ * mechanism switched off (bench -a MASK; the boundary scouts, -a 64, never
+ * run on ZDT; the suspension column of rows 1-32 was measured before they
+ * were added):
  *
  *   HV median/min     ZDT1       ZDT2       ZDT3        ZDT4       ZDT6
  *   variant 0      .6577/.6573 .3283/.3281 1.0313/1.0303   0/0     .3147/.3103
@@ -142,7 +177,8 @@
  *
  *                    ZDT4 x15 seeds   suspension: median (range), bar <= .3975 each
  *   variant 0            0/0          .39829 (.39719-.39995)
- *   variant 2        .6614/.6599      .39717 (.39703-.39726)
+ *   variant 2        .6614/.6599      .39705 (.39694-.39727)
+ *   - boundary    64 .6614/.6599      .39717 (.39703-.39726)
  *   - scouts      1      0/0          .39714 (.39696-.39743)
  *   - split       2  .6597/.6444      .39709 (.39699-.39762)
  *   - discrete    4  .6505/.5501      .39709 (.39699-.39724)
@@ -172,7 +208,8 @@
  * particle per dimension phi, u, sign, then the scouts in order: a parent
  * draw (not for the two extreme scouts), then per coordinate the pick draw,
  * followed at once by the mutation draw of a picked coordinate (and, when
- * none was picked, an index draw and its mutation draw). Evaluation
+ * none was picked, an index draw and its mutation draw); a boundary scout
+ * draws a, b (each below the number of neighbours), then F. Evaluation
  * consumes none, so results do not depend on how the caller evaluates.
  *
  * Not thread-safe per object; distinct objects are independent.
@@ -208,6 +245,8 @@ extern double qc_moqpso_tune[3]; /* bench/moqpso_zdt.c's TUNE: the sweep */
 #define PM_ETA     15.0 /* polynomial mutation distribution index */
 #define SCOUT_EXT  2    /* scouts that mutate the archive's two extremes */
 #endif
+#define DE_SCOUTS 4  /* boundary scouts (constrained problems only) */
+#define DE_K      20 /* their neighbourhood: the low-f1 extreme's nearest members */
 
 /* Ablation switches for bench/moqpso_zdt.c (built with QC_MOQPSO_ABLATION, it
  * links its own copy of this file): each bit turns one variant-2 mechanism
@@ -219,6 +258,7 @@ enum {
     ABL_FADE = 8,   /* keep variant 0's fading one-coordinate mutation */
     ABL_AEXT = 16,  /* extreme followers follow the guide set's extremes, not the archive's */
     ABL_SCEXT = 32, /* no scouts dedicated to the archive's extremes */
+    ABL_DE = 64,    /* no boundary scouts: front-guide scouts instead */
 };
 #ifdef QC_MOQPSO_ABLATION
 extern unsigned qc_moqpso_ablation;
@@ -227,7 +267,7 @@ extern unsigned qc_moqpso_ablation;
 #define ABLATED(bit) 0
 #endif
 
-static const char moqpso_magic[8] = "qcmoq-2"; /* checkpoint magic and version */
+static const char moqpso_magic[8] = "qcmoq-3"; /* checkpoint magic and version */
 
 struct qc_moqpso {
     int dim, n, naux;
@@ -260,6 +300,8 @@ struct qc_moqpso {
     /* Variant 2: the first nq particles move by QPSO, the other n - nq are
      * scouts (variant 0: nq = n). */
     int nq;
+    /* Some told point was infeasible (saved: it turns the boundary scouts on). */
+    int constrained;
 
     long iter, sims;
     int done;
@@ -768,6 +810,53 @@ static void mutate_front_guide(qc_moqpso *o, double *x)
     poly_mutate(o, x);
 }
 
+/* nb[0..c) <- the (up to) DE_K archive slots other than e nearest to it in
+ * objectives normalised by the archive's range (ties: the earlier slot);
+ * returns c. */
+static size_t neighbours(const qc_moqpso *o, size_t e, size_t nb[DE_K])
+{
+    double scale[2], dist[DE_K];
+    size_t c = 0;
+    objective_scale(o->af, o->k, NULL, scale);
+    for (size_t j = 0; j < o->k; j++) {
+        if (j == e)
+            continue;
+        double d = scaled_dist(o->af + 2 * j, o->af + 2 * e, scale);
+        if (c == DE_K && !(d < dist[DE_K - 1]))
+            continue;
+        size_t pos = c < DE_K ? c++ : DE_K - 1;
+        for (; pos > 0 && dist[pos - 1] > d; pos--) {
+            dist[pos] = dist[pos - 1];
+            nb[pos] = nb[pos - 1];
+        }
+        dist[pos] = d;
+        nb[pos] = j;
+    }
+    return c;
+}
+
+/* Boundary scout: x <- e + F (a - b), e the archive's low-f1 extreme, a one
+ * of its c neighbours nb (one draw), b another of them or e itself (one
+ * draw among the c others), F ~ U(-1, 1) (one draw), clipped into the
+ * bounds; a polynomial mutation of e when it has no neighbour. */
+static void boundary_scout(qc_moqpso *o, double *x, const size_t *nb, size_t c)
+{
+    const size_t dim = (size_t)o->dim;
+    const double *xe = o->ax + o->aext[0] * dim;
+    memcpy(x, xe, dim * sizeof *x);
+    if (c == 0) {
+        poly_mutate(o, x);
+        return;
+    }
+    size_t a = (size_t)qc_rng_below(&o->rng, c), b = (size_t)qc_rng_below(&o->rng, c);
+    const double *xa = o->ax + nb[a] * dim, *xb = b == a ? xe : o->ax + nb[b] * dim;
+    const double F = 2.0 * qc_rng_uniform(&o->rng) - 1.0;
+    for (size_t d = 0; d < dim; d++) {
+        double z = xe[d] + F * (xa[d] - xb[d]);
+        x[d] = z < o->lo[d] ? o->lo[d] : z > o->hi[d] ? o->hi[d] : z;
+    }
+}
+
 static void move_swarm_improved(qc_moqpso *o)
 {
     const size_t n = (size_t)o->n, nq = (size_t)o->nq, dim = (size_t)o->dim;
@@ -798,11 +887,17 @@ static void move_swarm_improved(qc_moqpso *o)
             x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
         }
     }
+    size_t nb[DE_K], nnb = 0;
+    const int de = o->constrained && !ABLATED(ABL_DE);
+    if (de)
+        nnb = neighbours(o, o->aext[0], nb);
     for (size_t i = nq; i < n; i++) {
         double *x = o->x + i * dim;
         if (!ABLATED(ABL_SCEXT) && i - nq < SCOUT_EXT) {
             memcpy(x, o->ax + o->aext[(i - nq) % 2] * dim, dim * sizeof *x);
             poly_mutate(o, x);
+        } else if (de && i - nq < SCOUT_EXT + DE_SCOUTS) {
+            boundary_scout(o, x, nb, nnb);
         } else {
             mutate_front_guide(o, x);
         }
@@ -857,6 +952,9 @@ int qc_moqpso_tell(qc_moqpso *o, const double *f, const double *viol, const doub
             o->pv[i] = viol[i];
         }
     }
+    for (size_t i = 0; i < n; i++)
+        if (viol[i] > 0)
+            o->constrained = 1;
     archive_update(o, f, viol, aux);
     o->iter++;
     o->sims += o->cost * o->n;
@@ -953,6 +1051,7 @@ int qc_moqpso_save(const qc_moqpso *o, qc_buf *b)
     qc_buf_put_i64(b, o->iter);
     qc_buf_put_i64(b, o->sims);
     qc_buf_put_i64(b, o->done);
+    qc_buf_put_i64(b, o->constrained);
     for (int j = 0; j < 4; j++)
         qc_buf_put_u64(b, o->rng.s[j]);
     qc_buf_put_f64s(b, o->x, n * dim);
@@ -1013,6 +1112,7 @@ int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_
         return qc_fail(err, QC_ENOMEM, NULL, "out of memory loading a MOQPSO checkpoint");
     const size_t n = (size_t)o->n, dim = (size_t)o->dim, na = (size_t)o->naux;
     int64_t iter = qc_reader_i64(r), sims = qc_reader_i64(r), done = qc_reader_i64(r);
+    int64_t constrained = qc_reader_i64(r);
     for (int j = 0; j < 4; j++)
         o->rng.s[j] = qc_reader_u64(r);
     qc_reader_f64s(r, o->x, n * dim);
@@ -1034,6 +1134,7 @@ int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_
     }
     ok = ok && iter >= 0 && iter <= o->max_iter && sims == iter * o->n * o->cost &&
          done == (iter == o->max_iter) && (k == 0) == (iter == 0) &&
+         (constrained == 0 || constrained == 1) &&
          (o->rng.s[0] | o->rng.s[1] | o->rng.s[2] | o->rng.s[3]) && all_finite(o->x, n * dim) &&
          all_finite(o->px, n * dim) && all_finite(o->pf, 2 * n) && all_finite(o->pv, n) &&
          all_finite(o->ax, (size_t)k * dim) && all_finite(o->af, 2 * (size_t)k) &&
@@ -1045,6 +1146,7 @@ int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_
     o->iter = (long)iter;
     o->sims = (long)sims;
     o->done = (int)done;
+    o->constrained = (int)constrained;
     o->k = (size_t)k;
     *out = o;
     return QC_OK;

@@ -46,7 +46,9 @@ typedef struct qc_moqpso_params {
      * QC_MOQPSO_IMPROVED (2): the improved variant (robust.algorithm "moqpso2"):
      * 40 % of each swarm's positions are polynomial mutations of archive
      * members ("scouts"), the rest QPSO particles with split extreme
-     * followers (moqpso.c's opening comment). Same spec, same budget
+     * followers, and on a constrained problem 4 of the scouts differential
+     * moves at the archive's low-f1 extreme (moqpso.c's opening comment).
+     * Same spec, same budget
      * accounting, still n = particles positions per ask. */
     int variant;
 } qc_moqpso_params;
@@ -85,7 +87,8 @@ const double *qc_moqpso_archive_aux(const qc_moqpso *o);
 /* Whole state (positions, personal bests, archive, generator, counters) to
  * bytes and back. A restored object continues bit-identically. load checks
  * that the params (variant included) match those saved (QC_EFORMAT
- * otherwise); checkpoints of the qcmoq-1 format are refused. */
+ * otherwise); checkpoints of the earlier qcmoq-1 and qcmoq-2 formats are
+ * refused. */
 int qc_moqpso_save(const qc_moqpso *o, qc_buf *b);
 int qc_moqpso_load(const qc_moqpso_params *p, qc_reader *r, qc_moqpso **out, qc_error *err);
 
