@@ -222,6 +222,7 @@
 #include <string.h>
 
 #include "qc_limits.h"
+#include "mutation.h"
 #include "pareto.h"
 #include "rng.h"
 
@@ -731,16 +732,24 @@ static double beta_at(const qc_moqpso *o, long e)
     return o->spec.beta_max - (o->spec.beta_max - o->spec.beta_min) * frac;
 }
 
+/* mbest: the mean personal best of the first count particles (the QPSO
+ * particles; variant 2's scouts have none). */
+static void set_mbest(qc_moqpso *o, size_t count)
+{
+    const size_t dim = (size_t)o->dim;
+    for (size_t d = 0; d < dim; d++) {
+        double s = 0.0;
+        for (size_t i = 0; i < count; i++)
+            s += o->px[i * dim + d];
+        o->mbest[d] = s / (double)count;
+    }
+}
+
 static void move_swarm(qc_moqpso *o)
 {
     const size_t n = (size_t)o->n, dim = (size_t)o->dim;
     choose_guides(o);
-    for (size_t d = 0; d < dim; d++) {
-        double s = 0.0;
-        for (size_t i = 0; i < n; i++)
-            s += o->px[i * dim + d];
-        o->mbest[d] = s / (double)n;
-    }
+    set_mbest(o, n);
     const double beta = beta_at(o, o->iter + 1);
     const double pmut =
         o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
@@ -767,19 +776,7 @@ static void move_swarm(qc_moqpso *o)
 /* Deb's bounded polynomial mutation of coordinate d of x (index PM_ETA). */
 static void mutate_coord(qc_moqpso *o, double *x, size_t d)
 {
-    const double lo = o->lo[d], hi = o->hi[d], w = hi - lo, mp = 1.0 / (PM_ETA + 1.0);
-    const double y = x[d], d1 = (y - lo) / w, d2 = (hi - y) / w;
-    const double r = qc_rng_uniform(&o->rng);
-    double dq;
-    if (r < 0.5) {
-        double v = 2.0 * r + (1.0 - 2.0 * r) * pow(1.0 - d1, PM_ETA + 1.0);
-        dq = pow(v, mp) - 1.0;
-    } else {
-        double v = 2.0 * (1.0 - r) + 2.0 * (r - 0.5) * pow(1.0 - d2, PM_ETA + 1.0);
-        dq = 1.0 - pow(v, mp);
-    }
-    double z = y + dq * w;
-    x[d] = z < lo ? lo : z > hi ? hi : z;
+    x[d] = qc_mutation_poly(x[d], o->lo[d], o->hi[d], PM_ETA, qc_rng_uniform(&o->rng));
 }
 
 /* Polynomial mutation of x, each coordinate with probability 1/dim (a pick
@@ -861,12 +858,7 @@ static void move_swarm_improved(qc_moqpso *o)
 {
     const size_t n = (size_t)o->n, nq = (size_t)o->nq, dim = (size_t)o->dim;
     choose_guides(o);
-    for (size_t d = 0; d < dim; d++) {
-        double s = 0.0;
-        for (size_t i = 0; i < nq; i++)
-            s += o->px[i * dim + d];
-        o->mbest[d] = s / (double)nq;
-    }
+    set_mbest(o, nq);
     const double beta = beta_at(o, o->iter + 1);
     const double pmut =
         o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);

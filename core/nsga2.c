@@ -54,6 +54,7 @@
  * objects are independent.
  */
 #include "nsga2.h"
+#include "mutation.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -296,21 +297,10 @@ void qc_nsga2_sbx(const double *p1, const double *p2, const double *lo, const do
 void qc_nsga2_mutate(double *x, const double *lo, const double *hi, int dim, double eta_m,
                      double p_m, qc_rng *rng)
 {
-    const double e1 = eta_m + 1.0;
     for (int d = 0; d < dim; d++) {
         if (!(qc_rng_uniform(rng) < p_m))
             continue;
-        const double span = hi[d] - lo[d], y = x[d];
-        const double u = qc_rng_uniform(rng);
-        double dq;
-        if (u < 0.5) {
-            double t = 1.0 - (y - lo[d]) / span; /* 1 - distance to lo, normalised */
-            dq = pow(2.0 * u + (1.0 - 2.0 * u) * pow(t, e1), 1.0 / e1) - 1.0;
-        } else {
-            double t = 1.0 - (hi[d] - y) / span;
-            dq = 1.0 - pow(2.0 * (1.0 - u) + 2.0 * (u - 0.5) * pow(t, e1), 1.0 / e1);
-        }
-        x[d] = clamp(y + dq * span, lo[d], hi[d]);
+        x[d] = qc_mutation_poly(x[d], lo[d], hi[d], eta_m, qc_rng_uniform(rng));
     }
 }
 

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "job.h"
+#include "mutation.h"
 #include "nsga2.h"
 #include "pipeline.h"
 #include "pool.h"
@@ -164,6 +165,31 @@ static void test_operators_in_bounds(void)
           "SBX with p_c = 0 copies the parents");
     qc_nsga2_mutate(m, lo, hi, DIM, 20, 0.0, &r);
     check(memcmp(m, p1, sizeof m) == 0, "mutation with p_m = 0 changes nothing");
+}
+
+/* qc_mutation_poly against its closed form at the points where it is exact:
+ * u = 1/2 leaves y where it is (dq = 0); u = 0 gives dq = -(y - lo)/w, so
+ * exactly lo; u -> 1 gives hi; between, it is monotone in u. And one value
+ * worked by hand: y = 0.5 on [0, 1], eta = 1, u = 1/4: (1/2 + 1/2 * 1/4)^(1/2)
+ * - 1 = sqrt(5/8) - 1, so y + dq = sqrt(5/8) - 1/2. */
+static void test_polynomial_mutation(void)
+{
+    check(qc_mutation_poly(0.3, -1.0, 2.0, 20.0, 0.5) == 0.3, "u = 1/2: no move");
+    check(qc_mutation_poly(0.3, -1.0, 2.0, 20.0, 0.0) == -1.0, "u = 0: the lower bound");
+    /* u = 1 - e: z = hi - w t (2e / t^21) / 21 to first order (w = 3,
+     * t = 1 - 1.7/3 = 0.433): about 5e-9 for e = 1e-15. */
+    check(fabs(qc_mutation_poly(0.3, -1.0, 2.0, 20.0, 1.0 - 1e-15) - 2.0) < 1e-8,
+          "u -> 1: the upper bound");
+    double prev = -INFINITY;
+    int monotone = 1;
+    for (int i = 0; i <= 1000; i++) {
+        double z = qc_mutation_poly(0.3, -1.0, 2.0, 15.0, i / 1000.0 * (1.0 - 1e-12));
+        monotone &= z >= prev;
+        prev = z;
+    }
+    check(monotone, "monotone in u");
+    check(fabs(qc_mutation_poly(0.5, 0.0, 1.0, 1.0, 0.25) - (sqrt(5.0 / 8.0) - 0.5)) < 1e-15,
+          "eta 1, u 1/4 at the middle: sqrt(5/8) - 1/2");
 }
 
 /* --- a ZDT1 run ----------------------------------------------------------------- */
@@ -397,6 +423,7 @@ int main(void)
     test_sort_and_crowding();
     test_tournament();
     test_operators_in_bounds();
+    test_polynomial_mutation();
     test_zdt_run_and_checkpoints();
     test_threads();
     return check_summary("nsga2");
