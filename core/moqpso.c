@@ -745,6 +745,26 @@ static void set_mbest(qc_moqpso *o, size_t count)
     }
 }
 
+/* The quantum-behaved move of particle i, coordinate by coordinate (three
+ * draws each: phi, u, the sign): x_d = p_d +- beta |mbest_d - x_d| ln(1/u),
+ * clipped to the bounds, around the attractor p_d, the blend phi pbest_d +
+ * (1 - phi) guide_d (variant 0), or with discrete set pbest_d when phi < 1/2
+ * and guide_d otherwise (variant 2). */
+static void qpso_move(qc_moqpso *o, size_t i, double beta, int discrete)
+{
+    const size_t dim = (size_t)o->dim;
+    double *x = o->x + i * dim;
+    const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
+    for (size_t d = 0; d < dim; d++) {
+        double phi = qc_rng_uniform(&o->rng);
+        double u = qc_rng_uniform_pos(&o->rng);
+        double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
+        double p = discrete ? (phi < 0.5 ? pb[d] : g[d]) : phi * pb[d] + (1.0 - phi) * g[d];
+        double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
+        x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
+    }
+}
+
 static void move_swarm(qc_moqpso *o)
 {
     const size_t n = (size_t)o->n, dim = (size_t)o->dim;
@@ -755,15 +775,7 @@ static void move_swarm(qc_moqpso *o)
         o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
     for (size_t i = 0; i < n; i++) {
         double *x = o->x + i * dim;
-        const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
-        for (size_t d = 0; d < dim; d++) {
-            double phi = qc_rng_uniform(&o->rng);
-            double u = qc_rng_uniform_pos(&o->rng);
-            double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
-            double p = phi * pb[d] + (1.0 - phi) * g[d];
-            double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
-            x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
-        }
+        qpso_move(o, i, beta, 0);
         if (qc_rng_uniform(&o->rng) < pmut) {
             size_t d = (size_t)qc_rng_below(&o->rng, dim);
             x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
@@ -864,16 +876,7 @@ static void move_swarm_improved(qc_moqpso *o)
         o->spec.mutation * pow(1.0 - (double)o->iter / (double)o->max_iter, MUTATION_FADE);
     for (size_t i = 0; i < nq; i++) {
         double *x = o->x + i * dim;
-        const double *pb = o->px + i * dim, *g = o->ax + o->guide[i] * dim;
-        for (size_t d = 0; d < dim; d++) {
-            double phi = qc_rng_uniform(&o->rng);
-            double u = qc_rng_uniform_pos(&o->rng);
-            double step = beta * fabs(o->mbest[d] - x[d]) * -log(u);
-            double p =
-                ABLATED(ABL_ATTR) ? phi * pb[d] + (1.0 - phi) * g[d] : (phi < 0.5 ? pb[d] : g[d]);
-            double y = qc_rng_uniform(&o->rng) < 0.5 ? p + step : p - step;
-            x[d] = y < o->lo[d] ? o->lo[d] : y > o->hi[d] ? o->hi[d] : y;
-        }
+        qpso_move(o, i, beta, !ABLATED(ABL_ATTR));
         if (ABLATED(ABL_FADE) && qc_rng_uniform(&o->rng) < pmut) {
             size_t d = (size_t)qc_rng_below(&o->rng, dim);
             x[d] = o->lo[d] + qc_rng_uniform(&o->rng) * (o->hi[d] - o->lo[d]);
