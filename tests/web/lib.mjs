@@ -205,7 +205,16 @@ export async function hoverText(page, testid, pos) {
   await page.mouse.move(pos.x, pos.y, { steps: 4 });
   const label = page.locator(`[data-testid=${testid}] .hoverlayer .hovertext`).first();
   await label.waitFor();
-  return (await label.textContent()).replace(/\u200b/g, '');
+  // Plotly throttles hover (one event per 50 ms, the last one trailing): the
+  // first label can be that of a point passed on the way in. Read until the
+  // label holds still for 150 ms, the last move's answer.
+  let text = await label.textContent();
+  for (let n = 0, last = null; n < 30 && text !== last; n++) {
+    last = text;
+    await page.waitForTimeout(150);
+    text = await label.textContent();
+  }
+  return text.replace(/\u200b/g, '');
 }
 
 // Hover point i of a trace (the plot scrolled into view first): its hover text.

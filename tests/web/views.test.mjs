@@ -147,7 +147,17 @@ test('an infeasible result shows its warnings and marks its infeasible points', 
     { code: 'infeasible', message: 'no design reaches the reliability 0.9 (best 0.85)' },
     { code: 'budget', message: 'the robust optimizer spent its budget before its archive settled' },
   ];
-  const bad = [result.pareto.length - 2, result.pareto.length - 1]; // the high-mean end, away from A
+  // The two front points most isolated on the plot (objectives scaled to the
+  // front's range), A excepted: a hover on one of them cannot land on a
+  // neighbour drawn at nearly the same pixel (the high-mean end of this front
+  // has points 0.0002 m/s² apart, which made the hover test flaky).
+  const P = result.pareto;
+  const span = (k) => Math.max(...P.map((q) => q[k])) - Math.min(...P.map((q) => q[k])) || 1;
+  const s1 = span('f1'), s2 = span('f2');
+  const gap = (i) => Math.min(...P.map((q, j) => (j === i ? Infinity
+    : Math.hypot((q.f1 - P[i].f1) / s1, (q.f2 - P[i].f2) / s2))));
+  const bad = P.map((_, i) => i).filter((i) => i !== result.designs.robust.front_index)
+    .sort((i, j) => gap(j) - gap(i)).slice(0, 2).sort((i, j) => i - j);
   assert.ok(!bad.includes(result.designs.robust.front_index));
   for (const i of bad) Object.assign(doctored.pareto[i], { feasible: false, reliability: 0.85 });
   const url = `${base}/api/v1/jobs/${id}/result`;
@@ -385,6 +395,34 @@ test('Clone opens the form filled with the job\'s settings; submitting makes the
   assert.deepEqual({ ...copy.spec, name: job.spec.name }, job.spec, 'the same normalised job, its name aside');
   assert.equal(await page.evaluate(() => location.hash), '#/', 'a reload does not fill the form again');
   await api(base, 'POST', `/api/v1/jobs/${newId}/cancel`);
+  con.check();
+  con.clear();
+});
+
+test('the optimizer on the card: NSGA-II chosen, sent as robust.algorithm, kept by Clone', async () => {
+  await page.goto(`${base}/#/`);
+  await formReady(page);
+  const schema = (await api(base, 'GET', '/api/v1/schema/job')).body.properties.robust.properties.algorithm;
+  const options = await page.locator('#f-algorithm option').evaluateAll((o) => o.map((x) => x.value));
+  assert.deepEqual(options, schema.enum, 'the schema\'s algorithms');
+  assert.equal(await page.inputValue('#f-algorithm'), schema.default);
+  await page.fill('#f-name', 'nsga2 from the card');
+  await page.selectOption('#f-algorithm', 'nsga2');
+  await page.evaluate(() => { document.querySelector('details.advanced').open = true; }); // open whatever a test before left
+  await page.fill('[data-testid=advanced-editor]', JSON.stringify(SMALL));
+  await page.click('[data-testid=submit-button]');
+  await page.getByTestId('submitted-link').waitFor();
+  const id = await page.getAttribute('[data-testid=submit-status]', 'data-job-id');
+  const job = (await api(base, 'GET', `/api/v1/jobs/${id}?view=full`)).body;
+  assert.equal(job.spec.robust.algorithm, 'nsga2');
+  assert.equal(job.spec.robust.particles, SMALL.robust.particles, 'merged with the advanced fields');
+  await page.goto(`${base}/#/?clone=${id}`);
+  await page.waitForSelector(`[data-testid=submit-form][data-ready][data-cloned-from="${id}"]`);
+  assert.equal(await page.inputValue('#f-algorithm'), 'nsga2', 'Clone fills the card');
+  assert.deepEqual(JSON.parse(await page.inputValue('[data-testid=advanced-editor]')), SMALL,
+    'and leaves robust.algorithm out of the advanced editor');
+  await page.goto(`${base}/#/`);
+  await api(base, 'POST', `/api/v1/jobs/${id}/cancel`);
   con.check();
   con.clear();
 });

@@ -10,7 +10,9 @@ import { shortId } from './format.js';
 const FALLBACK = {
   problem: ['suspension', 'zdt1', 'zdt2', 'zdt3', 'zdt4', 'zdt6'],
   road_class: ['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'],
+  algorithm: ['moqpso', 'moqpso2', 'nsga2'],
   defaults: {
+    algorithm: 'moqpso',
     name: '', problem: 'suspension',
     bounds: { css: [1000, 4000], kss: [50000, 150000], cs1: [500, 2000], ks1: [10000, 40000] },
     cv: 0.04, road_class: 'C', speed: 20, ws_crit: 0.3, reliability: 0.9, seed: 1,
@@ -32,6 +34,13 @@ const SCALARS = [
   { key: 'seed', label: 'Seed', what: 'optimizers and Monte Carlo', unit: '', integer: true },
 ];
 
+// The robust phase's optimizer (robust.algorithm), the one nested field on the card.
+const ALGORITHMS = {
+  moqpso: 'MOQPSO, the paper\'s',
+  moqpso2: 'MOQPSO, improved',
+  nsga2: 'NSGA-II',
+};
+
 // The opt-in checks of a design (README, "How far to trust the numbers").
 export const CHECKED_JOB = { robust: { verify: {} }, monte_carlo: { roads: 'fresh' } };
 
@@ -51,7 +60,9 @@ async function loadDefaults() {
       bounds: Object.fromEntries(VARS.map((v) => [v.key, P.bounds.properties[v.key].default])),
     };
     for (const f of SCALARS) d[f.key] = P[f.key].default;
-    return { problem: P.problem.enum, road_class: P.road_class.enum, defaults: d, schema: s, from: 'schema' };
+    const A = P.robust.properties.algorithm;
+    d.algorithm = A.default;
+    return { problem: P.problem.enum, road_class: P.road_class.enum, algorithm: A.enum, defaults: d, schema: s, from: 'schema' };
   } catch {
     return { ...FALLBACK, from: 'built-in' };
   }
@@ -89,6 +100,7 @@ export function specRest(spec, schema) {
         if (Object.keys(extra).length) out.bounds = extra;
         continue;
       }
+      if (node === schema?.properties?.robust && k === 'algorithm') continue; // on the card
       const sub = node?.properties?.[k];
       if (isObject(x) && sub?.properties) {
         const r = walk(x, sub, false);
@@ -106,6 +118,7 @@ function formValues(spec, defaults) {
   if (spec.problem) d.problem = spec.problem;
   for (const v of VARS) if (Array.isArray(spec.bounds?.[v.key])) d.bounds[v.key] = spec.bounds[v.key];
   for (const f of SCALARS) if (spec[f.key] !== undefined && spec[f.key] !== null) d[f.key] = spec[f.key];
+  if (typeof spec.robust?.algorithm === 'string') d.algorithm = spec.robust.algorithm;
   return d;
 }
 
@@ -141,6 +154,12 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
   const problemField = h('div', { class: 'field', 'data-path': '/problem' },
     h('label', { for: 'f-problem' }, 'Problem'), inputs.problem,
     errSlot('/problem', [inputs.problem]));
+  inputs.algorithm = h('select', { id: 'f-algorithm', name: 'robust.algorithm', 'data-testid': 'algorithm-select' });
+  const algorithmField = h('div', { class: 'field', 'data-path': '/robust/algorithm' },
+    h('label', { for: 'f-algorithm' }, 'Optimizer'), inputs.algorithm,
+    errSlot('/robust/algorithm', [inputs.algorithm]),
+    h('div', { class: 'hint' }, 'the robust phase (robust.algorithm): the paper\'s MOQPSO is the paper\'s case; ',
+      'the improved MOQPSO and NSGA-II reach the low-mean end of the front more reliably (README, Optimizers)'));
 
   const boundRows = VARS.map((v) => {
     const lo = textInput(`f-bounds-${v.key}-lo`, `${v.key} lower bound (${v.unit})`, { name: `bounds.${v.key}.0` });
@@ -199,6 +218,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
   const status = h('p', { class: 'form-status', role: 'status', 'data-testid': 'submit-status' });
   const form = h('form', { class: 'submit-form', 'data-testid': 'submit-form', novalidate: true, 'aria-busy': 'true' },
     h('div', { class: 'grid-2' }, nameField, problemField), bounds,
+    h('div', { class: 'grid-2' }, algorithmField),
     h('div', { class: 'grid-3' }, scalarFields), advancedBox,
     h('div', { class: 'form-actions' }, submit, reset), status);
   container.append(form);
@@ -216,11 +236,13 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       hi.value = String(d.bounds[v.key][1]);
     }
     for (const f of SCALARS) inputs[f.key].value = String(d[f.key]);
+    inputs.algorithm.value = d.algorithm;
   }
   loadDefaults().then(async (c) => {
     cfg = c;
     inputs.problem.replaceChildren(...c.problem.map((p) => h('option', { value: p }, p === 'suspension' ? 'suspension (the paper)' : `${p} (benchmark)`)));
     inputs.road_class.replaceChildren(...c.road_class.map((p) => h('option', { value: p }, p)));
+    inputs.algorithm.replaceChildren(...c.algorithm.map((a) => h('option', { value: a }, `${ALGORITHMS[a] ?? a} (${a})`)));
     fill(c.defaults);
     if (cloneOf) await cloneFrom(cloneOf);
     controls().forEach((ctl) => { ctl.disabled = false; });
@@ -305,6 +327,9 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       const val = f.select ? inputs[f.key].value : parseValue(inputs[f.key].value);
       if (val !== undefined) doc[f.key] = val;
     }
+    // Only when it is not the default: the form's document for the paper's
+    // case stays {} plus the card's defaults, as before.
+    if (inputs.algorithm.value && inputs.algorithm.value !== cfg?.defaults.algorithm) doc.robust = { algorithm: inputs.algorithm.value };
     return doc;
   }
 
