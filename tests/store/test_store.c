@@ -378,7 +378,8 @@ static void test_queue_protocol(void)
     bcheck(r.has_outcome && r.p_fail_a == 0.1 + 0.2 && r.aw_mean_a == 0.4 && r.aw_mean_b == 0.5,
            "the result's outcome is stored with it, exactly");
     qcd_job_row_clear(&r);
-    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", NULL) == QCD_LOST,
+    bcheck(qcd_store_finish(s, c.id, c.token, 7005000, &pd, 4.0, "{}", 2, "\"x\"", NULL) ==
+               QCD_LOST,
            "second finish -> LOST");
     qcd_claim_clear(&c);
     bcheck(qcd_store_claim(s, "inst-a/w0", 7006000, 30000, &c) == QCD_EMPTY,

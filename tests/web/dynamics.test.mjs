@@ -10,16 +10,10 @@ import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import {
-  api, ARTIFACTS, assertPlotDrawn, assertShown, formReady, hoverPoint, hoverText, launchBrowser, noHorizontalOverflow, plotText, plotsFit, pointPosition,
+  api, SMALL, ARTIFACTS, assertPlotDrawn, assertShown, formReady, hoverPoint, hoverText, launchBrowser, noHorizontalOverflow, plotText, plotsFit, pointPosition,
   screenshot, startDaemon, waitJob, watchConsole,
 } from './lib.mjs';
 
-const SMALL = {
-  road: { duration: 1 },
-  robust: { particles: 10, budget: 3000 },
-  deterministic: { particles: 10, budget: 2000 },
-  monte_carlo: { samples: 500 },
-};
 const KEYS = ['reference', 'deterministic', 'robust'];
 const SHORT = { reference: 'Ref.', deterministic: 'B', robust: 'A' };
 

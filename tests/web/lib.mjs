@@ -13,6 +13,15 @@ export const QCARD = process.env.QCARD_BIN ?? path.join(ROOT, 'build/qcard');
 export const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 export const ARTIFACTS = path.join(ROOT, 'tests/artifacts/web');
 
+// The small suspension job the tests submit (the web form's "Small test job"
+// button: web/js/form.js SMALL_JOB), a second or so of compute.
+export const SMALL = {
+  road: { duration: 1 },
+  robust: { particles: 10, budget: 3000 },
+  deterministic: { particles: 10, budget: 2000 },
+  monte_carlo: { samples: 500 },
+};
+
 const made = [];
 export function tmpdir(tag) {
   const d = fs.mkdtempSync(path.join(os.tmpdir(), `qcar-web-${tag}-`));

@@ -8,16 +8,9 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  api, assertPlotDrawn, assertShown, formReady, hoverPoint, launchBrowser, noHorizontalOverflow, num6, plotText, plotsFit,
+  api, SMALL, assertPlotDrawn, assertShown, formReady, hoverPoint, launchBrowser, noHorizontalOverflow, num6, plotText, plotsFit,
   screenshot, startDaemon, waitJob, watchConsole,
 } from './lib.mjs';
-
-const SMALL = {
-  road: { duration: 1 },
-  robust: { particles: 10, budget: 3000 },
-  deterministic: { particles: 10, budget: 2000 },
-  monte_carlo: { samples: 500 },
-};
 
 let daemon;
 let base;
