@@ -2,7 +2,7 @@
 // How far to trust the numbers: the measurements behind the README section of
 // that name. Not part of the tests (about 3 minutes of CPU on two threads).
 //
-//   node bench/honesty.mjs build/qcar [fresh|verify|rounds|verdict|all]
+//   node bench/honesty.mjs build/qcar [fresh|verify|rounds|unscented|verdict|all]
 //
 // fresh    the paper's case on road seeds 1-4, validated on fresh roads
 //          (monte_carlo.roads = "fresh"): Pf(A) on the job's road and on the
@@ -12,6 +12,8 @@
 //          Monte Carlo (`qcar eval` with job seed 1001), next to the Taylor
 //          choice's;
 // rounds   the same with rounds = 12 (more candidates while none passes);
+// unscented  the same as verify with "uq": {"method": "unscented"} (the
+//          moments the optimizer sees fixed at the cause, plus the check);
 // verdict  the paper's printed ks1 bounds and road seed 8: feasible and the
 //          warning codes.
 import { execFileSync } from 'node:child_process';
@@ -19,7 +21,7 @@ import { execFileSync } from 'node:child_process';
 const qcar = process.argv[2];
 const what = process.argv[3] || 'all';
 if (!qcar) {
-  console.error('usage: node bench/honesty.mjs PATH/TO/qcar [fresh|verify|rounds|verdict|all]');
+  console.error('usage: node bench/honesty.mjs PATH/TO/qcar [fresh|verify|rounds|unscented|verdict|all]');
   process.exit(2);
 }
 
@@ -61,15 +63,18 @@ if (what === 'fresh' || what === 'all') {
   }
 }
 
-for (const rounds of [1, 12]) {
-  if (!(what === 'all' || (what === 'verify' && rounds === 1) || (what === 'rounds' && rounds === 12)))
+for (const [rounds, uq] of [[1, null], [12, null], [1, 'unscented']]) {
+  const mode = uq ? uq : rounds === 1 ? 'verify' : 'rounds';
+  if (!(what === 'all' || what === mode))
     continue;
-  console.log(`\nverification on (8 candidates x 5000 samples, ${rounds} round(s), job roads); ` +
-    'independent check: qcar eval with seed 1001, 20,000 samples:');
+  console.log(`\nverification on (8 candidates x 5000 samples, ${rounds} round(s), job roads` +
+    (uq ? `, uq.method ${uq}` : '') + '); independent check: qcar eval with seed 1001, 20,000 samples:');
   console.log('road seed | Taylor choice: Pf indep. | verified A: front index, verify Pf, Pf indep. | ' +
     'passed | bar (<= 11.5 %)');
   for (let s = 1; s <= 8; s++) {
     const job = { road: { seed: s }, robust: { verify: rounds === 1 ? {} : { rounds } } };
+    if (uq)
+      job.uq = { method: uq };
     const r = run(job);
     const v = r.verification;
     const indep = { road: { seed: s }, seed: 1001 };

@@ -80,7 +80,10 @@ static void build_range(void *arg, size_t begin, size_t end)
             for (size_t i = 0; i < jc.road.nlines; i++)
                 jc.road.lines[i].phase = 2.0 * QCX_PI * qc_rng_uniform(&r);
         }
-        int rc = qc_model_init(&t->pool->models[j], &jc, &t->errs[j]);
+        /* The road's own synthesis polls the cancel callback too (once per
+         * block of lines): one road may take a second or more at the
+         * synthesis cap, and a cancel or SIGTERM should not wait for it. */
+        int rc = qc_model_init_exec(&t->pool->models[j], &jc, t->exec, &t->errs[j]);
         qc_job_clear(&jc);
         t->rc[j] = rc;
         if (rc != QC_OK) {

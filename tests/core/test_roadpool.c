@@ -211,6 +211,13 @@ static int always(void *ctx)
     return 1;
 }
 
+static int counting(void *ctx)
+{
+    atomic_int *calls = ctx;
+    atomic_fetch_add(calls, 1);
+    return 0;
+}
+
 static void test_limits(void)
 {
     qc_job job = short_job();
@@ -235,6 +242,17 @@ static void test_limits(void)
     qc_exec cancel = {.cancelled = always};
     check(qc_roadpool_create(&job, 16, 1, &cancel, &pool, &err) == QC_ECANCELLED && !pool,
           "a cancelled build returns QC_ECANCELLED and keeps nothing");
+    /* Each road's synthesis polls the callback once per block of 8 lines
+     * (1000 lines: 125 polls), not only once between roads: a cancel does
+     * not wait for a road to finish. The build used to poll 16 times. */
+    atomic_int calls;
+    atomic_init(&calls, 0);
+    qc_exec count = {.cancelled = counting, .cancel_ctx = &calls};
+    check(qc_roadpool_create(&job, 16, 1, &count, &pool, &err) == QC_OK,
+          "a build polled by a callback that never fires succeeds");
+    check(atomic_load(&calls) >= 16 * 125, "the build polls within every road's synthesis (%d polls)",
+          atomic_load(&calls));
+    qc_roadpool_free(pool);
 }
 
 int main(void)

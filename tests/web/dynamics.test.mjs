@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import {
   api, SMALL, ARTIFACTS, assertPlotDrawn, assertShown, formReady, hoverPoint, hoverText, launchBrowser, noHorizontalOverflow, plotText, plotsFit, pointPosition,
-  screenshot, startDaemon, waitJob, watchConsole,
+  intoView, screenshot, startDaemon, waitJob, watchConsole,
 } from './lib.mjs';
 
 const KEYS = ['reference', 'deterministic', 'robust'];
@@ -193,6 +193,23 @@ test('time histories: A first, then B from the selector and a front point by a c
     // ±ws_crit on the working-space panel.
     const lines = fig.shapes.filter((s) => s.yref === 'y2').map((s) => s.y0).sort((a, b) => a - b);
     assert.deepEqual(lines, [-result.job.ws_crit, result.job.ws_crit]);
+    // The ws_max note sits clear of the +ws_crit line and its label (it
+    // used to cover the line: both at the top of the panel).
+    const boxes = await page.evaluate(() => {
+      const root = document.querySelector('[data-testid=time-plot]');
+      const r = (el) => { const b = el.getBoundingClientRect(); return { top: b.top, bottom: b.bottom, left: b.left, right: b.right }; };
+      const notes = [...root.querySelectorAll('g.annotation')];
+      const find = (re) => notes.filter((g) => re.test(g.textContent.replace(/\u200b/g, '').trim())).map((g) => r(g.querySelector('rect.bg') || g));
+      const up = [...root.querySelectorAll('.shapelayer path[data-index]')].filter((p) => p.getAttribute('data-index') === '0').map(r);
+      return { wsmax: find(/^wsmax =/), crit: find(/^±wscrit =/), up };
+    });
+    assert.equal(boxes.wsmax.length, 1, 'one ws_max note');
+    assert.equal(boxes.crit.length, 1, 'one ±ws_crit label');
+    assert.ok(boxes.up.length >= 1, 'the +ws_crit line is drawn');
+    const overlap = (a, b) => a.top < b.bottom && b.top < a.bottom && a.left < b.right && b.left < a.right;
+    const [n] = boxes.wsmax;
+    assert.ok(!boxes.up.some((l) => overlap(n, l)), `${what}: the ws_max note ${JSON.stringify(n)} covers the +ws_crit line ${JSON.stringify(boxes.up)}`);
+    assert.ok(!overlap(n, boxes.crit[0]), `${what}: the ws_max note covers the ±ws_crit label`);
     const txt = await plotText(page, 'time-plot');
     assert.ok(txt.includes(`aw (RMS) = ${Number(S.aw.toPrecision(4))} m/s²`), txt);
     assert.match(txt, /time \(s\)/);
@@ -363,6 +380,27 @@ test('the dynamics at 400 px: plots stacked within the window, the modes table s
     await page.setViewportSize({ width: 1280, height: 800 });
   }
   await plotsFit(page);
+  // Back across the breakpoint, every legend placed above its plot is still
+  // above it (Plotly.react from the narrow layout left the wide legend over
+  // the time plot's top panel).
+  for (const t of ['frf-plot', 'time-plot', 'importance-plot']) await intoView(page, t);
+  await page.waitForTimeout(300);
+  const legends = await page.evaluate(() => [...document.querySelectorAll('.js-plotly-plot')].filter((el) => el._fullLayout?.legend?.y > 1 &&
+    el.querySelector('g.legend')).map((el) => ({ t: el.dataset.testid, bottom: el.querySelector('g.legend').getBoundingClientRect().bottom,
+    plotTop: el.getBoundingClientRect().top + el._fullLayout._size.t })));
+  assert.ok(legends.some((l) => l.t === 'time-plot'), JSON.stringify(legends));
+  for (const l of legends) assert.ok(l.bottom <= l.plotTop + 1, `${l.t}: the legend (bottom ${l.bottom}) above its plot (top ${l.plotTop})`);
+  // Drawn anew, the front still answers a click (its handler bound again).
+  {
+    const P0 = result.pareto;
+    const feasible = P0.map((p, j) => j).filter((j) => P0[j].feasible !== false);
+    const k = feasible[Math.floor(feasible.length / 2)];
+    await page.evaluate(() => window.scrollTo(0, 0));
+    const pos = await pointPosition(page, 'pareto-plot', `robust front (${feasible.length})`, feasible.indexOf(k));
+    await page.mouse.click(pos.x, pos.y);
+    await page.waitForSelector(`[data-testid=time-plot][data-state=ready][data-design="front-${k}"]`);
+    await page.mouse.move(2, 2);
+  }
   await page.evaluate(() => window.scrollTo(0, 0));
   await screenshot(page, 'job-dynamics-1280x800.png');
   con.check();

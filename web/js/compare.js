@@ -66,7 +66,15 @@ export function renderCompare(main, params) {
     plotly.react(el, fig.data, fig.layout, plotConfig(filename));
   }
   const redrawAll = () => { for (const [el, p] of st.plots) draw(el, p.make, p.filename); };
-  mq.addEventListener('change', redrawAll);
+  // Crossing the breakpoint draws each plot anew (Plotly.react from the
+  // other layout can leave a legend where the old margin had been).
+  const onBreakpoint = () => {
+    for (const [el, p] of st.plots) {
+      if (plotly && el._fullLayout) plotly.purge(el);
+      draw(el, p.make, p.filename);
+    }
+  };
+  mq.addEventListener('change', onBreakpoint);
   const plotlyReady = loadPlotly().then((P) => { if (!st.stopped) { plotly = P; redrawAll(); } },
     (e) => { note.textContent = e.message; });
 
@@ -157,7 +165,7 @@ export function renderCompare(main, params) {
   load();
   return () => {
     st.stopped = true;
-    mq.removeEventListener('change', redrawAll);
+    mq.removeEventListener('change', onBreakpoint);
     if (plotly) for (const el of st.plots.keys()) plotly.purge(el);
   };
 }

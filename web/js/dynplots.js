@@ -110,7 +110,8 @@ export function timeFigure(series, { wsCrit, label = '', color = COLORS.A, narro
   if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' };
   layout.shapes = [];
   layout.annotations = [];
-  const note = (yref, text) => layout.annotations.push({ xref: 'paper', yref, x: 1, y: 1, xanchor: 'right', yanchor: 'top', showarrow: false,
+  const note = (yref, text, bottom = false) => layout.annotations.push({ xref: 'paper', yref, x: 1, y: bottom ? 0 : 1, xanchor: 'right',
+    yanchor: bottom ? 'bottom' : 'top', showarrow: false,
     text, font: { size: narrow ? 10 : 11 }, bgcolor: 'rgba(255,255,255,0.85)', bordercolor: '#c9ced6', borderwidth: 1, borderpad: 3 });
   note('y domain', `a<sub>w</sub> (RMS) = ${num(series.aw, 4)} m/s²`);
   if (isNum(wsCrit)) {
@@ -122,9 +123,11 @@ export function timeFigure(series, { wsCrit, label = '', color = COLORS.A, narro
       text: `±ws<sub>crit</sub> = ±${num(wsCrit)} m`, font: { size: narrow ? 10 : 11 }, bgcolor: 'rgba(255,255,255,0.8)' });
     const ws = (series.ws ?? []).filter(isNum);
     const m = Math.max(wsCrit, ...ws.map(Math.abs));
-    layout.yaxis2.range = [-m * 1.12, m * 1.12];
+    // Room below −ws_crit for the ws_max note, so that it covers neither
+    // line (with the paper's "unloaded" reference ws rides near +ws_crit).
+    layout.yaxis2.range = [-m * 1.75, m * 1.12];
   }
-  note('y2 domain', `ws<sub>max</sub> = ${num(series.ws_max, 4)} m`);
+  note('y2 domain', `ws<sub>max</sub> = ${num(series.ws_max, 4)} m`, true);
   return { data, layout };
 }
 

@@ -129,7 +129,17 @@ export function renderJob(main, id) {
     }
   }
   const redrawAll = () => { for (const [el, p] of st.plots) draw(el, p.make, p.filename); };
-  mq.addEventListener('change', redrawAll);
+  // Crossing the breakpoint draws each plot anew: Plotly.react from the
+  // narrow layout kept the wide legend where the narrow one's margin had
+  // been, over the top panel. Purging drops the plot's event handlers, so
+  // they are bound again.
+  const onBreakpoint = () => {
+    for (const [el, p] of st.plots) {
+      if (plotly && el._fullLayout) { plotly.purge(el); p.bound = false; }
+      draw(el, p.make, p.filename);
+    }
+  };
+  mq.addEventListener('change', onBreakpoint);
   // The plots below the first screen are drawn once they come into the window
   // (Plotly's drawing blocks the page for a moment each).
   const observers = [];
@@ -320,7 +330,7 @@ export function renderJob(main, id) {
   return () => {
     st.stopped = true;
     clearTimeout(st.timer);
-    mq.removeEventListener('change', redrawAll);
+    mq.removeEventListener('change', onBreakpoint);
     for (const io of observers) io.disconnect();
     if (plotly) for (const el of st.plots.keys()) plotly.purge(el);
     for (const u of st.urls) URL.revokeObjectURL(u);
