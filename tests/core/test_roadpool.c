@@ -250,8 +250,8 @@ static void test_limits(void)
     qc_exec count = {.cancelled = counting, .cancel_ctx = &calls};
     check(qc_roadpool_create(&job, 16, 1, &count, &pool, &err) == QC_OK,
           "a build polled by a callback that never fires succeeds");
-    check(atomic_load(&calls) >= 16 * 125, "the build polls within every road's synthesis (%d polls)",
-          atomic_load(&calls));
+    check(atomic_load(&calls) >= 16 * 125,
+          "the build polls within every road's synthesis (%d polls)", atomic_load(&calls));
     qc_roadpool_free(pool);
 }
 
