@@ -97,6 +97,13 @@ def main():
             run_gain = 1 - rob["monte_carlo"]["aw_mean"] / ref["monte_carlo"]["aw_mean"]
             if fresh:
                 gain, pf = run_gain, rob["monte_carlo"]["p_fail"]
+                # In brackets: the same designs on the job's own road(s) (the
+                # spectral model for spectral), as the paper would measure.
+                own = dict(job)
+                own["monte_carlo"] = {}
+                ev = [qcar(["eval", "-", "--mc", str(MC), "--design", design_arg(d["design"])], own)
+                      for d in (ref, rob)]
+                run_gain = 1 - ev[1]["monte_carlo"]["aw_mean"] / ev[0]["monte_carlo"]["aw_mean"]
             else:
                 ev = [qcar(["eval", "-", "--mc", str(MC), "--design", design_arg(d["design"])], yard)
                       for d in (ref, rob)]
@@ -109,11 +116,13 @@ def main():
             print("%-9s seed %d: gain %.1f %% (run %.1f %%), Pf(A) %.1f %%, %d sims, %.1f s" % (
                 name, s, 100 * gain, 100 * run_gain, 100 * pf, rows[(name, s)]["sims"],
                 rows[(name, s)]["secs"]), file=sys.stderr)
-    yard_text = ("the run's Monte Carlo on fresh roads" if fresh else
-                 "%d-sample Monte Carlo on %d time-domain roads no run saw (road.seed %d)" % (
-                     MC, YARD_ROADS, YARD_SEED))
-    print("Reduction of mu(a_w) by A against the nominal design, measured by the %s "
-          "[by the run's own Monte Carlo]; A's css / cs1; Pf(A) on the same yardstick." % yard_text)
+    yard_text = ("run's own %d-sample Monte Carlo on fresh time-domain roads (monte_carlo.roads = "
+                 "\"fresh\": a pool of 256 roads no optimizer saw) [%d samples on the job's own "
+                 "road(s), the spectral model for spectral]" % (MC, MC) if fresh else
+                 "%d-sample Monte Carlo on %d time-domain roads no run saw (road.seed %d) "
+                 "[by the run's own Monte Carlo]" % (MC, YARD_ROADS, YARD_SEED))
+    print("Reduction of mu(a_w) by A against the nominal design, measured by the %s; "
+          "A's css / cs1; Pf(A) on the first yardstick." % yard_text)
     print()
     print("| road.seed | " + " | ".join(n for n, _ in modes) + " |")
     print("|---|" + "---|" * len(modes))
