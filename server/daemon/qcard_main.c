@@ -70,7 +70,8 @@ static const option options[] = {
      "a running job's lease, renewed every third of it; another instance takes it over this "
      "long after a crash (default 30, at least 3)"},
     {"--web", "QCARD_WEB", OPT_STR, OFF(web), 0, 0,
-     "folder served at / (default ./web, relative to the current directory)"},
+     "folder served at / (default ./web, or else the web/ folder of the checkout or install the "
+     "binary runs from: BIN/../web, BIN/../share/qcar/web)"},
     {"--schema-dir", "QCARD_SCHEMA_DIR", OPT_STR, OFF(schema_dir), 0, 0,
      "serve openapi.yaml and the job/result schemas from this folder (default: the copies built "
      "in)"},
@@ -143,7 +144,7 @@ static int parse_config(config *c, int argc, char **argv)
 {
     *c = (config){.listen = "127.0.0.1:8080",
                   .db = "./qcar.db",
-                  .web = "./web",
+                  .web = NULL, /* default_web() once the options are read */
                   .schema_dir = "",
                   .token = NULL,
                   .token_read = NULL,
@@ -206,6 +207,45 @@ static int parse_config(config *c, int argc, char **argv)
     return 0;
 }
 
+static int is_dir(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
+/* The page without --web: ./web as ever when it is there; else the web/
+ * folder that belongs to the binary, so that qcard started from any
+ * directory serves its page as it serves its built-in schemas
+ * (build/qcard in a checkout: BIN/../web; an install: BIN/../share/qcar/web).
+ * *beside says which one it took. */
+static const char *default_web(int *beside)
+{
+    static char found[PATH_MAX];
+    *beside = 0;
+    if (is_dir("./web"))
+        return "./web";
+    char exe[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n > 0) {
+        exe[n] = '\0';
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = '\0';
+            const char *tails[] = {"/../web", "/../share/qcar/web"};
+            for (size_t i = 0; i < sizeof tails / sizeof tails[0]; i++) {
+                int len = snprintf(found, sizeof found, "%s%s", exe, tails[i]);
+                if (len > 0 && (size_t)len < sizeof found && is_dir(found) &&
+                    realpath(found, exe)) {
+                    snprintf(found, sizeof found, "%s", exe);
+                    *beside = 1;
+                    return found;
+                }
+            }
+        }
+    }
+    return "./web"; /* missing: static files answer 404, with a warning */
+}
+
 static int signal_pipe[2] = {-1, -1};
 
 static void on_signal(int sig)
@@ -245,6 +285,11 @@ int main(int argc, char **argv)
         return 2;
     }
     qcd_log_set_level(level);
+    int web_beside = 0;
+    if (!c.web)
+        c.web = default_web(&web_beside);
+    if (web_beside)
+        qcd_log(QCD_LOG_INFO, "no ./web here: serving %s, the page beside the binary", c.web);
     json_object_seed(0); /* before any thread: jansson's hash seed is global */
     if (install_signals() != 0) {
         perror("qcard: signals");

@@ -111,6 +111,20 @@ describe('qcard', () => {
         await dd.stop();
       }
     });
+    it('serves the page beside the binary when started from / without --web', async () => {
+      // qcard is BIN/qcard in a build folder of the checkout: BIN/../web.
+      const dd = await startDaemon({ cwd: '/', builtinContracts: true, web: null });
+      try {
+        const cc = client(dd);
+        const r = await cc.get('/', { validate: false });
+        assert.equal(r.status, 200, r.text);
+        assert.match(r.headers.get('content-type'), /^text\/html/);
+        assert.equal(r.text, fs.readFileSync(path.join(ROOT, 'web/index.html'), 'utf8'));
+        assert.match(dd.stderr, /no \.\/web here: serving \S+\/web, the page beside the binary/);
+      } finally {
+        await dd.stop();
+      }
+    });
     it('health checks the database', async () => {
       const r = await c.get('/api/v1/health');
       assert.equal(r.status, 200);

@@ -170,14 +170,15 @@ export function freshDb(dir) {
   return u.toString();
 }
 
-// Start qcard; resolves once it printed its address. opts: db, args, env, web,
-// cwd, builtinContracts (no --schema-dir: the copies built into the binary).
+// Start qcard; resolves once it printed its address. opts: db, args, env, web
+// (null: no --web), cwd, builtinContracts (no --schema-dir: the copies built
+// into the binary).
 export function startDaemon(opts = {}) {
   const dir = opts.dir ?? tmpdir('d');
   const db = opts.db ?? freshDb(dir);
   const args = ['--listen', '127.0.0.1:0', '--db', db,
     ...(opts.builtinContracts ? [] : ['--schema-dir', SCHEMA_DIR]),
-    '--web', opts.web ?? path.join(ROOT, 'web'), '--log-level', opts.logLevel ?? 'info',
+    ...(opts.web === null ? [] : ['--web', opts.web ?? path.join(ROOT, 'web')]), '--log-level', opts.logLevel ?? 'info',
     ...(opts.args ?? [])];
   const proc = spawn(QCARD, args, {
     cwd: opts.cwd, env: { ...process.env, ...(opts.env ?? {}) }, stdio: ['ignore', 'pipe', 'pipe'],
