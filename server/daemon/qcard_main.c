@@ -233,10 +233,9 @@ static const char *default_web(int *beside)
             *slash = '\0';
             const char *tails[] = {"/../web", "/../share/qcar/web"};
             for (size_t i = 0; i < sizeof tails / sizeof tails[0]; i++) {
-                int len = snprintf(found, sizeof found, "%s%s", exe, tails[i]);
-                if (len > 0 && (size_t)len < sizeof found && is_dir(found) &&
-                    realpath(found, exe)) {
-                    snprintf(found, sizeof found, "%s", exe);
+                char cand[PATH_MAX];
+                int len = snprintf(cand, sizeof cand, "%s%s", exe, tails[i]);
+                if (len > 0 && (size_t)len < sizeof cand && is_dir(cand) && realpath(cand, found)) {
                     *beside = 1;
                     return found;
                 }

@@ -124,7 +124,8 @@ export function timeFigure(series, { wsCrit, label = '', color = COLORS.A, narro
     const ws = (series.ws ?? []).filter(isNum);
     const m = Math.max(wsCrit, ...ws.map(Math.abs));
     // Room below −ws_crit for the ws_max note, so that it covers neither
-    // line (with the paper's "unloaded" reference ws rides near +ws_crit).
+    // line nor the trace (with the paper's "unloaded" reference ws rides
+    // just above −ws_crit).
     layout.yaxis2.range = [-m * 1.75, m * 1.12];
   }
   note('y2 domain', `ws<sub>max</sub> = ${num(series.ws_max, 4)} m`, true);
