@@ -69,10 +69,8 @@ export function renderCompare(main, params) {
   // Crossing the breakpoint draws each plot anew (Plotly.react from the
   // other layout can leave a legend where the old margin had been).
   const onBreakpoint = () => {
-    for (const [el, p] of st.plots) {
-      if (plotly && el._fullLayout) plotly.purge(el);
-      draw(el, p.make, p.filename);
-    }
+    if (plotly) for (const el of st.plots.keys()) if (el._fullLayout) plotly.purge(el);
+    redrawAll();
   };
   mq.addEventListener('change', onBreakpoint);
   const plotlyReady = loadPlotly().then((P) => { if (!st.stopped) { plotly = P; redrawAll(); } },

@@ -134,10 +134,8 @@ export function renderJob(main, id) {
   // been, over the top panel. Purging drops the plot's event handlers, so
   // they are bound again.
   const onBreakpoint = () => {
-    for (const [el, p] of st.plots) {
-      if (plotly && el._fullLayout) { plotly.purge(el); p.bound = false; }
-      draw(el, p.make, p.filename);
-    }
+    if (plotly) for (const [el, p] of st.plots) if (el._fullLayout) { plotly.purge(el); p.bound = false; }
+    redrawAll();
   };
   mq.addEventListener('change', onBreakpoint);
   // The plots below the first screen are drawn once they come into the window
