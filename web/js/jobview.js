@@ -25,28 +25,16 @@ import {
 import { loadPlotly } from './plotly.js';
 import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
+import { constraintList, constraintSections } from './constraints.js';
+import { OUTPUTS } from './outputs.js';
+import { rideStatsCard, statsCard } from './statstables.js';
 
 const NARROW = '(max-width: 700px)';
-const ROWS = [['reference', 'Reference values'], ['deterministic', 'Deterministic (B)'], ['robust', 'Robust (A)']];
-const STATS = [
-  { key: 'p_fail', label: 'Failure probability', unit: '%', fmt: (v) => percent(v, 2), ci: true },
-  { key: 'aw_mean', label: 'μ(a_w)', unit: 'm/s²', fmt: (v) => fixed(v, 4) },
-  { key: 'aw_std', label: 'σ(a_w)', unit: 'm/s²', fmt: (v) => fixed(v, 4) },
-  { key: 'ws_mean', label: 'μ(ws)', unit: 'm', fmt: (v) => fixed(v, 4) },
-  { key: 'ws_std', label: 'σ(ws)', unit: 'm', fmt: (v) => fixed(v, 4) },
-];
 const VARS = [['css', 'N·s/m'], ['kss', 'N/m'], ['cs1', 'N·s/m'], ['ks1', 'N/m']];
 // POST /api/v1/evaluate's caps (schema/openapi.yaml): Monte Carlo samples, and
 // simulated time steps ((1 + 15 with Taylor + mc) x the job's steps).
 const EVAL_MAX_MC = 2000;
 const EVAL_MAX_WORK = 1.2e7;
-
-const sub = (base, s) => [base, h('sub', null, s)];
-const labelNode = (label) => {
-  const m = /^(.*)\((a_w|ws)\)$/.exec(label);
-  if (!m) return label;
-  return m[2] === 'a_w' ? [m[1], '(', sub('a', 'w'), ')'] : label;
-};
 
 // The sections of a succeeded job's view, in page order. Each takes the view's
 // context and returns grid items (or nothing when the result has no data for
@@ -57,8 +45,9 @@ const labelNode = (label) => {
 const SECTIONS = [
   { id: 'front', build: frontSection },
   { id: 'parcoords', build: parcoordsSection },
+  { id: 'constraints', build: constraintSections },
   { id: 'histograms', build: histogramSections },
-  { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? statsCard(ctx.D, ctx.spec) : null) },
+  { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? [statsCard(ctx.D, ctx.spec, ctx.result), rideStatsCard(ctx.D, ctx.spec)] : null) },
   { id: 'importance', build: importanceSection },
   { id: 'frf', build: frfSections },
   { id: 'time', build: timeSections },
@@ -486,23 +475,44 @@ function parcoordsSection(ctx) {
     h('p', { class: 'caption' }, status));
 }
 
-// The histograms of a_w and ws_max for the three designs.
+// The histograms of a_w and ws_max for the three designs, and of every other
+// output the job constrains (constraints.js), each with its constraints' max.
 function histogramSections(ctx) {
-  const { job, spec, suspension, D } = ctx;
+  const { job, spec, suspension, D, result } = ctx;
   if (!suspension || !D) return null;
+  const cons = constraintList(result);
+  const limitsOf = (output) => cons.map((c, i) => [c, i]).filter(([c]) => c.output === output)
+    .map(([c, i]) => ({ x: c.max, text: `${cons.length > 1 ? `#${i + 1}: ` : ''}max ${num(c.max)}${OUTPUTS[output]?.unit ? ` ${OUTPUTS[output].unit}` : ''}` }));
   const hAw = h('div', { class: 'plot', 'data-testid': 'hist-aw' });
   const hWs = h('div', { class: 'plot', 'data-testid': 'hist-ws' });
   const n = D.reference?.monte_carlo?.samples;
-  ctx.later.push(() => ctx.drawWhenVisible(hAw, (narrow) => histogramFigure(D, 'aw', { narrow }), `qcar-${job.id}-hist-aw`));
-  ctx.later.push(() => ctx.drawWhenVisible(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow }), `qcar-${job.id}-hist-ws`));
-  return [
+  const awLimits = cons.length ? limitsOf('aw') : null;
+  const wsLimits = cons.length ? limitsOf('ws_max') : null;
+  ctx.later.push(() => ctx.drawWhenVisible(hAw, (narrow) => histogramFigure(D, 'aw', { narrow, limits: awLimits }), `qcar-${job.id}-hist-aw`));
+  ctx.later.push(() => ctx.drawWhenVisible(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow, limits: wsLimits }), `qcar-${job.id}-hist-ws`));
+  const limitCaption = (list) => (list.length ? `The dashed line${list.length > 1 ? 's are the constraints' : ' is the constraint\'s'} max: samples right of it fail.`
+    : 'The job does not constrain this output.');
+  const items = [
     h('section', { class: 'card span-6' },
       h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: a', h('sub', null, 'w'))), hAw,
-      h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`)),
+      h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`,
+        awLimits?.length ? ` ${limitCaption(awLimits)}` : '')),
     h('section', { class: 'card span-6' },
       h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: working space')), hWs,
-      h('p', { class: 'caption' }, `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)),
+      h('p', { class: 'caption' }, wsLimits ? limitCaption(wsLimits) : `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)),
   ];
+  const others = [...new Set(cons.map((c) => c.output))].filter((o) => o !== 'aw' && o !== 'ws_max');
+  for (const o of others) {
+    const el = h('div', { class: 'plot', 'data-testid': `hist-${o}` });
+    const lim = limitsOf(o);
+    const has = ['reference', 'deterministic', 'robust'].some((k) => Array.isArray(D[k]?.histograms?.[o]?.counts));
+    if (has) ctx.later.push(() => ctx.drawWhenVisible(el, (narrow) => histogramFigure(D, o, { narrow, limits: lim }), `qcar-${job.id}-hist-${o}`));
+    else el.append(h('p', { class: 'muted plot-message' }, 'The result has no Monte Carlo histogram of this output.'));
+    items.push(h('section', { class: 'card span-6', 'data-hist': o },
+      h('div', { class: 'card-head' }, h('h3', null, `Monte Carlo: ${OUTPUTS[o]?.text ?? o}`)), el,
+      h('p', { class: 'caption' }, `${o}: ${OUTPUTS[o]?.what ?? o}. ${limitCaption(lim)}`)));
+  }
+  return items;
 }
 
 // One design against the job's settings (POST /api/v1/evaluate), beside A, B
@@ -667,7 +677,12 @@ function designsCard(D) {
     ...(D.robust?.iso2631 ? [
       [['dynamic tyre load RMS(F', h('sub', null, 'd'), ')/F', h('sub', null, 's')], (d) => fixed(d.dtl, 4), 'dtl'],
       ['wheel off the road (% of the time)', (d) => percent(d.liftoff, 2), 'liftoff'],
+      [['peak tyre load max|F', h('sub', null, 'd'), '|/F', h('sub', null, 's')], (d) => fixed(d.dtl_max, 4), 'dtl_max'],
+      ['VDV (m/s^1.75)', (d) => fixed(d.vdv, 3), 'vdv'],
+      ['MTVV (m/s²)', (d) => fixed(d.mtvv, 4), 'mtvv'],
+      ['crest factor', (d) => fixed(d.crest, 2), 'crest'],
       [['comfort (ISO 2631-1 C) for a', h('sub', null, 'w')], (d) => d.iso2631?.comfort?.join(' / ') || DASH, 'comfort'],
+      [`health (ISO 2631-1 B, ${num(D.robust.iso2631.health?.exposure_hours ?? 8)} h)`, healthText, 'health'],
     ] : []),
   ];
   const table = h('table', { class: 'data designs', 'data-testid': 'designs-table' },
@@ -685,41 +700,9 @@ function designsCard(D) {
       `B: ${B.iterations ?? '?'} PSO iterations, ${B.converged ? 'stopped by its tolerance' : 'budget spent'}.`));
 }
 
-function statsCard(D, spec) {
-  const head1 = h('tr', null, h('th', { rowspan: 2, scope: 'col', class: 'corner' }, 'solution'),
-    STATS.map((s) => h('th', { colspan: s.ci ? 3 : 2, scope: 'colgroup', class: 'group' }, labelNode(s.label), ` [${s.unit}]`)));
-  const head2 = h('tr', null, STATS.map((s) => [
-    h('th', { scope: 'col', class: 'src' }, 'MC'),
-    s.ci ? h('th', { scope: 'col', class: 'src' }, '95 % interval') : null,
-    h('th', { scope: 'col', class: 'src taylor' }, 'Taylor'),
-  ]));
-  const rows = ROWS.map(([key, label]) => {
-    const d = D[key];
-    const mc = d?.monte_carlo ?? {};
-    const ty = moments(d) ?? {};
-    return h('tr', { 'data-row': key }, h('th', { scope: 'row' }, h('span', { class: `swatch sw-${key}` }), label),
-      STATS.map((s) => {
-        const cells = [h('td', { 'data-stat': s.key, 'data-src': 'mc', title: isNum(mc[s.key]) ? String(mc[s.key]) : 'not finite' },
-          s.fmt(mc[s.key]))];
-        if (s.ci) {
-          const [lo, hi] = Array.isArray(mc.p_fail_ci) ? mc.p_fail_ci : [null, null];
-          cells.push(h('td', { 'data-stat': 'p_fail_ci', 'data-src': 'mc', class: 'ci', title: `${mc.failures ?? '?'} of ${mc.samples ?? '?'} samples fail (Wilson interval)` },
-            h('span', { 'data-bound': 'lo' }, percent(lo, 2)), '–', h('span', { 'data-bound': 'hi' }, percent(hi, 2))));
-        }
-        cells.push(h('td', { 'data-stat': s.key, 'data-src': 'taylor', class: 'taylor', title: isNum(ty[s.key]) ? String(ty[s.key]) : 'not finite' },
-          s.fmt(ty[s.key])));
-        return cells;
-      }));
-  });
-  const n = D.reference?.monte_carlo?.samples;
-  return h('section', { class: 'card span-12' },
-    h('div', { class: 'card-head' }, h('h3', null, 'Statistics of the solutions')),
-    h('p', { class: 'scroll-hint' }, 'The table scrolls sideways.'),
-    h('div', { class: 'table-wrap' }, h('table', { class: 'data stats', 'data-testid': 'stats-table' },
-      h('thead', null, head1, head2), h('tbody', null, rows))),
-    h('p', { class: 'caption' }, `Monte Carlo (MC): ${n ?? '?'} ${spec.monte_carlo?.sampling === 'random' ? 'random' : 'Latin-hypercube'} samples per design, with the 95 % (Wilson) interval of the failure probability; `,
-      `Taylor: the first-order estimate (failure probability by the normal approximation). Failure: ws_max > ws_crit = ${num(spec.ws_crit)} m; required reliability ${percent(spec.reliability, 2)} %. The layout of the paper's Table 2.`));
-}
+// The Annex B reading of a design: "within 0.43–0.86 m/s²".
+const healthText = (d) => (d.iso2631?.health?.reading
+  ? `${d.iso2631.health.reading} ${fixed(d.iso2631.health.zone[0], 2)}–${fixed(d.iso2631.health.zone[1], 2)} m/s²` : DASH);
 
 function settingsCard(spec, result, job) {
   const pair = (a) => (Array.isArray(a) ? `[${a.map((v) => num(v)).join(', ')}]` : DASH);

@@ -130,7 +130,10 @@ const round = (v) => (Math.abs(v) >= 10 ? Math.round(v) : Number(v.toPrecision(2
 function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }) {
   const pareto = result.pareto ?? [];
   const job = result.job ?? {};
-  const target = isNum(job.reliability) ? job.reliability : null;
+  // The panel reads P(ws_max <= ws_crit): a target only when ws_max is
+  // constrained (always, without a constraints list).
+  const wsFree = Array.isArray(job.constraints) && !job.constraints.some((c) => c.output === 'ws_max');
+  const target = isNum(job.reliability) && !wsFree ? job.reliability : null;
   const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const idx = pareto.map((_, i) => i);
   const feasible = idx.filter((i) => pareto[i].feasible !== false);
@@ -225,7 +228,7 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
   const rlo = Math.min(...rels);
   const rhi = Math.max(100, ...rels);
   const pad = Math.max(2, (rhi - rlo) * 0.12);
-  layout.yaxis2 = axis(narrow ? 'reliability (%)' : 'reliability<br>P(ws ≤ ws<sub>crit</sub>) (%)',
+  layout.yaxis2 = axis(narrow ? 'reliability (%)' : `reliability<br>P(ws ≤ ${wsFree ? num(job.ws_crit) + ' m' : 'ws<sub>crit</sub>'}) (%)`,
     { domain: [0, split], range: [Math.max(-2, rlo - pad), rhi + pad], anchor: 'x2' });
   if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' };
   layout.shapes = [];
@@ -266,10 +269,24 @@ function reliabilityVerdict(rel, target) {
     : `<b>violates</b> the reliability target (≥ ${num(target * 100)} %)`;
 }
 
-// Pre-binned histogram of key ('aw' or 'ws') for the three designs, on their shared edges.
-export function histogramFigure(designs, key, { wsCrit, narrow = false } = {}) {
+// Pre-binned histogram of key ('aw', 'ws', or a ride figure: dtl, dtl_max,
+// liftoff, vdv, crest, mtvv) for the three designs, on their shared edges.
+// wsCrit: the ws_crit line of the paper's constraint; limits: the max lines
+// of a job's constraints on this output [{x, text}] (instead of wsCrit).
+const HIST_AXES = {
+  aw: ['a<sub>w</sub>, weighted RMS seat acceleration (m/s²)', 'm/s²'],
+  ws: ['ws<sub>max</sub>, maximum working space (m)', 'm'],
+  dtl: ['dtl, dynamic tyre load RMS(F<sub>d</sub>)/F<sub>s</sub>', ''],
+  dtl_max: ['dtl<sub>max</sub>, peak dynamic tyre load max|F<sub>d</sub>|/F<sub>s</sub>', ''],
+  liftoff: ['lift-off, fraction of the time off the road', ''],
+  vdv: ['VDV, vibration dose value (m/s<sup>1.75</sup>)', 'm/s^1.75'],
+  crest: ['crest factor of the weighted acceleration', ''],
+  mtvv: ['MTVV, maximum transient vibration value (m/s²)', 'm/s²'],
+};
+export function histogramFigure(designs, key, { wsCrit, limits = null, narrow = false } = {}) {
   const layout = baseLayout(narrow);
-  const unit = key === 'aw' ? 'm/s²' : 'm';
+  const [title, unit] = HIST_AXES[key] ?? [key, ''];
+  const edge = key === 'aw' || key === 'ws' ? (v) => fixed(v, 4) : (v) => num(v, 4);
   const data = [];
   let lo = Infinity;
   let hi = -Infinity;
@@ -287,29 +304,32 @@ export function histogramFigure(designs, key, { wsCrit, narrow = false } = {}) {
       x.push((e[i] + e[i + 1]) / 2);
       w.push(e[i + 1] - e[i]);
       y.push(c);
-      cd.push([fixed(e[i], 4), fixed(e[i + 1], 4)]);
+      cd.push([edge(e[i]), edge(e[i + 1])]);
       if (c > 0) { lo = Math.min(lo, e[i]); hi = Math.max(hi, e[i + 1]); }
     });
     const n = designs[name].monte_carlo?.samples;
     data.push({
       type: 'bar', name: NAMES[name], x, y, width: w, customdata: cd,
       marker: { color: color, opacity: 0.42, line: { color, width: 1.2 } },
-      hovertemplate: `<b>${NAMES[name]}</b><br>%{customdata[0]} – %{customdata[1]} ${unit}<br>%{y} of ${n ?? '?'} samples<extra></extra>`,
+      hovertemplate: `<b>${NAMES[name]}</b><br>%{customdata[0]} – %{customdata[1]}${unit ? ` ${unit}` : ''}<br>%{y} of ${n ?? '?'} samples<extra></extra>`,
     });
   }
   layout.barmode = 'overlay';
   layout.bargap = 0;
-  layout.xaxis = axis(key === 'aw' ? 'a<sub>w</sub>, weighted RMS seat acceleration (m/s²)' : 'ws<sub>max</sub>, maximum working space (m)');
+  layout.xaxis = axis(title);
   layout.yaxis = axis('samples per bin', { rangemode: 'tozero' });
-  if (key === 'ws' && isNum(wsCrit)) {
-    lo = Math.min(lo, wsCrit);
-    hi = Math.max(hi, wsCrit);
-    layout.shapes = [{ type: 'line', xref: 'x', yref: 'paper', x0: wsCrit, x1: wsCrit, y0: 0, y1: 1,
-      line: { color: '#111', width: 2, dash: 'dash' } }];
-    layout.annotations = [{ x: wsCrit, xref: 'x', y: 0.98, yref: 'paper', xanchor: 'left', yanchor: 'top', xshift: 4,
-      text: `ws<sub>crit</sub> = ${num(wsCrit)} m`, showarrow: false, font: { size: narrow ? 11 : 12 },
-      bgcolor: 'rgba(255,255,255,0.8)' }];
-  }
+  const lines = limits ?? (key === 'ws' && isNum(wsCrit) ? [{ x: wsCrit, text: `ws<sub>crit</sub> = ${num(wsCrit)} m` }] : []);
+  layout.shapes = [];
+  layout.annotations = [];
+  lines.filter((l) => isNum(l.x)).forEach((l, j) => {
+    lo = Math.min(lo, l.x);
+    hi = Math.max(hi, l.x);
+    layout.shapes.push({ type: 'line', xref: 'x', yref: 'paper', x0: l.x, x1: l.x, y0: 0, y1: 1,
+      line: { color: '#111', width: 2, dash: 'dash' } });
+    layout.annotations.push({ x: l.x, xref: 'x', y: 0.98 - 0.09 * j, yref: 'paper', xanchor: 'left', yanchor: 'top', xshift: 4,
+      text: l.text, showarrow: false, font: { size: narrow ? 11 : 12 }, bgcolor: 'rgba(255,255,255,0.8)' });
+  });
+  if (!layout.shapes.length) { delete layout.shapes; delete layout.annotations; }
   if (Number.isFinite(lo) && Number.isFinite(hi) && hi > lo) {
     const pad = (hi - lo) * 0.03;
     layout.xaxis.range = [lo - pad, hi + pad];
