@@ -4,6 +4,8 @@
 import { api, ApiError, getToken, setToken } from './api.js';
 import { h } from './dom.js';
 import { shortId } from './format.js';
+import { constraintsEditor, objectivesChooser, presetField } from './jobfields.js';
+import { OUTPUT_KEYS } from './outputs.js';
 
 // Built-in copy of schema/job.schema.json's defaults, used only when
 // GET /api/v1/schema/job does not answer.
@@ -17,6 +19,7 @@ const FALLBACK = {
     bounds: { css: [1000, 4000], kss: [50000, 150000], cs1: [500, 2000], ks1: [10000, 40000] },
     cv: 0.04, road_class: 'C', speed: 20, ws_crit: 0.3, reliability: 0.9, seed: 1,
   },
+  lists: { presets: null, consOutputs: OUTPUT_KEYS, objOutputs: null, objStats: null },
 };
 
 const VARS = [
@@ -62,7 +65,16 @@ async function loadDefaults() {
     for (const f of SCALARS) d[f.key] = P[f.key].default;
     const A = P.robust.properties.algorithm;
     d.algorithm = A.default;
-    return { problem: P.problem.enum, road_class: P.road_class.enum, algorithm: A.enum, defaults: d, schema: s, from: 'schema' };
+    // The lists' editors, for what this qcard's schema knows: the preset
+    // (issue 21), the constraints and the objectives (issue 20).
+    const O = P.robust.properties.objectives?.items?.properties;
+    const lists = {
+      presets: Array.isArray(P.preset?.enum) ? P.preset.enum : null,
+      consOutputs: P.constraints ? P.constraints.items?.properties?.output?.enum ?? OUTPUT_KEYS : null,
+      objOutputs: P.robust.properties.objectives ? O?.output?.enum ?? OUTPUT_KEYS : null,
+      objStats: O?.stat?.enum ?? ['mean', 'std', 'variance'],
+    };
+    return { problem: P.problem.enum, road_class: P.road_class.enum, algorithm: A.enum, defaults: d, lists, schema: s, from: 'schema' };
   } catch {
     return { ...FALLBACK, from: 'built-in' };
   }
@@ -90,7 +102,8 @@ const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 // the schema's defaults: the advanced editor's part of a cloned job. Without
 // the schema, everything the form does not hold.
 export function specRest(spec, schema) {
-  const onForm = new Set(['name', 'problem', 'cv', 'road_class', 'speed', 'ws_crit', 'reliability', 'seed', 'conventions']);
+  const onForm = new Set(['name', 'problem', 'cv', 'road_class', 'speed', 'ws_crit', 'reliability', 'seed', 'conventions',
+    'constraints', 'preset']);
   const walk = (v, node, top) => {
     const out = {};
     for (const [k, x] of Object.entries(v)) {
@@ -100,7 +113,7 @@ export function specRest(spec, schema) {
         if (Object.keys(extra).length) out.bounds = extra;
         continue;
       }
-      if (node === schema?.properties?.robust && k === 'algorithm') continue; // on the card
+      if (node === schema?.properties?.robust && (k === 'algorithm' || k === 'objectives')) continue; // on the card
       const sub = node?.properties?.[k];
       if (isObject(x) && sub?.properties) {
         const r = walk(x, sub, false);
@@ -213,13 +226,26 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     errSlot('advanced', [advanced]),
     h('label', { for: 'f-token', class: 'token-label' }, 'API token'), token);
 
+  // The preset, the constraints and the objectives: built once the schema
+  // says which of them this qcard knows.
+  const presetBox = h('div', { class: 'preset-box' });
+  const listsBox = h('div', { class: 'lists-box' });
+  const lists = { preset: null, constraints: null, objectives: null };
+  const consNote = h('div', { class: 'hint', 'data-testid': 'ws-fields-note', hidden: true },
+    'ws_crit and Reliability are left out: the constraints list below decides them.');
+  const syncWsFields = (n) => {
+    for (const k of ['ws_crit', 'reliability']) inputs[k].disabled = n > 0;
+    consNote.hidden = !(n > 0);
+  };
+
   const submit = h('button', { type: 'submit', class: 'primary', 'data-testid': 'submit-button' }, 'Submit job');
   const reset = h('button', { type: 'button', class: 'secondary' }, 'Reset to defaults');
   const status = h('p', { class: 'form-status', role: 'status', 'data-testid': 'submit-status' });
   const form = h('form', { class: 'submit-form', 'data-testid': 'submit-form', novalidate: true, 'aria-busy': 'true' },
+    presetBox,
     h('div', { class: 'grid-2' }, nameField, problemField), bounds,
     h('div', { class: 'grid-2' }, algorithmField),
-    h('div', { class: 'grid-3' }, scalarFields), advancedBox,
+    h('div', { class: 'grid-3' }, scalarFields), consNote, listsBox, advancedBox,
     h('div', { class: 'form-actions' }, submit, reset), status);
   container.append(form);
 
@@ -237,15 +263,32 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     }
     for (const f of SCALARS) inputs[f.key].value = String(d[f.key]);
     inputs.algorithm.value = d.algorithm;
+    lists.preset?.set(d.preset ?? 'recommended');
+    lists.constraints?.set(d.constraints);
+    lists.objectives?.set(d.objectives);
   }
   loadDefaults().then(async (c) => {
     cfg = c;
     inputs.problem.replaceChildren(...c.problem.map((p) => h('option', { value: p }, p === 'suspension' ? 'suspension (the paper)' : `${p} (benchmark)`)));
     inputs.road_class.replaceChildren(...c.road_class.map((p) => h('option', { value: p }, p)));
     inputs.algorithm.replaceChildren(...c.algorithm.map((a) => h('option', { value: a }, `${ALGORITHMS[a] ?? a} (${a})`)));
+    const L = c.lists ?? {};
+    if (L.presets?.length) {
+      lists.preset = presetField(L.presets, (ctl) => errSlot('/preset', ctl));
+      presetBox.append(lists.preset.el);
+    }
+    if (L.consOutputs) {
+      lists.constraints = constraintsEditor(L.consOutputs, (ctl) => errSlot('/constraints', ctl), syncWsFields);
+      listsBox.append(lists.constraints.el);
+    }
+    if (L.objOutputs) {
+      lists.objectives = objectivesChooser(L.objOutputs, L.objStats, (ctl) => errSlot('/robust/objectives', ctl));
+      listsBox.append(lists.objectives.el);
+    }
     fill(c.defaults);
     if (cloneOf) await cloneFrom(cloneOf);
     controls().forEach((ctl) => { ctl.disabled = false; });
+    syncWsFields(lists.constraints?.value()?.length ?? 0);
     form.removeAttribute('aria-busy');
     form.dataset.ready = c.from;
   });
@@ -253,7 +296,9 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     try {
       const job = await api.getJobFull(id);
       if (!job.spec) throw new Error('the job carries no spec');
-      fill(formValues(job.spec, cfg.defaults));
+      // The normalised job holds what its preset expanded into: the clone
+      // keeps those fields and adds no preset ("paper" adds nothing).
+      fill({ ...formValues(job.spec, cfg.defaults), preset: 'paper', constraints: job.spec.constraints, objectives: job.spec.robust?.objectives });
       const rest = specRest(job.spec, cfg.schema);
       advanced.value = JSON.stringify(rest, null, 2);
       if (Object.keys(rest).length) advancedBox.open = true;
@@ -267,7 +312,9 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       status.textContent = `Cannot fill in job #${shortId(id)}: ${e.message}`;
     }
   }
-  reset.addEventListener('click', () => { if (cfg) { fill(cfg.defaults); advanced.value = '{}'; clearErrors(); status.textContent = ''; } });
+  reset.addEventListener('click', () => {
+    if (cfg) { fill(cfg.defaults); advanced.value = '{}'; clearErrors(); status.textContent = ''; syncWsFields(0); }
+  });
 
   function clearErrors() {
     for (const { box, inputs: ctl } of slots.values()) {
@@ -323,13 +370,20 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       if (lo !== undefined || hi !== undefined) b[v.key] = [lo ?? null, hi ?? null];
     }
     if (Object.keys(b).length) doc.bounds = b;
+    const cons = lists.constraints?.value();
     for (const f of SCALARS) {
+      if (cons && (f.key === 'ws_crit' || f.key === 'reliability')) continue; // the list decides them
       const val = f.select ? inputs[f.key].value : parseValue(inputs[f.key].value);
       if (val !== undefined) doc[f.key] = val;
     }
+    const preset = lists.preset?.value();
+    if (preset) doc.preset = preset;
+    if (cons) doc.constraints = cons;
     // Only when it is not the default: the form's document for the paper's
     // case stays {} plus the card's defaults, as before.
     if (inputs.algorithm.value && inputs.algorithm.value !== cfg?.defaults.algorithm) doc.robust = { algorithm: inputs.algorithm.value };
+    const objectives = lists.objectives?.value();
+    if (objectives) doc.robust = { ...doc.robust, objectives };
     return doc;
   }
 

@@ -72,10 +72,14 @@ export function paretoCsv(result) {
   const rows = [];
   if (result.job?.problem === 'suspension' || (pareto[0] && pareto[0].design)) {
     const a = result.designs?.robust?.front_index;
-    rows.push(['index', 'css', 'kss', 'cs1', 'ks1', 'f1', 'f2', 'aw_std', 'ws_mean', 'ws_std',
+    // A job's own objectives (result.objectives): their named columns where
+    // the paper's aw_std was.
+    const named = Array.isArray(result.objectives) && result.objectives.length === 2
+      ? result.objectives.map((o) => o.name) : ['aw_std'];
+    rows.push(['index', 'css', 'kss', 'cs1', 'ks1', 'f1', 'f2', ...named, 'ws_mean', 'ws_std',
       'reliability', 'feasible', 'chosen']);
     pareto.forEach((p, i) => rows.push([i, p.design?.css, p.design?.kss, p.design?.cs1, p.design?.ks1,
-      p.f1, p.f2, p.aw_std, p.ws_mean, p.ws_std, p.reliability,
+      p.f1, p.f2, ...named.map((k) => p[k]), p.ws_mean, p.ws_std, p.reliability,
       p.feasible === null || p.feasible === undefined ? '' : String(p.feasible), i === a ? 'A' : '']));
   } else {
     const n = Math.max(0, ...pareto.map((p) => p.x?.length ?? 0));

@@ -26,7 +26,7 @@ import { loadPlotly } from './plotly.js';
 import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 import { constraintList, constraintSections } from './constraints.js';
-import { OUTPUTS } from './outputs.js';
+import { objectivesOf, OUTPUTS } from './outputs.js';
 import { rideStatsCard, statsCard } from './statstables.js';
 
 const NARROW = '(max-width: 700px)';
@@ -367,7 +367,10 @@ function frontSection(ctx) {
   });
   F.redraw = () => ctx.draw(pPlot, (narrow) => paretoFigure(result, { yMode: F.yMode, narrow, highlight: F.highlight, evaluated: F.evaluated }),
     `qcar-${job.id}-pareto`, suspension ? onDrawn : undefined);
-  const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
+  // The job's own objectives (robust.objectives): the axes are theirs, and
+  // the variance/σ switch (a_w's) has no meaning.
+  const objs = objectivesOf(result);
+  const toggle = suspension && !objs.custom ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
     [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
       type: 'button', class: m === F.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === F.yMode),
       onclick: (ev) => {
@@ -391,11 +394,14 @@ function frontSection(ctx) {
     h('div', { class: 'card-head' }, h('h3', null, suspension ? 'Robust Pareto front' : `Front of ${spec.problem}`), toggle),
     pPlot,
     h('p', { class: 'caption' }, suspension
-      ? ['Above: the Taylor moments of a', h('sub', null, 'w'), ' of each design on the final archive. Below: each design\'s reliability ',
+      ? [objs.custom ? h('span', { 'data-testid': 'objectives-caption' }, `Above: the job's two objectives, f1 = ${objs.list[0].text}${objs.list[0].unit ? ` (${objs.list[0].unit})` : ''} and `,
+        `f2 = ${objs.list[1].text}${objs.list[1].unit ? ` (${objs.list[1].unit})` : ''}, of each design on the final archive, by the job's uq approximation. Below: each design's reliability `)
+        : ['Above: the Taylor moments of a', h('sub', null, 'w'), ' of each design on the final archive. Below: each design\'s reliability '],
         `P(ws_max ≤ ${num(spec.ws_crit)} m) against the required ${rel} % (dashed); hollow points miss it. `,
         `A is chosen on the front by the utility (weights ${spec.utility_weights?.join(', ')}). `,
-        'B, the deterministic optimum, is plotted at its Taylor moments: its lower a', h('sub', null, 'w'),
-        ' is bought by breaking the reliability constraint, so it is no point of the robust front. ',
+        objs.custom ? 'B, the deterministic optimum, is plotted at its moments: it is no point of the robust front. '
+          : ['B, the deterministic optimum, is plotted at its Taylor moments: its lower a', h('sub', null, 'w'),
+            ' is bought by breaking the reliability constraint, so it is no point of the robust front. '],
         'Drag to zoom, double-click to reset; hover a point for its design.']
       : ['A benchmark of the optimizer alone: no designs and no Monte Carlo. The dashed line is the true front.']),
     indicators,

@@ -1,6 +1,7 @@
 // plots.js - the Plotly figures: the Pareto front (paper Fig. 2), the Monte
 // Carlo histograms with the ws_crit line (Fig. 3) and the convergence.
 import { isNum, num, fixed, expo, moments, percent } from './format.js';
+import { objectiveAxis, objectiveOfDesign, objectivesOf } from './outputs.js';
 
 export const COLORS = {
   front: '#4c78a8', infeasible: '#9aa3ad', A: '#1f4e9c', B: '#d62728', reference: '#6b6b6b',
@@ -44,12 +45,18 @@ export function baseLayout(narrow) {
 // Hover text of one design with its Taylor moments. m is a front point (f1,
 // f2, aw_std, ws_*, reliability) or a design's Taylor block mapped onto it
 // (aw_mean, aw_std, ...): μ(a_w) is f1 on the front, aw_mean elsewhere.
-export function designText(title, d, m) {
+// objs: a job's own objectives (outputs.js objectivesOf, custom): their values
+// f1, f2 instead of a_w's mean and variance.
+export function designText(title, d, m, objs = null) {
   const mean = isNum(m.aw_mean) ? m.aw_mean : m.f1;
   const variance = isNum(m.f2) ? m.f2 : sq(m.aw_std);
-  const lines = [`<b>${title}</b>`,
-    `μ(a<sub>w</sub>) = ${fixed(mean, 4)} m/s²`,
-    `var(a<sub>w</sub>) = ${expo(variance, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`];
+  const lines = [`<b>${title}</b>`];
+  if (objs?.custom) {
+    objs.list.forEach((o, i) => lines.push(`f<sub>${i + 1}</sub> = ${o.html} = ${objValue(i ? m.f2 : m.f1)}${o.unit ? ` ${o.unit}` : ''}`));
+  } else {
+    lines.push(`μ(a<sub>w</sub>) = ${fixed(mean, 4)} m/s²`,
+      `var(a<sub>w</sub>) = ${expo(variance, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`);
+  }
   if (d) for (const k of ['css', 'kss', 'cs1', 'ks1']) lines.push(`${k} = ${num(d[k])} ${UNITS[k]}`);
   lines.push(`ws: μ = ${fixed(m.ws_mean, 4)} m, σ = ${fixed(m.ws_std, 4)} m`);
   if (m.reliability !== undefined) lines.push(`reliability = ${percent(m.reliability, 2)} %`);
@@ -57,6 +64,9 @@ export function designText(title, d, m) {
   return lines.join('<br>');
 }
 const sq = (v) => (isNum(v) ? v * v : null);
+// An objective's value in hover text: 4 decimals, or 3 significant digits
+// in exponent form for small values (a variance, a lift-off fraction).
+export const objValue = (v) => (!isNum(v) ? '—' : v !== 0 && Math.abs(v) < 0.01 ? expo(v, 3) : fixed(v, 4));
 
 // The zdt true fronts (core/zdt.c), for the benchmark view.
 const ZDT3_PARTS = [[0, 0.0830015349], [0.182228780, 0.2577623634], [0.4093136748, 0.4538821041],
@@ -107,15 +117,24 @@ export function paretoFigure(result, { yMode = 'var', narrow = false, highlight 
 
 // The design of a result's designs (A, B, reference) as a point with its
 // Taylor moments and reliability; A takes its front point when it has one.
+// With the job's own objectives, f1 and f2 are those objectives' values from
+// the design's moments (A on the front: its front point's).
 export function designPoint(result, key) {
   const d = result.designs?.[key];
   if (!d) return null;
   const t = moments(d) ?? {};
   const ai = d.front_index;
+  const objs = objectivesOf(result);
   const fp = key === 'robust' && Number.isInteger(ai) ? result.pareto?.[ai] : null;
-  if (fp) return { ...fp, aw_mean: fp.f1, design: d.design, onFront: true };
-  return { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
+  if (fp) return { ...fp, aw_mean: objs.custom ? undefined : fp.f1, design: d.design, onFront: true };
+  const pt = { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
     reliability: isNum(t.p_fail) ? 1 - t.p_fail : null, design: d.design, onFront: false };
+  if (objs.custom) {
+    pt.f1 = objectiveOfDesign(d, objs.list[0]);
+    pt.f2 = objectiveOfDesign(d, objs.list[1]);
+    pt.aw_mean = undefined;
+  }
+  return pt;
 }
 
 const pct = (v) => (isNum(v) ? v * 100 : null);
@@ -134,7 +153,8 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
   // constrained (always, without a constraints list).
   const wsFree = Array.isArray(job.constraints) && !job.constraints.some((c) => c.output === 'ws_max');
   const target = isNum(job.reliability) && !wsFree ? job.reliability : null;
-  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
+  const objs = objectivesOf(result);
+  const yOf = objs.custom ? (p) => p.f2 : (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const idx = pareto.map((_, i) => i);
   const feasible = idx.filter((i) => pareto[i].feasible !== false);
   const infeasible = idx.filter((i) => pareto[i].feasible === false);
@@ -147,7 +167,7 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const base = {
       type: 'scatter', mode: 'markers', name, legendgroup: group, customdata: which, marker,
       hovertext: which.map((i) => designText(`front point ${i}${pareto[i].feasible === false ? ' (infeasible)' : ''}`, pareto[i].design,
-        { ...pareto[i], extra: [reliabilityVerdict(pareto[i].reliability, target)] })),
+        { ...pareto[i], extra: [reliabilityVerdict(pareto[i].reliability, target)] }, objs)),
       hovertemplate: '%{hovertext}<extra></extra>',
       selectedpoints: sel, selected: { marker: { opacity: 1 } }, unselected: { marker: { opacity: 0.15 } },
     };
@@ -167,7 +187,7 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     if (!pt || !isNum(pt.f1) || !isNum(yOf(pt))) return null;
     const d = result.designs[key];
     const lines = [...extra(d, pt), reliabilityVerdict(pt.reliability, target)];
-    const hover = designText(NAMES[key], d.design, { ...pt, extra: lines });
+    const hover = designText(NAMES[key], d.design, { ...pt, extra: lines }, objs);
     const visible = key === 'reference' ? 'legendonly' : true;
     const marker = { color, symbol, size: narrow ? 11 : 13, line: { color: '#fff', width: 1 } };
     top.push({
@@ -194,7 +214,12 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const t = moments(evaluated);
     ePt = { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
       reliability: isNum(t.p_fail) ? 1 - t.p_fail : null };
-    const hover = designText('E (evaluated design)', evaluated.design, { ...ePt, extra: [reliabilityVerdict(ePt.reliability, target)] });
+    if (objs.custom) {
+      ePt.f1 = objectiveOfDesign(evaluated, objs.list[0]);
+      ePt.f2 = objectiveOfDesign(evaluated, objs.list[1]);
+      ePt.aw_mean = undefined;
+    }
+    const hover = designText('E (evaluated design)', evaluated.design, { ...ePt, extra: [reliabilityVerdict(ePt.reliability, target)] }, objs);
     const marker = { color: COLORS.E, symbol: 'star', size: narrow ? 13 : 15, line: { color: '#fff', width: 1 } };
     top.push({ type: 'scatter', mode: 'markers+text', name: 'E (evaluated)', legendgroup: 'E', x: [ePt.f1], y: [yOf(ePt)],
       text: ['E'], textposition: 'top left', textfont: { color: COLORS.E, size: narrow ? 13 : 15 }, marker,
@@ -221,9 +246,11 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
   // The two panels: objectives above, reliability below; one zoom for both.
   const split = narrow ? 0.36 : 0.32;
   layout.xaxis = axis('', { anchor: 'y', showticklabels: false, domain: [0, 1] });
-  layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)',
-    { domain: [split + 0.06, 1] });
-  layout.xaxis2 = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)', { anchor: 'y2', matches: 'x', domain: [0, 1] });
+  layout.yaxis = axis(objs.custom ? objectiveAxis(objs.list[1], 1)
+    : yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)',
+  { domain: [split + 0.06, 1] });
+  layout.xaxis2 = axis(objs.custom ? objectiveAxis(objs.list[0], 0) : 'f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)',
+    { anchor: 'y2', matches: 'x', domain: [0, 1] });
   const rels = [...bottom.flatMap((t) => t.y), target !== null ? target * 100 : null].filter(isNum);
   const rlo = Math.min(...rels);
   const rhi = Math.max(100, ...rels);
@@ -397,8 +424,23 @@ export const PARCOORDS_DIMS = [
   { key: 'ws_mean', label: 'μ(ws)', unit: 'm', get: (p) => p.ws_mean, fmt: (v) => v.toFixed(4) },
   { key: 'reliability', label: 'reliability', short: 'reliab.', unit: '%', get: (p) => pct(p.reliability), fmt: (v) => v.toFixed(1) },
 ];
+// The dimensions of a result's parallel coordinates: f1 and f2 named by the
+// job's objectives.
+export function parcoordsDims(result) {
+  const objs = objectivesOf(result);
+  if (!objs.custom) return PARCOORDS_DIMS;
+  return PARCOORDS_DIMS.map((d) => {
+    const i = d.key === 'f1' ? 0 : d.key === 'f2' ? 1 : -1;
+    if (i < 0) return d;
+    const o = objs.list[i];
+    return { ...d, label: `f<sub>${i + 1}</sub> = ${o.html}`, short: o.html, unit: o.unit || '1',
+      fmt: (v) => (v !== 0 && Math.abs(v) < 0.01 ? v.toExponential(2) : v.toFixed(4)) };
+  });
+}
 export function parcoordsFigure(result, { narrow = false, highlight = null, selections = null } = {}) {
   const pareto = result.pareto ?? [];
+  const PARCOORDS_DIMS = parcoordsDims(result);
+  const objs = objectivesOf(result);
   const ai = result.designs?.robust?.front_index;
   const layout = baseLayout(narrow);
   const n = PARCOORDS_DIMS.length;
@@ -436,7 +478,7 @@ export function parcoordsFigure(result, { narrow = false, highlight = null, sele
   const text = [];
   const color = [];
   pareto.forEach((p, i) => {
-    const hover = designText(`front point ${i}${i === ai ? ' (A)' : ''}${p.feasible === false ? ' (infeasible)' : ''}`, p.design, p);
+    const hover = designText(`front point ${i}${i === ai ? ' (A)' : ''}${p.feasible === false ? ' (infeasible)' : ''}`, p.design, p, objs);
     PARCOORDS_DIMS.forEach((d, k) => {
       mx.push(k); my.push(y(k, d.get(p))); cd.push([i, k]); text.push(hover);
       color.push(i === ai ? COLORS.A : p.feasible === false ? COLORS.infeasible : COLORS.front);
