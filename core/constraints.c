@@ -71,27 +71,33 @@ static void ride_moments(const qc_job *job, const qc_ensemble *e, const double m
     *std = m.aw_std;
 }
 
-double qc_cons_robust_violation(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
-                                const double sd[QC_NX], size_t n, const double *aw,
-                                const double *ws, const double *wsd, const qc_ride *ride,
-                                size_t first, const qc_moments *m, double z_r)
+void qc_cons_output_moments(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
+                            const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first,
+                            const qc_moments *m, int output, double *mean, double *std)
 {
-    (void)aw;
-    (void)ws;
-    (void)wsd;
+    int f = qc_output_ride(output);
+    if (output == QC_OUT_AW) {
+        *mean = m->aw_mean;
+        *std = m->aw_std;
+    } else if (f >= 0) {
+        ride_moments(job, e, mu, sd, n, ride, first, f, mean, std);
+    } else {
+        *mean = m->ws_mean;
+        *std = m->ws_std;
+    }
+}
+
+double qc_cons_robust_violation(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
+                                const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first,
+                                const qc_moments *m, double z_r)
+{
     if (job->ncons == 0)
         return qc_taylor_violation(m, z_r, job->ws_crit);
     double total = 0;
     for (int c = 0; c < job->ncons; c++) {
         const qc_constraint *k = &job->cons[c];
-        double mean = m->ws_mean, std = m->ws_std;
-        int f = qc_output_ride(k->output);
-        if (k->output == QC_OUT_AW) {
-            mean = m->aw_mean;
-            std = m->aw_std;
-        } else if (f >= 0) {
-            ride_moments(job, e, mu, sd, n, ride, first, f, &mean, &std);
-        }
+        double mean, std;
+        qc_cons_output_moments(job, e, mu, sd, n, ride, first, m, k->output, &mean, &std);
         double v = positive(mean + qc_normal_ppf(k->reliability) * std - k->max);
         total += isfinite(v) ? v : INFINITY;
     }

@@ -54,19 +54,25 @@ const char *qc_output_unit(int o);
 /* The ride.h figure of output o (QC_RIDE_*), or -1 for ws_max and aw. */
 int qc_output_ride(int o);
 
-/* 1 when some constraint names a ride figure (the robust, deterministic and
- * Monte Carlo simulations then run the ride kernel). */
+/* 1 when some constraint names a ride figure (objectives.h's
+ * qc_ride_needed says whether the simulations run the ride kernel). */
 int qc_cons_needs_ride(const qc_job *job);
 
-/* Total violation of a robust design whose uq points are points first ..
- * first + 14 of a qc_ens_all(_ride) call over n points (aw, ws, wsd, ride
- * in its layout; ride may be NULL when !qc_cons_needs_ride); m: its
- * qc_ens_moments, z_r = Phi^-1(job->reliability). ncons = 0:
- * qc_taylor_violation(m, z_r, ws_crit). */
+/* Mean and std of output (qc_output) of the design whose uq points are
+ * points first .. first + 14 of a qc_ens_all(_ride) call over n points (the
+ * ride figures in ride, in its layout; NULL when no ride figure is needed);
+ * m: the design's qc_ens_moments, which give ws_max and aw directly. A ride
+ * figure goes through qc_ens_moments as its own output. */
+void qc_cons_output_moments(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
+                            const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first,
+                            const qc_moments *m, int output, double *mean, double *std);
+
+/* Total violation of a robust design (arguments as qc_cons_output_moments),
+ * z_r = Phi^-1(job->reliability). ncons = 0: qc_taylor_violation(m, z_r,
+ * ws_crit). */
 double qc_cons_robust_violation(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
-                                const double sd[QC_NX], size_t n, const double *aw,
-                                const double *ws, const double *wsd, const qc_ride *ride,
-                                size_t first, const qc_moments *m, double z_r);
+                                const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first,
+                                const qc_moments *m, double z_r);
 
 /* Total violation at the mean parameters of values aw, ws (averaged over the
  * roads) and the ride figures r (NULL when not needed). */

@@ -5,6 +5,8 @@
  */
 #include "job.h"
 #include "buf.h"
+#include "constraints.h"
+#include "objectives.h"
 #include "qc_error.h"
 
 #include <math.h>
@@ -100,6 +102,8 @@ void qc_job_defaults(qc_job *j)
     j->verify.candidates = 0;
     j->verify.samples = 5000;
     j->verify.rounds = 1;
+    j->objectives[0] = (qc_objective){QC_OUT_AW, QC_STAT_MEAN};
+    j->objectives[1] = (qc_objective){QC_OUT_AW, QC_STAT_VARIANCE};
     j->utility_weights[0] = 0.5;
     j->utility_weights[1] = 0.5;
 }
@@ -235,6 +239,11 @@ uint64_t qc_job_hash(const qc_job *j)
         qc_buf_put_f64(&b, j->cons[c].max);
         qc_buf_put_f64(&b, j->cons[c].reliability);
     }
+    if (!qc_obj_is_default(j))
+        for (int o = 0; o < 2; o++) {
+            qc_buf_put_i64(&b, 1000 + j->objectives[o].output);
+            qc_buf_put_i64(&b, j->objectives[o].stat);
+        }
     uint64_t h = b.failed ? 0 : qc_hash64(b.data, b.len);
     qc_buf_free(&b);
     return h;

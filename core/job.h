@@ -154,6 +154,16 @@ typedef struct qc_constraint {
     double reliability;
 } qc_constraint;
 
+/* One objective of the robust phase ("robust.objectives", core/objectives.h):
+ * a statistic of an output over the uncertain parameters; output is a
+ * qc_output (constraints.h). Numbers are appended, never reused. */
+typedef enum qc_stat { QC_STAT_MEAN = 0, QC_STAT_STD = 1, QC_STAT_VARIANCE = 2 } qc_stat;
+
+typedef struct qc_objective {
+    int output;
+    qc_stat stat;
+} qc_objective;
+
 typedef struct qc_job {
     char name[QC_MAX_NAME + 1];
     qc_problem problem;
@@ -214,6 +224,10 @@ typedef struct qc_job {
         long samples;
         int rounds;
     } verify;
+
+    /* The robust phase's two objectives; the default is the paper's
+     * (aw mean, aw variance). */
+    qc_objective objectives[2];
 
     double utility_weights[2];
     /* How design A is chosen from the front: 0 = the paper's UF = w1 f1 + w2 f2

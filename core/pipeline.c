@@ -35,6 +35,7 @@
 #include <string.h>
 
 #include "constraints.h"
+#include "objectives.h"
 #include "ensemble.h"
 #include "mo.h"
 #include "pareto.h"
@@ -318,11 +319,10 @@ static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error
         rc = qc_uq_moments_finite(&p->job, &m, designs + i * QC_NDESIGN, err);
         if (rc != QC_OK)
             return rc;
-        p->f[2 * i] = m.aw_mean;
-        p->f[2 * i + 1] = m.aw_std * m.aw_std;
-        p->viol[i] =
-            qc_cons_robust_violation(&p->job, &p->ens, mu, sd, n * QC_TAYLOR_POINTS, p->aw, p->ws,
-                                     p->wsd, p->cride, i * QC_TAYLOR_POINTS, &m, p->z_r);
+        qc_obj_values(&p->job, &p->ens, mu, sd, n * QC_TAYLOR_POINTS, p->cride,
+                      i * QC_TAYLOR_POINTS, &m, p->f + 2 * i);
+        p->viol[i] = qc_cons_robust_violation(&p->job, &p->ens, mu, sd, n * QC_TAYLOR_POINTS,
+                                              p->cride, i * QC_TAYLOR_POINTS, &m, p->z_r);
         p->aux[NAUX * i] = m.ws_mean;
         p->aux[NAUX * i + 1] = m.ws_std;
     }
@@ -348,7 +348,7 @@ static int alloc_buffers(qc_pipeline *p)
     p->f = xcalloc(nev * 2, sizeof(double), &fail);
     p->viol = xcalloc(nev, sizeof(double), &fail);
     p->aux = xcalloc(nev * NAUX, sizeof(double), &fail);
-    if (!p->zdt && qc_cons_needs_ride(&p->job))
+    if (!p->zdt && qc_ride_needed(&p->job))
         p->cride = xcalloc(nsim * slots, sizeof *p->cride, &fail);
     return fail ? QC_ENOMEM : QC_OK;
 }

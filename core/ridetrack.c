@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "constraints.h"
+#include "objectives.h"
 #include "importance.h"
 #include "pipeline.h"
 #include "uq.h"
@@ -17,7 +18,7 @@ _Static_assert(QC_RIDETRACK_DESIGNS == QC_NDESIGNS, "one ride result per design"
 int qc_ridetrack_init(qc_ridetrack *t, const qc_job *job, size_t slots)
 {
     memset(t, 0, sizeof *t);
-    if ((!job->outputs.ride && !qc_cons_needs_ride(job)) || job->problem != QC_PROBLEM_SUSPENSION)
+    if ((!job->outputs.ride && !qc_ride_needed(job)) || job->problem != QC_PROBLEM_SUSPENSION)
         return QC_OK;
     t->on = 1;
     t->fresh = job->monte_carlo.roads == QC_ROADS_FRESH;

@@ -13,6 +13,7 @@
 #include "verify.h"
 
 #include "constraints.h"
+#include "objectives.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -109,7 +110,7 @@ static int alloc_state(qc_verify *v)
     v->x = malloc((size_t)QC_VERIFY_CHUNK * QC_NX * sizeof *v->x);
     v->aw = malloc(s * sizeof *v->aw);
     v->ws = malloc(s * sizeof *v->ws);
-    if (qc_cons_needs_ride(v->job) && !(v->ride = calloc(s, sizeof *v->ride)))
+    if (qc_ride_needed(v->job) && !(v->ride = calloc(s, sizeof *v->ride)))
         return QC_ENOMEM;
     if (!v->z || !v->x || !v->aw || !v->ws)
         return QC_ENOMEM;

@@ -39,6 +39,8 @@ set_tests_properties(slow.test_verdict PROPERTIES LABELS slow)
 
 # CLI: the real qcar binary driven by a shell script.
 add_test(NAME cli.qcar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:qcar>)
+# robust.objectives: fronts of one's choice against qcar eval of their designs.
+add_test(NAME cli.objectives COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_objectives.sh $<TARGET_FILE:qcar>)
 # qcar eval --points: 2000 rows against 2000 single evals, bit for bit (~20 s;
 # 100 under the sanitizers, which the batch's parsing and kernel see all the same).
 if(QCAR_SANITIZER STREQUAL "")

@@ -48,6 +48,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "consdoc.h"
+#include "objdoc.h"
 #include "jobspec.h"
 #include "jsonw.h"
 #include "ridedoc.h"
@@ -655,6 +656,7 @@ static const fdesc robust_f[] = {
      .parse = parse_verify,
      .emit = emit_verify,
      .present = verify_present},
+    {.key = "objectives", .kind = K_CUSTOM, .emit = qcd_obj_emit, .present = qcd_obj_present},
 };
 static const odesc robust_d = OD(robust_f);
 
@@ -1548,6 +1550,7 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         parse_obj(&c, doc, &job_d, &j);
         finish(&c, &j);
         qc_consdoc_parse(doc, &j, errs);
+        qc_objdoc_parse(doc, &j, errs);
     }
     if (errs->n || errs->dropped) {
         qc_job_clear(&j);

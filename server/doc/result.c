@@ -29,6 +29,7 @@
 #include "sbuf.h"
 #include "response.h"
 #include "consdoc.h"
+#include "objdoc.h"
 #include "ridedoc.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
@@ -299,6 +300,12 @@ static json_t *pareto_json(const qc_job *job, const qc_result *r)
 {
     json_t *a = json_array();
     int susp = r->problem == QC_PROBLEM_SUSPENSION;
+    /* The paper's pair keeps its keys (f2 is Var a_w, so aw_std = sqrt f2);
+     * other objectives are also given under their names. */
+    int named = susp && !qc_obj_is_default(job);
+    char names[2][32];
+    for (int o = 0; o < 2; o++)
+        qc_obj_name(&job->objectives[o], names[o], sizeof names[o]);
     for (size_t i = 0; a && i < r->npareto; i++) {
         const double *f = r->pareto_f + 2 * i;
         jb b = jb_new();
@@ -313,7 +320,12 @@ static json_t *pareto_json(const qc_job *job, const qc_result *r)
             double wm = r->pareto_ws ? r->pareto_ws[2 * i] : NAN;
             double ws = r->pareto_ws ? r->pareto_ws[2 * i + 1] : NAN;
             double viol = r->pareto_viol ? r->pareto_viol[i] : NAN;
-            jb_set(&b, "aw_std", f[1] >= 0 ? qcd_json_real(sqrt(f[1])) : json_null());
+            if (named) {
+                jb_set(&b, names[0], qcd_json_real(f[0]));
+                jb_set(&b, names[1], qcd_json_real(f[1]));
+            } else {
+                jb_set(&b, "aw_std", f[1] >= 0 ? qcd_json_real(sqrt(f[1])) : json_null());
+            }
             jb_set(&b, "ws_mean", qcd_json_real(wm));
             jb_set(&b, "ws_std", qcd_json_real(ws));
             jb_set(&b, "reliability", reliability_json(job->ws_crit, wm, ws));
@@ -403,6 +415,9 @@ json_t *qc_result_to_json(const qc_job *job, const qc_result *res, const qc_cost
     int susp = res->problem == QC_PROBLEM_SUSPENSION;
     jb b = jb_new();
     jb_set(&b, "job", qc_jobspec_to_json(job));
+    json_t *objectives = qc_objdoc_result(job);
+    if (objectives)
+        jb_set(&b, "objectives", objectives);
     jb_set(&b, "pareto", pareto_json(job, res));
     if (susp && res->has_designs) {
         jb d = jb_new();
@@ -497,16 +512,33 @@ char *qc_pareto_csv(const json_t *doc)
         {"aw_std", "aw_std [m/s^2]"}, {"ws_mean", "ws_mean [m]"},
         {"ws_std", "ws_std [m]"},     {"reliability", "reliability [1]"},
         {"feasible", "feasible"}};
+    enum { NCOLS = sizeof susp_cols / sizeof susp_cols[0], AW_STD = 6 };
     const json_t *front = json_object_get(doc, "pareto");
     csvbuf b = {0};
     const json_t *first = json_array_get(front, 0);
     int susp = !first || json_object_get(first, "design") != NULL;
     size_t dim = susp ? 0 : json_array_size(json_object_get(first, "x"));
+    /* Objectives of the engineer's choice head f1 and f2 with their names
+     * and units; their front has no aw_std. */
+    const json_t *obj = json_object_get(doc, "objectives");
+    char head[2][96];
+    for (int o = 0; o < 2; o++) {
+        const json_t *e = json_array_get(obj, (size_t)o);
+        const char *u = json_string_value(json_object_get(e, "unit"));
+        if (e)
+            snprintf(head[o], sizeof head[o], "%s [%s]",
+                     json_string_value(json_object_get(e, "name")), u && *u ? u : "1");
+        else
+            snprintf(head[o], sizeof head[o], "%s", susp_cols[4 + o][1]);
+    }
     if (susp) {
-        for (size_t c = 0; c < sizeof susp_cols / sizeof susp_cols[0]; c++) {
+        for (size_t c = 0; c < NCOLS; c++) {
+            if (c == AW_STD && obj)
+                continue;
+            const char *h = c == 4 || c == 5 ? head[c - 4] : susp_cols[c][1];
             if (c)
                 csv_put(&b, ",", 1);
-            csv_put(&b, susp_cols[c][1], strlen(susp_cols[c][1]));
+            csv_put(&b, h, strlen(h));
         }
     } else {
         char t[32];
@@ -519,11 +551,12 @@ char *qc_pareto_csv(const json_t *doc)
         const json_t *p = json_array_get(front, i);
         if (susp) {
             const json_t *d = json_object_get(p, "design");
-            for (size_t c = 0; c < sizeof susp_cols / sizeof susp_cols[0]; c++)
-                csv_value(&b,
-                          c < 4 ? json_object_get(d, susp_cols[c][0])
-                                : json_object_get(p, susp_cols[c][0]),
-                          c == 0);
+            for (size_t c = 0; c < NCOLS; c++)
+                if (c != AW_STD || !obj)
+                    csv_value(&b,
+                              c < 4 ? json_object_get(d, susp_cols[c][0])
+                                    : json_object_get(p, susp_cols[c][0]),
+                              c == 0);
         } else {
             const json_t *x = json_object_get(p, "x");
             for (size_t k = 0; k < dim; k++)

@@ -689,7 +689,7 @@ static void test_constraints(void)
     qc_job_defaults(&job);
     qc_moments m = {.aw_mean = 0.5, .aw_std = 0.1, .ws_mean = 0.28, .ws_std = 0.02};
     double z = qc_normal_ppf(0.9);
-    check(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, 0, &m, z) ==
+    check(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z) ==
               qc_taylor_violation(&m, z, 0.3),
           "no constraints: the paper's Taylor violation");
     check(qc_cons_mean_violation(&job, 0.5, 0.31, NULL) == 0.31 - 0.3,
@@ -698,10 +698,10 @@ static void test_constraints(void)
     job.cons[0] = (qc_constraint){QC_OUT_WS_MAX, 0.3, 0.9};
     job.cons[1] = (qc_constraint){QC_OUT_AW, 0.55, 0.95};
     double v1 = 0.28 + z * 0.02 - 0.3, v2 = 0.5 + qc_normal_ppf(0.95) * 0.1 - 0.55;
-    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, 0, &m, z),
+    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z),
               v1 + v2, 1e-15, "two constraints: the sum of the violations");
     job.cons[0].max = 0.4;
-    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, 0, &m, z),
+    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z),
               v2, 1e-15, "a constraint that holds adds nothing");
     qc_ride r = {{0}};
     r.v[QC_RIDE_DTL] = 0.12;
