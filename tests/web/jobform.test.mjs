@@ -91,9 +91,13 @@ test('the preset: recommended selected with its sentence, paper beside it; the c
   assert.equal(body.constraints, undefined);
   assert.equal(body.robust.objectives, undefined, 'the paper\'s objectives are not sent');
   assert.equal(body.robust.budget, SMALL.robust.budget, 'the advanced fields merge in');
+  assert.equal(body.robust.algorithm, undefined, 'the optimizer is the setup\'s unless chosen');
+  assert.equal(await page.inputValue('[data-testid=algorithm-select]'), '');
   await page.check('[data-testid=preset-paper]');
+  await page.selectOption('[data-testid=algorithm-select]', 'moqpso');
   body = await sent(page);
   assert.equal(body.preset, 'paper');
+  assert.equal(body.robust.algorithm, 'moqpso', 'an optimizer chosen on the card is sent, even the paper\'s');
   con.check([{ re: /status of 400|Bad Request/, times: schema.properties.preset ? 0 : 2 }]);
 });
 

@@ -276,6 +276,9 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     if (L.presets?.length) {
       lists.preset = presetField(L.presets, (ctl) => errSlot('/preset', ctl));
       presetBox.append(lists.preset.el);
+      // With a preset the optimizer is the setup's unless chosen here.
+      inputs.algorithm.prepend(h('option', { value: '' }, 'the setup\'s (recommended: moqpso2; paper: moqpso)'));
+      c.defaults = { ...c.defaults, algorithm: '' };
     }
     if (L.consOutputs) {
       lists.constraints = constraintsEditor(L.consOutputs, (ctl) => errSlot('/constraints', ctl), syncWsFields);
@@ -381,7 +384,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     if (cons) doc.constraints = cons;
     // Only when it is not the default: the form's document for the paper's
     // case stays {} plus the card's defaults, as before.
-    if (inputs.algorithm.value && inputs.algorithm.value !== cfg?.defaults.algorithm) doc.robust = { algorithm: inputs.algorithm.value };
+    if (inputs.algorithm.value && (lists.preset || inputs.algorithm.value !== cfg?.defaults.algorithm)) doc.robust = { algorithm: inputs.algorithm.value };
     const objectives = lists.objectives?.value();
     if (objectives) doc.robust = { ...doc.robust, objectives };
     return doc;

@@ -9,7 +9,8 @@ export function renderHome(main, params = new URLSearchParams()) {
   const listCard = h('section', { class: 'card jobs-card', 'aria-label': 'jobs' });
   const formCard = h('section', { class: 'card form-card', 'aria-label': 'submit a job' },
     h('div', { class: 'card-head' }, h('h2', null, 'New job')),
-    h('p', { class: 'muted' }, 'The defaults are the paper\'s case; an empty advanced editor submits them as they are.'));
+    h('p', { class: 'muted' }, 'The fields\' defaults are the paper\'s numbers; an empty advanced editor submits them as they are ',
+      '(with the setup chosen at the top, when this qcard offers one).'));
   main.append(h('div', { class: 'home' }, listCard, formCard));
   const limit = Number(params.get('limit'));
   const pageSize = Number.isInteger(limit) && limit >= 1 && limit <= 500 ? limit : PAGE;
