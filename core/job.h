@@ -164,8 +164,13 @@ typedef struct qc_objective {
     qc_stat stat;
 } qc_objective;
 
+/* "preset" (server/doc/preset.h): which one the document named, a record
+ * only (the fields it expanded into are the job's). */
+enum { QC_PRESET_NONE = 0, QC_PRESET_PAPER = 1, QC_PRESET_RECOMMENDED = 2 };
+
 typedef struct qc_job {
     char name[QC_MAX_NAME + 1];
+    int preset; /* QC_PRESET_*; rendering only, not in the job's hash */
     qc_problem problem;
     int dimensions; /* benchmark problems: decision variables (0 = standard) */
 

@@ -43,6 +43,13 @@ add_test(NAME cli.qcar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh 
 add_test(NAME cli.objectives COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_objectives.sh $<TARGET_FILE:qcar>)
 # qcar eval --points: 2000 rows against 2000 single evals, bit for bit (~20 s;
 # 100 under the sanitizers, which the batch's parsing and kernel see all the same).
+# "preset": its expansion, and the recommended setup on road seeds 1..4 (2
+# under the sanitizers).
+if(QCAR_SANITIZER STREQUAL "")
+  add_test(NAME cli.preset COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_preset.sh $<TARGET_FILE:qcar> 4)
+else()
+  add_test(NAME cli.preset COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_preset.sh $<TARGET_FILE:qcar> 2)
+endif()
 if(QCAR_SANITIZER STREQUAL "")
   add_test(NAME cli.points COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_points.sh $<TARGET_FILE:qcar> 2000)
   # The OpenTURNS bridge (clients/python, examples/openturns_form.py): python3-openturns.

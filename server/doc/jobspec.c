@@ -49,6 +49,7 @@
  */
 #include "consdoc.h"
 #include "objdoc.h"
+#include "preset.h"
 #include "jobspec.h"
 #include "jsonw.h"
 #include "ridedoc.h"
@@ -705,6 +706,7 @@ static const odesc mc_run_d = OD(mc_run_f);
 /* The job document, in the documented output order. */
 static const fdesc job_f[] = {
     CUSTOM("name", 0, parse_name, emit_name, 0),
+    {.key = "preset", .kind = K_CUSTOM, .emit = qcd_preset_emit, .present = qcd_preset_present},
     ENUMF("problem", qc_job, problem, problem_names),
     CUSTOM("dimensions", 0, parse_dimensions, emit_dimensions, 0),
     CUSTOM("bounds", 0, parse_bounds, emit_bounds, 0),
@@ -1541,6 +1543,8 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
 
     qc_job j;
     qc_job_defaults(&j);
+    json_t *expanded = qcd_preset_expand(doc, &j.preset, errs);
+    doc = expanded ? expanded : doc;
     vctx c = {.errs = errs, .doc = doc, .job = &j};
     c.path[0] = '\0';
 
@@ -1552,6 +1556,7 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         qc_consdoc_parse(doc, &j, errs);
         qc_objdoc_parse(doc, &j, errs);
     }
+    json_decref(expanded);
     if (errs->n || errs->dropped) {
         qc_job_clear(&j);
         qc_job_defaults(job);
