@@ -103,6 +103,9 @@ test('the preset: recommended selected with its sentence, paper beside it; the c
 
 test('the constraints editor and the objectives chooser make the job\'s lists', async () => {
   const { page, con } = await openForm();
+  // The paper's setup: the recommended one validates on fresh roads, where a
+  // ride-figure constraint is refused (docs/ride.md, Constraints).
+  await page.check('[data-testid=preset-paper]');
   assert.equal(await page.locator('[data-testid=constraint-row]').count(), 0, 'no rows: the paper\'s constraint');
   for (let i = 0; i < 3; i++) await page.click('[data-testid=add-constraint]');
   await setRow(page, 0, { output: 'ws_max', max: 0.28, reliability: 0.9 });
@@ -127,7 +130,7 @@ test('the constraints editor and the objectives chooser make the job\'s lists', 
   assert.equal(await page.locator('[data-testid=constraint-row]').count(), 0);
   assert.equal(await page.inputValue('[data-testid=objective-1-stat]'), 'variance');
   assert.ok(!await page.isDisabled('#f-ws_crit'));
-  con.check([{ re: /status of 400|Bad Request/, times: schema.properties.preset ? 0 : 1 }]);
+  con.check([{ re: /status of 400|Bad Request/, times: schema.properties.robust.properties.objectives ? 0 : 1 }]);
 });
 
 test('a job submitted through the card with constraints carries them; Clone fills them back in', async () => {
@@ -161,8 +164,58 @@ test('a job submitted through the card with constraints carries them; Clone fill
   assert.equal(await rows.nth(1).locator('[data-field=output]').inputValue(), 'aw');
   const adv = JSON.parse(await page.inputValue('[data-testid=advanced-editor]'));
   assert.equal(adv.constraints, undefined, 'the list is on the card, not in the advanced editor');
-  if (schema.properties.preset) assert.ok(await page.isChecked('[data-testid=preset-paper]'), 'a clone adds no preset');
+  if (schema.properties.preset) {
+    assert.ok(!await page.isChecked('[data-testid=preset-paper]') && !await page.isChecked('[data-testid=preset-recommended]'), 'a clone chooses no preset');
+    assert.ok(await page.getByTestId('preset-none').isVisible());
+  }
   const body = await sent(page);
   assert.deepEqual(body.constraints, job.spec.constraints, 'the clone sends the same list');
+  assert.equal(body.preset, undefined, 'a clone sends no preset');
+  con.check();
+});
+
+test('the default setup: a job submitted as the card stands is "recommended", expanded in its normalised job; Clone keeps those fields', async (t) => {
+  if (!schema.properties.preset) { t.skip('this qcard has no presets'); return; }
+  const { page, con } = await openForm({ patch: false });
+  await page.fill('#f-name', 'card recommended');
+  await page.click('details.advanced > summary');
+  await page.fill('[data-testid=advanced-editor]', JSON.stringify(SMALL));
+  await page.click('[data-testid=submit-button]');
+  await page.getByTestId('submitted-link').waitFor();
+  const id = await page.getAttribute('[data-testid=submit-status]', 'data-job-id');
+  const spec = (await api(base, 'GET', `/api/v1/jobs/${id}?view=full`)).body.spec;
+  assert.equal(spec.preset, 'recommended');
+  assert.equal(spec.evaluation, 'spectral');
+  assert.equal(spec.uq?.method, 'unscented');
+  assert.equal(spec.robust.algorithm, 'moqpso2');
+  assert.ok(spec.robust.verify && typeof spec.robust.verify === 'object', 'robust.verify');
+  assert.equal(spec.monte_carlo.roads, 'fresh');
+  assert.equal(spec.robust.budget, SMALL.robust.budget, 'the card\'s own fields win');
+
+  await page.goto(`${base}/#/?clone=${id}`);
+  await page.waitForSelector(`[data-testid=submit-form][data-cloned-from="${id}"]`);
+  assert.equal(await page.inputValue('[data-testid=algorithm-select]'), 'moqpso2', 'the optimizer the preset chose, on the card');
+  const req = page.waitForRequest((r) => r.method() === 'POST' && r.url().endsWith('/api/v1/jobs'));
+  await page.click('[data-testid=submit-button]');
+  const body = (await req).postDataJSON();
+  assert.equal(body.preset, undefined, 'no preset re-added');
+  await page.waitForFunction(() => document.querySelector('[data-testid=submit-status]')?.dataset.jobId);
+  const id2 = await page.getAttribute('[data-testid=submit-status]', 'data-job-id');
+  assert.notEqual(id2, id);
+  const spec2 = (await api(base, 'GET', `/api/v1/jobs/${id2}?view=full`)).body.spec;
+  const { preset, ...rest } = spec;
+  assert.deepEqual(spec2, rest, 'the clone is the same job, without the preset\'s name');
+  await api(base, 'POST', `/api/v1/jobs/${id2}/cancel`);
+
+  // Its view: the statistics table names the moments by the uq method.
+  assert.equal((await waitJob(base, id, undefined, 180000)).status, 'succeeded');
+  const D = (await api(base, 'GET', `/api/v1/jobs/${id}/result`)).body.designs;
+  await page.goto(`${base}/#/jobs/${id}`);
+  await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
+  assert.ok((await page.locator('[data-testid=stats-table] thead').textContent()).includes('unscented'));
+  for (const k of ['reference', 'deterministic', 'robust']) {
+    const cell = await page.locator(`[data-testid=stats-table] tr[data-row=${k}] td[data-stat=aw_mean][data-src=taylor]`).textContent();
+    assert.equal(cell, D[k].uq.aw_mean.toFixed(4), `${k}: the uq block's mean`);
+  }
   con.check();
 });

@@ -55,6 +55,11 @@ test('submit a small job through the form, see it finish in the list, read its v
   }
   assert.equal(await page.inputValue('#f-road_class'), schema.road_class.default);
 
+  // The paper's case (the card's default setup is the recommended preset).
+  if (schema.preset) {
+    assert.ok(await page.isChecked('[data-testid=preset-recommended]'), 'the recommended setup is the default');
+    await page.check('[data-testid=preset-paper]');
+  }
   await page.fill('#f-name', 'browser small job');
   await page.click('details.advanced > summary');
   await page.fill('[data-testid=advanced-editor]', JSON.stringify(SMALL, null, 1));

@@ -404,10 +404,15 @@ test('Clone opens the form filled with the job\'s settings; submitting makes the
 test('the optimizer on the card: NSGA-II chosen, sent as robust.algorithm, kept by Clone', async () => {
   await page.goto(`${base}/#/`);
   await formReady(page);
-  const schema = (await api(base, 'GET', '/api/v1/schema/job')).body.properties.robust.properties.algorithm;
+  // The test before may leave this very address with a cloned job in the form.
+  await page.click('button:text("Reset to defaults")');
+  const props = (await api(base, 'GET', '/api/v1/schema/job')).body.properties;
+  const schema = props.robust.properties.algorithm;
   const options = await page.locator('#f-algorithm option').evaluateAll((o) => o.map((x) => x.value));
-  assert.deepEqual(options, schema.enum, 'the schema\'s algorithms');
-  assert.equal(await page.inputValue('#f-algorithm'), schema.default);
+  // With presets the card starts at "the setup's" optimizer ('').
+  assert.deepEqual(options, props.preset ? ['', ...schema.enum] : schema.enum, 'the schema\'s algorithms');
+  assert.equal(await page.inputValue('#f-algorithm'), props.preset ? '' : schema.default);
+  if (props.preset) await page.check('[data-testid=preset-paper]'); // the advanced editor of the clone: SMALL alone
   await page.fill('#f-name', 'nsga2 from the card');
   await page.selectOption('#f-algorithm', 'nsga2');
   await page.evaluate(() => { document.querySelector('details.advanced').open = true; }); // open whatever a test before left

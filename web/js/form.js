@@ -117,7 +117,9 @@ export function specRest(spec, schema) {
       const sub = node?.properties?.[k];
       if (isObject(x) && sub?.properties) {
         const r = walk(x, sub, false);
-        if (Object.keys(r).length) out[k] = r;
+        // An opt-in object (robust.verify) counts by being there, even with
+        // every field at its default.
+        if (Object.keys(r).length || /^opt-in/.test(sub.$comment ?? '')) out[k] = r;
       } else if (!(sub && 'default' in sub && same(sub.default, x))) out[k] = x;
     }
     return out;
@@ -263,7 +265,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     }
     for (const f of SCALARS) inputs[f.key].value = String(d[f.key]);
     inputs.algorithm.value = d.algorithm;
-    lists.preset?.set(d.preset ?? 'recommended');
+    lists.preset?.set('preset' in d ? d.preset : 'recommended');
     lists.constraints?.set(d.constraints);
     lists.objectives?.set(d.objectives);
   }
@@ -300,8 +302,8 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       const job = await api.getJobFull(id);
       if (!job.spec) throw new Error('the job carries no spec');
       // The normalised job holds what its preset expanded into: the clone
-      // keeps those fields and adds no preset ("paper" adds nothing).
-      fill({ ...formValues(job.spec, cfg.defaults), preset: 'paper', constraints: job.spec.constraints, objectives: job.spec.robust?.objectives });
+      // keeps those fields and adds no preset.
+      fill({ ...formValues(job.spec, cfg.defaults), preset: undefined, constraints: job.spec.constraints, objectives: job.spec.robust?.objectives });
       const rest = specRest(job.spec, cfg.schema);
       advanced.value = JSON.stringify(rest, null, 2);
       if (Object.keys(rest).length) advancedBox.open = true;

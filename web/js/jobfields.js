@@ -21,13 +21,19 @@ const outputOption = (k) => h('option', { value: k, title: OUTPUTS[k]?.what },
   `${k}${OUTPUTS[k]?.unit ? ` (${OUTPUTS[k].unit})` : ''}`);
 
 // The preset selector: the schema's enum (recommended first, selected).
+// A clone chooses none: the normalised job it copies holds what its preset
+// expanded into, and a preset sent again would put back the fields the job
+// had set to their defaults.
 export function presetField(choices, errBox) {
   const keys = [...new Set(['recommended', 'paper', ...choices])].filter((k) => choices.includes(k));
   const radios = {};
+  const none = h('p', { class: 'hint', 'data-testid': 'preset-none', hidden: true },
+    'Cloned: the job\'s own fields, its preset\'s already expanded among them; no preset is added unless you choose one.');
   const el = h('fieldset', { class: 'preset', 'data-path': '/preset', 'data-testid': 'preset-field' },
-    h('legend', null, 'Setup'),
+    h('legend', null, 'Setup'), none,
     keys.map((k) => {
-      radios[k] = h('input', { type: 'radio', name: 'preset', value: k, id: `f-preset-${k}`, 'data-testid': `preset-${k}`, checked: k === 'recommended' });
+      radios[k] = h('input', { type: 'radio', name: 'preset', value: k, id: `f-preset-${k}`, 'data-testid': `preset-${k}`, checked: k === 'recommended',
+        onchange: () => { none.hidden = true; } });
       return h('div', { class: 'preset-row' }, h('label', { for: `f-preset-${k}` }, radios[k], ' ', h('strong', null, k)),
         h('div', { class: 'hint' }, PRESETS[k] ?? ''));
     }),
@@ -35,7 +41,8 @@ export function presetField(choices, errBox) {
   return {
     el,
     value: () => keys.find((k) => radios[k].checked),
-    set: (v) => { for (const k of keys) radios[k].checked = k === v; },
+    // undefined: none chosen (a clone), and none sent.
+    set: (v) => { for (const k of keys) radios[k].checked = k === v; none.hidden = v !== undefined; },
   };
 }
 

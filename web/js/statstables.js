@@ -42,7 +42,8 @@ function columns(result) {
 export function statsCard(D, spec, result) {
   const cols = columns(result);
   const cons = constraintList(result);
-  const tyName = cons.length ? uqName(spec) : 'Taylor';
+  // The moment column is named by the job's uq.method (Taylor for the paper's).
+  const tyName = uqName(spec);
   const head1 = h('tr', null, h('th', { rowspan: 2, scope: 'col', class: 'corner' }, 'solution'),
     cols.map((s) => h('th', { colspan: 1 + (s.ci ? 1 : 0) + (s.ty ? 1 : 0), scope: 'colgroup', class: 'group' }, s.label, ` [${s.unit}]`)));
   const head2 = h('tr', null, cols.map((s) => [
@@ -72,7 +73,7 @@ export function statsCard(D, spec, result) {
   const n = D.reference?.monte_carlo?.samples;
   const failure = cons.length
     ? `Failure: each constraint's output above its max (P_f #i, with its target 1 − R); "any": a sample in which at least one fails. ${tyName}: the approximation the optimizer used (normal approximation of each constraint).`
-    : `Taylor: the first-order estimate (failure probability by the normal approximation). Failure: ws_max > ws_crit = ${num(spec.ws_crit)} m; required reliability ${percent(spec.reliability, 2)} %.`;
+    : `${tyName === 'Taylor' ? 'Taylor: the first-order estimate' : `${tyName}: the job's uq approximation (uq.method)`} (failure probability by the normal approximation). Failure: ws_max > ws_crit = ${num(spec.ws_crit)} m; required reliability ${percent(spec.reliability, 2)} %.`;
   return h('section', { class: 'card span-12' },
     h('div', { class: 'card-head' }, h('h3', null, 'Statistics of the solutions')),
     h('p', { class: 'scroll-hint' }, 'The table scrolls sideways.'),
