@@ -9,7 +9,8 @@
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  api, assertPlotDrawn, assertShown, barsDrawn, launchBrowser, plotText, screenshot, startDaemon, waitJob, watchConsole,
+  api, assertPlotDrawn, assertShown, barsDrawn, launchBrowser, noHorizontalOverflow, plotsFit, plotText, screenshot, startDaemon, waitJob,
+  watchConsole,
 } from './lib.mjs';
 
 const CONS = [
@@ -189,5 +190,20 @@ test('the statistics and Designs tables: per-constraint Pf, ride figures, ISO 26
   await page.getByTestId('stats-table').scrollIntoViewIfNeeded();
   await screenshot(page, 'constraints-stats-1280.png', false);
   await screenshot(page, 'constraints-full-1280.png');
+  con.check();
+});
+
+test('at 400 px the constraint panels stack within the window; their tables scroll', async () => {
+  await page.setViewportSize({ width: 400, height: 800 });
+  await plotsFit(page);
+  await noHorizontalOverflow(page, 'constraints at 400 px');
+  for (let i = 0; i < CONS.length; i++) {
+    const box = await page.getByTestId(`constraint-panel-${i}`).boundingBox();
+    assert.ok(box.width <= 400, `panel ${i}: ${box.width} px`);
+  }
+  assert.equal(await page.locator('[data-testid=scenarios-card]').count(), 0, 'no scenarios: no scenario card');
+  await page.getByTestId('constraint-panel-1').scrollIntoViewIfNeeded();
+  await screenshot(page, 'constraints-400.png', false);
+  await page.setViewportSize({ width: 1280, height: 800 });
   con.check();
 });

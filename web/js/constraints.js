@@ -59,6 +59,7 @@ export function constraintFigure(result, i, { narrow = false } = {}) {
   layout.xaxis = axis('', { type: 'category', fixedrange: true });
   layout.yaxis = axis('failure probability P<sub>f</sub> (%)', { range: [0, Math.min(100, top * 1.12) + (top >= 95 ? 3 : 0)], rangemode: 'tozero' });
   layout.showlegend = true;
+  if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' }; // whole names, one a line
   layout.shapes = [];
   layout.annotations = [];
   if (allowed !== null) {

@@ -348,13 +348,16 @@ export function histogramFigure(designs, key, { wsCrit, limits = null, narrow = 
   const lines = limits ?? (key === 'ws' && isNum(wsCrit) ? [{ x: wsCrit, text: `ws<sub>crit</sub> = ${num(wsCrit)} m` }] : []);
   layout.shapes = [];
   layout.annotations = [];
-  lines.filter((l) => isNum(l.x)).forEach((l, j) => {
-    lo = Math.min(lo, l.x);
-    hi = Math.max(hi, l.x);
+  const shown = lines.filter((l) => isNum(l.x));
+  for (const l of shown) { lo = Math.min(lo, l.x); hi = Math.max(hi, l.x); }
+  shown.forEach((l, j) => {
+    // A constraint's label goes left of its line in the right part of the
+    // plot (it would run off the plot there); ws_crit's stays as it was.
+    const left = limits && hi > lo && (l.x - lo) / (hi - lo) > 0.6;
     layout.shapes.push({ type: 'line', xref: 'x', yref: 'paper', x0: l.x, x1: l.x, y0: 0, y1: 1,
       line: { color: '#111', width: 2, dash: 'dash' } });
-    layout.annotations.push({ x: l.x, xref: 'x', y: 0.98 - 0.09 * j, yref: 'paper', xanchor: 'left', yanchor: 'top', xshift: 4,
-      text: l.text, showarrow: false, font: { size: narrow ? 11 : 12 }, bgcolor: 'rgba(255,255,255,0.8)' });
+    layout.annotations.push({ x: l.x, xref: 'x', y: 0.98 - 0.09 * j, yref: 'paper', xanchor: left ? 'right' : 'left', yanchor: 'top',
+      xshift: left ? -4 : 4, text: l.text, showarrow: false, font: { size: narrow ? 11 : 12 }, bgcolor: 'rgba(255,255,255,0.8)' });
   });
   if (!layout.shapes.length) { delete layout.shapes; delete layout.annotations; }
   if (Number.isFinite(lo) && Number.isFinite(hi) && hi > lo) {
