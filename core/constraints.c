@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "pipeline.h"
@@ -154,13 +155,25 @@ void qc_cons_design_result(const qc_job *job, const qc_moments *taylor, const qc
             r->failures += fails(k, aw[i], ws[i], mc_ride ? &mc_ride[i] : NULL);
         r->mc_p_fail = n ? (double)r->failures / (double)n : NAN;
         qc_wilson(r->failures, (long)n, &r->mc_lo, &r->mc_hi);
-        if (pool > 0 && f < 0) {
+        if (pool > 0) {
             /* Fresh roads: the samples on one road are a cluster. */
             qc_mc_stats s;
             memset(&s, 0, sizeof s);
-            qc_roadpool_cluster_ci(k->output == QC_OUT_AW ? aw : ws, n, pool, k->max, &s);
-            r->mc_lo = s.p_fail_lo_roads;
-            r->mc_hi = s.p_fail_hi_roads;
+            double *v = f >= 0 ? malloc((n ? n : 1) * sizeof *v) : NULL;
+            for (size_t i = 0; v && i < n; i++)
+                v[i] = mc_ride ? mc_ride[i].v[f] : NAN;
+            if (f < 0 || v) {
+                qc_roadpool_cluster_ci(f >= 0                   ? v
+                                       : k->output == QC_OUT_AW ? aw
+                                                                : ws,
+                                       n, pool, k->max, &s);
+                r->mc_lo = s.p_fail_lo_roads;
+                r->mc_hi = s.p_fail_hi_roads;
+            } else {
+                r->mc_lo = 0; /* no memory: the widest honest interval */
+                r->mc_hi = 1;
+            }
+            free(v);
         }
     }
     for (size_t i = 0; i < n && job->ncons; i++) {

@@ -59,7 +59,7 @@ static void ride_mc(const qc_ride *ride, size_t n, qc_ride_result *out)
 /* The Monte Carlo samples on the pipeline's fresh roads (same stream, same
  * sample-to-road mapping). */
 static int simulate_fresh(const qc_job *job, const qc_exec *exec, size_t n, const double *x,
-                          double *aw, double *ws, qc_error *err)
+                          double *aw, double *ws, qc_ride *ride, qc_error *err)
 {
     qc_roadpool *pool;
     int rc =
@@ -67,7 +67,7 @@ static int simulate_fresh(const qc_job *job, const qc_exec *exec, size_t n, cons
                            qc_rng_stream_seed(job->seed, QC_STREAM_FRESH_ROADS), exec, &pool, err);
     if (rc != QC_OK)
         return rc;
-    rc = qc_roadpool_simulate(pool, exec, 0, n, x, aw, ws);
+    rc = qc_roadpool_simulate_ride(pool, exec, 0, n, x, aw, ws, ride);
     qc_roadpool_free(pool);
     if (rc != QC_OK)
         return qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
@@ -151,7 +151,7 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
             for (int j = 0; j < QC_NX; j++)
                 x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[(size_t)i * QC_NX + (size_t)j];
         if (job->monte_carlo.roads == QC_ROADS_FRESH) {
-            rc = simulate_fresh(job, exec, (size_t)mc_samples, x, aw, ws, err);
+            rc = simulate_fresh(job, exec, (size_t)mc_samples, x, aw, ws, ride, err);
             if (rc != QC_OK)
                 goto done;
         } else {
@@ -173,8 +173,7 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
             qc_roadpool_cluster_ci(ws, (size_t)mc_samples, job->monte_carlo.road_pool, job->ws_crit,
                                    &out->mc);
         qc_importance_src(z, sd, (size_t)mc_samples, aw, ws, &out->mc_importance, out->mc_r2);
-        if (job->monte_carlo.roads != QC_ROADS_FRESH)
-            ride_mc(ride, (size_t)mc_samples, &out->ride);
+        ride_mc(ride, (size_t)mc_samples, &out->ride);
     }
     out->has_importance = taylor || mc_samples > 0;
     rc = QC_OK;

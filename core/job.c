@@ -104,6 +104,7 @@ void qc_job_defaults(qc_job *j)
     j->verify.rounds = 1;
     j->objectives[0] = (qc_objective){QC_OUT_AW, QC_STAT_MEAN};
     j->objectives[1] = (qc_objective){QC_OUT_AW, QC_STAT_VARIANCE};
+    j->exposure_hours = 8.0;
     j->utility_weights[0] = 0.5;
     j->utility_weights[1] = 0.5;
 }
@@ -234,6 +235,11 @@ uint64_t qc_job_hash(const qc_job *j)
      * its checkpoints stay valid across the upgrade). */
     if (j->outputs.ride)
         qc_buf_put_i64(&b, 1);
+    /* Ride figures on fresh roads have Monte Carlo samples (and so another
+     * checkpoint layout) since the road pool got the ride kernel: older
+     * checkpoints of such jobs must not be resumed. */
+    if (j->monte_carlo.roads == QC_ROADS_FRESH && (j->outputs.ride || qc_ride_needed(j)))
+        qc_buf_put_i64(&b, 2);
     for (int c = 0; c < j->ncons; c++) {
         qc_buf_put_i64(&b, j->cons[c].output);
         qc_buf_put_f64(&b, j->cons[c].max);

@@ -240,6 +240,10 @@ typedef struct qc_job {
      * objective first scaled to [0, 1] over the front. */
     int utility_normalise;
 
+    /* The daily exposure of the designs' ISO 2631-1 Annex B reading, h
+     * (rendering only: not in the job's hash). */
+    double exposure_hours;
+
     /* Extra outputs of the result document (rendering only, opt-in so that
      * the paper's document keeps its bytes). */
     struct {

@@ -843,8 +843,9 @@ static int step_mc(qc_pipeline *p, qc_error *err)
     }
     int rc;
     if (fresh) {
-        rc = qc_roadpool_simulate(p->mc_pool, p->exec, (size_t)p->mc_done, (size_t)cnt, p->x,
-                                  p->mc_aw[d] + p->mc_done, p->mc_ws[d] + p->mc_done);
+        rc = qc_roadpool_simulate_ride(p->mc_pool, p->exec, (size_t)p->mc_done, (size_t)cnt, p->x,
+                                       p->mc_aw[d] + p->mc_done, p->mc_ws[d] + p->mc_done,
+                                       qc_ridetrack_samples(&p->ride, d, p->mc_done));
         if (rc != QC_OK)
             rc = qc_fail(err, rc, NULL, "%s", rc == QC_ECANCELLED ? "cancelled" : "simulation");
     } else {

@@ -21,12 +21,11 @@ int qc_ridetrack_init(qc_ridetrack *t, const qc_job *job, size_t slots)
     if ((!job->outputs.ride && !qc_ride_needed(job)) || job->problem != QC_PROBLEM_SUSPENSION)
         return QC_OK;
     t->on = 1;
-    t->fresh = job->monte_carlo.roads == QC_ROADS_FRESH;
     t->samples = job->monte_carlo.samples;
     t->bins = job->monte_carlo.bins;
     t->pts = calloc(slots * QC_TAYLOR_POINTS, sizeof *t->pts);
     int fail = !t->pts;
-    for (int d = 0; d < QC_RIDETRACK_DESIGNS && !t->fresh; d++) {
+    for (int d = 0; d < QC_RIDETRACK_DESIGNS; d++) {
         t->mc[d] = calloc((size_t)(t->samples > 0 ? t->samples : 1), sizeof *t->mc[d]);
         fail |= !t->mc[d];
     }
@@ -96,7 +95,7 @@ void qc_ridetrack_design(qc_ridetrack *t, int d, const qc_ensemble *e, const qc_
 
 qc_ride *qc_ridetrack_samples(qc_ridetrack *t, int d, long first)
 {
-    return t->on && !t->fresh ? t->mc[d] + first : NULL;
+    return t->on ? t->mc[d] + first : NULL;
 }
 
 /* Every value of figure f of design d finite? */
@@ -146,7 +145,7 @@ int qc_ridetrack_result(qc_ridetrack *t, int d, const double *z, const double sd
     if (!t->on)
         return QC_OK;
     qc_ride_result *r = &t->res[d];
-    if (!t->fresh && t->samples >= 2) {
+    if (t->samples >= 2) {
         size_t n = (size_t)t->samples;
         double *g = malloc(n * sizeof *g);
         if (!g)
@@ -214,8 +213,6 @@ static void get_result(qc_reader *rd, qc_ride_result *r)
 /* Samples of design d held at (design, done). */
 static long have(const qc_ridetrack *t, int d, int design, long done)
 {
-    if (t->fresh)
-        return 0;
     return d < design ? t->samples : (d == design && done > 0 ? done : 0);
 }
 

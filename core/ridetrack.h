@@ -8,9 +8,9 @@
  * run through the ride kernel (qc_ens_all_ride, qc_ens_samples_ride: the same
  * pass, aw and ws unchanged bit for bit) into the buffers held here. Per
  * design this gives the figures at the mean, their moments by the job's uq
- * method and, at the end, their Monte Carlo mean and std. Fresh roads
- * (monte_carlo.roads "fresh") have no ride kernel: no Monte Carlo figures
- * there (has_mc stays 0).
+ * method and, at the end, their Monte Carlo mean and std, on the job's
+ * roads or on fresh ones (monte_carlo.roads "fresh": the road pool's ride
+ * kernel, qc_roadpool_simulate_ride).
  *
  * Checkpoints: qc_ridetrack_save appends what the phase has so far (the
  * per-design results and the samples done); qc_ridetrack_load reads it
@@ -31,7 +31,6 @@
 
 typedef struct qc_ridetrack {
     int on;                            /* job->outputs.ride */
-    int fresh;                         /* Monte Carlo on fresh roads: no samples */
     long samples;                      /* Monte Carlo samples per design */
     qc_ride *pts;                      /* slots x QC_TAYLOR_POINTS (owned) */
     qc_ride *mc[QC_RIDETRACK_DESIGNS]; /* samples each (owned) */

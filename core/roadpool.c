@@ -211,6 +211,7 @@ typedef struct sim_task {
     size_t first;
     const double *x;
     double *aw, *ws;
+    qc_ride *ride; /* NULL: the plain kernel */
     atomic_int cancelled;
     atomic_int nomem;
 } sim_task;
@@ -218,7 +219,8 @@ typedef struct sim_task {
 static void sim_range(void *arg, size_t begin, size_t end)
 {
     sim_task *t = arg;
-    size_t wsize = qc_model_work_size(&t->pool->models[0]);
+    size_t wsize = t->ride ? qc_model_work_size_ride(&t->pool->models[0])
+                           : qc_model_work_size(&t->pool->models[0]);
     double *work = NULL;
     if (wsize) {
         work = malloc(wsize * sizeof *work);
@@ -239,7 +241,11 @@ static void sim_range(void *arg, size_t begin, size_t end)
         if (cnt > end - i)
             cnt = end - i;
         const qc_model *m = &t->pool->models[qc_roadpool_road_of(t->pool, abs)];
-        qc_model_simulate_batch(m, cnt, t->x + i * QC_NX, t->aw + i, t->ws + i, work);
+        if (t->ride)
+            qc_model_simulate_batch_ride(m, cnt, t->x + i * QC_NX, t->aw + i, t->ws + i,
+                                         t->ride + i, work);
+        else
+            qc_model_simulate_batch(m, cnt, t->x + i * QC_NX, t->aw + i, t->ws + i, work);
         i += cnt;
     }
     free(work);
@@ -296,7 +302,14 @@ void qc_roadpool_cluster_ci(const double *ws_max, size_t n, int size, double ws_
 int qc_roadpool_simulate(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
                          const double *x, double *aw, double *ws_max)
 {
-    sim_task t = {.pool = pool, .exec = exec, .first = first, .x = x, .aw = aw, .ws = ws_max};
+    return qc_roadpool_simulate_ride(pool, exec, first, n, x, aw, ws_max, NULL);
+}
+
+int qc_roadpool_simulate_ride(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
+                              const double *x, double *aw, double *ws_max, qc_ride *ride)
+{
+    sim_task t = {
+        .pool = pool, .exec = exec, .first = first, .x = x, .aw = aw, .ws = ws_max, .ride = ride};
     atomic_init(&t.cancelled, 0);
     atomic_init(&t.nomem, 0);
     /* Ranges of whole blocks when first is block-aligned (the callers' chunks

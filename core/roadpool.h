@@ -38,6 +38,7 @@
 #include "exec.h"
 #include "job.h"
 #include "model.h"
+#include "ride.h"
 #include "qc_error.h"
 #include "uq.h"
 
@@ -74,6 +75,13 @@ const qc_model *qc_roadpool_model(const qc_roadpool *pool, int j);
  * A sample's outputs depend only on its row and its index. */
 int qc_roadpool_simulate(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
                          const double *x, double *aw, double *ws_max);
+
+/* The same with the ride figures (ride.h) of every sample in ride[n] (the
+ * ride kernel: aw and ws_max bit for bit as above; it recovers the tyre
+ * input from the Newmark sums, so it runs on the pool's signal-less
+ * models). ride NULL: qc_roadpool_simulate. */
+int qc_roadpool_simulate_ride(const qc_roadpool *pool, const qc_exec *exec, size_t first, size_t n,
+                              const double *x, double *aw, double *ws_max, qc_ride *ride);
 
 /* The failure probability's interval when samples 0..n-1 ran on a pool of
  * `size` roads (the mapping of qc_roadpool_road_of): the samples on one road

@@ -194,8 +194,9 @@ int qc_verify_step(qc_verify *v, const qc_exec *exec, long *sims, qc_error *err)
         for (int j = 0; j < QC_NX; j++)
             v->x[(size_t)i * QC_NX + (size_t)j] = mu[j] + sd[j] * z[j];
     }
-    int rc = fresh ? qc_roadpool_simulate(v->pool, exec, (size_t)v->done, (size_t)cnt, v->x,
-                                          v->aw + v->done, v->ws + v->done)
+    int rc = fresh ? qc_roadpool_simulate_ride(v->pool, exec, (size_t)v->done, (size_t)cnt, v->x,
+                                               v->aw + v->done, v->ws + v->done,
+                                               v->ride ? v->ride + v->done : NULL)
                    : qc_ens_samples_ride(v->ens, exec, v->done, (size_t)cnt, v->x, v->aw + v->done,
                                          v->ws + v->done, v->ride ? v->ride + v->done : NULL);
     if (rc != QC_OK)

@@ -28,7 +28,7 @@
  * QC_MAX_CONSTRAINTS objects {"output" (required), "max" (required, > 0;
  * liftoff <= 1), "reliability" (default 0.9, in [0.5, 0.999999])}; only for
  * the suspension problem; mtvv needs the time domain and road.duration >=
- * 1 s; a ride figure needs monte_carlo.roads "job". Consistency with the
+ * 1 s. Consistency with the
  * paper's pair: the list decides, and ws_crit and reliability are set from
  * its first ws_max entry (or keep their defaults without one); a document
  * that also gives ws_crit or reliability must give exactly those values,

@@ -59,10 +59,6 @@ static void parse_entry(const json_t *e, size_t i, const qc_job *job, qc_constra
                            "mtvv has no spectral form: constrain it with evaluation \"time\"");
     } else if (out->output == QC_OUT_MTVV && job->road.duration < QC_RIDE_TAU) {
         qc_spec_errors_add(errs, p, "mtvv needs road.duration >= %g s (its window)", QC_RIDE_TAU);
-    } else if (qc_output_ride(out->output) >= 0 && job->monte_carlo.roads == QC_ROADS_FRESH) {
-        qc_spec_errors_add(errs, p,
-                           "%s is not simulated on fresh roads: use monte_carlo.roads \"job\"",
-                           qc_output_name(out->output));
     }
     snprintf(p, sizeof p, "%s/max", path);
     double hi = out->output == QC_OUT_LIFTOFF ? 1 : 1e9;

@@ -736,6 +736,8 @@ static const fdesc job_f[] = {
     CUSTOM("utility_weights", 0, parse_weights, emit_weights, 0),
     ENUMF("utility_normalisation", qc_job, utility_normalise, utility_names),
     {.key = "outputs", .kind = K_OBJ, .off = 0, .sub = &outputs_d, .omit = omit_outputs},
+    {.key = "exposure_hours", .kind = K_REAL, .off = offsetof(qc_job, exposure_hours), .lo = 0,
+     .lo_open = 1, .hi = 24, .unit = "h", .present = qc_ride_hours_present},
     {.key = "constraints", .kind = K_CUSTOM, .emit = qcd_cons_emit, .present = qcd_cons_present},
     CUSTOM("conventions", 0, parse_conventions, emit_conventions, 0),
 };

@@ -252,7 +252,7 @@ static json_t *design_result_json(const qc_job *job, const qc_result *r, int whi
     jb_set(&b, "ws_max", qcd_json_real(d->ws_max));
     if (road_spread(job))
         jb_set(&b, "ws_max_std", qcd_json_real(d->ws_max_std));
-    if (d->ride.has && !b.bad && qc_ridedoc_figures(b.o, &d->ride, d->aw, d->ride.hours))
+    if (d->ride.has && !b.bad && qc_ridedoc_figures(b.o, &d->ride, d->aw, job->exposure_hours))
         b.bad = 1; /* outputs.ride only */
     if (!b.bad && qc_consdoc_design(b.o, job, &d->cons))
         b.bad = 1; /* "constraints" only */

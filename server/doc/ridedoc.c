@@ -10,6 +10,11 @@
 #include "jsonw.h"
 #include "uq.h"
 
+int qc_ride_hours_present(const qc_job *job)
+{
+    return job->exposure_hours != QC_RIDEDOC_HOURS;
+}
+
 int qc_ride_present(const qc_job *job)
 {
     return job->outputs.ride;

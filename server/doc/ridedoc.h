@@ -14,6 +14,8 @@
 /* outputs.ride is rendered in the normalised job only when set (the job
  * spec's `present` rule for opt-in fields: every other job keeps its bytes). */
 int qc_ride_present(const qc_job *job);
+/* exposure_hours is rendered when it is not the default 8 h. */
+int qc_ride_hours_present(const qc_job *job);
 
 /* The default daily exposure of the Annex B health reading, h. */
 #define QC_RIDEDOC_HOURS 8.0

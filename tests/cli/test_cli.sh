@@ -148,6 +148,40 @@ case $ref_t in *'"dtl_mean":'*'"mtvv_std":'*) has_ride=1 ;; *) has_ride=0 ;; esa
   grep -q '"iso2631":{"comfort":\[' "$tmp/rr.json" &&
   ok "run with outputs.ride: the designs' ride figures, and eval reproduces the reference's" ||
   ko "run with outputs.ride: $ref_t vs $ev_t; $ref_m vs $ev_m"
+# Ride figures on fresh roads (monte_carlo.roads "fresh"): the road pool
+# runs the ride kernel, whose aw and ws_max are the plain kernel's bit for
+# bit, so the designs' Monte Carlo is unchanged by asking for the figures;
+# the figures' Monte Carlo is there, eval --mc reproduces the reference's,
+# and a ride-figure constraint on fresh roads is accepted.
+fjob='{"monte_carlo":{"roads":"fresh","road_pool":16,"samples":300},"road":{"duration":1},"robust":{"particles":10,"budget":3000},"deterministic":{"particles":10,"budget":2000}'
+"$QCAR" run - --quiet <<<"$fjob}" >"$tmp/f0.json" 2>/dev/null &&
+  "$QCAR" run - --quiet <<<"$fjob,\"outputs\":{\"ride\":true}}" >"$tmp/f1.json" 2>/dev/null &&
+  "$QCAR" eval - --mc 300 <<<"$fjob,\"outputs\":{\"ride\":true}}" >"$tmp/fe.json" &&
+  "$QCAR" validate - <<<"$fjob,\"constraints\":[{\"output\":\"dtl\",\"max\":0.1}]}" >/dev/null &&
+  python3 - "$tmp/f0.json" "$tmp/f1.json" "$tmp/fe.json" <<'PY' && ok "ride figures on fresh roads: Monte Carlo unchanged, figures there, eval agrees" || ko "ride figures on fresh roads"
+import json, sys
+a, b, e = (json.load(open(f)) for f in sys.argv[1:4])
+for d in ("reference", "robust", "deterministic"):
+    ma, mb = a["designs"][d]["monte_carlo"], b["designs"][d]["monte_carlo"]
+    for k in ("aw_mean", "aw_std", "ws_mean", "ws_std", "p_fail", "p_fail_ci_roads"):
+        assert ma[k] == mb[k], (d, k, ma[k], mb[k])
+    assert "dtl_mean" not in ma and mb["dtl_mean"] > 0 and mb["mtvv_mean"] > 0, (d, mb)
+assert e["monte_carlo"]["dtl_mean"] == b["designs"]["reference"]["monte_carlo"]["dtl_mean"]
+PY
+# exposure_hours (issue 20): the designs' Annex B reading follows the job's
+# daily exposure; the zone scales as 1/sqrt(T) (eq. B.1: 8 h -> 2 h doubles
+# it), and the job's field is shown only when it is not the default 8 h.
+"$QCAR" run - --quiet <<<"${rjob%\}},\"exposure_hours\":2}" >"$tmp/rh.json" &&
+  python3 - "$tmp/rr.json" "$tmp/rh.json" <<'PY' && ok "exposure_hours: the designs' Annex B zone for 2 h" || ko "exposure_hours: $(tail -1 "$tmp/py.err" 2>/dev/null)"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert "exposure_hours" not in a["job"] and b["job"]["exposure_hours"] == 2
+for d in ("reference", "robust", "deterministic"):
+    ha, hb = a["designs"][d]["iso2631"]["health"], b["designs"][d]["iso2631"]["health"]
+    assert ha["exposure_hours"] == 8 and hb["exposure_hours"] == 2, (ha, hb)
+    for x, y in zip(ha["zone"], hb["zone"]):
+        assert abs(y - 2 * x) < 1e-9 * y, (ha, hb)
+PY
 "$QCAR" run - --quiet <<<'{"road":{"duration":1},"robust":{"particles":10,"budget":3000},"deterministic":{"particles":10,"budget":2000},"monte_carlo":{"samples":200}}' >"$tmp/nr.json" &&
   ! grep -q '"dtl' "$tmp/nr.json" && ok "run without outputs.ride: no ride figures" || ko "run without outputs.ride has ride figures"
 "$QCAR" eval - --taylor <<<'{"evaluation":"spectral"}' >"$tmp/sp.json" &&

@@ -1715,10 +1715,6 @@ static void test_constraints(void)
     EXPECT("mtvv on a short road",
            "{\"road\": {\"duration\": 0.5}, \"constraints\": [{\"output\": \"mtvv\", \"max\": 1}]}",
            "/constraints/0/output\tmtvv needs road.duration >= 1 s");
-    EXPECT("ride figure on fresh roads",
-           "{\"monte_carlo\": {\"roads\": \"fresh\"}, \"constraints\": [{\"output\": \"dtl\", "
-           "\"max\": 0.1}]}",
-           "/constraints/0/output\tnot simulated on fresh roads");
     EXPECT("zdt", "{\"problem\": \"zdt1\", \"constraints\": [{\"output\": \"aw\", \"max\": 1}]}",
            "/constraints\tonly for the suspension problem");
     EXPECT("inconsistent ws_crit",
