@@ -103,9 +103,7 @@ test('the preset: recommended selected with its sentence, paper beside it; the c
 
 test('the constraints editor and the objectives chooser make the job\'s lists', async () => {
   const { page, con } = await openForm();
-  // The paper's setup: the recommended one validates on fresh roads, where a
-  // ride-figure constraint is refused (docs/ride.md, Constraints).
-  await page.check('[data-testid=preset-paper]');
+  await page.check('[data-testid=preset-paper]'); // the paper's setup: the cheaper job
   assert.equal(await page.locator('[data-testid=constraint-row]').count(), 0, 'no rows: the paper\'s constraint');
   for (let i = 0; i < 3; i++) await page.click('[data-testid=add-constraint]');
   await setRow(page, 0, { output: 'ws_max', max: 0.28, reliability: 0.9 });

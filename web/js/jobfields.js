@@ -81,9 +81,7 @@ export function constraintsEditor(outputs, errBox, onChange) {
   const el = h('fieldset', { class: 'cons', 'data-path': '/constraints', 'data-testid': 'constraints-editor' },
     h('legend', null, 'Chance constraints: P(output ≤ max) ≥ reliability'), empty, list,
     h('div', { class: 'row-buttons' }, add),
-    h('div', { class: 'hint' }, 'Each in the output\'s unit; a list replaces ws_crit and reliability (its first ws_max entry sets them). ',
-      'The ride figures (all but ws_max and aw) are not simulated on fresh roads: with the recommended setup they need ',
-      '"monte_carlo": {"roads": "job"} in the advanced editor. docs/ride.md, Constraints.'),
+    h('div', { class: 'hint' }, 'Each in the output\'s unit; a list replaces ws_crit and reliability (its first ws_max entry sets them). docs/ride.md, Constraints.'),
     errBox([]));
   const num = (s) => {
     const t = s.trim();
