@@ -97,3 +97,23 @@ test('the parallel coordinates and the front CSV name the objectives', async () 
   await screenshot(page, 'objectives-parcoords-1280.png', false);
   con.check();
 });
+
+test('compare: two jobs with the same objectives are drawn on their axes', async () => {
+  const r = await api(base, 'POST', '/api/v1/jobs', { ...JOB, name: 'conflict seed 2', seed: 2 });
+  assert.equal(r.status, 202);
+  assert.equal((await waitJob(base, r.body.id, undefined, 120000)).status, 'succeeded');
+  const other = (await api(base, 'GET', `/api/v1/jobs/${r.body.id}/result`)).body;
+  await page.goto(`${base}/#/compare?ids=${id},${r.body.id}`);
+  await page.waitForSelector('[data-testid=compare-view][data-rendered=true]', { timeout: 60000 });
+  await assertPlotDrawn(page, 'compare-plot');
+  const text = await plotText(page, 'compare-plot');
+  assert.match(text, /f1 = mean of aw \(m\/s²\)/);
+  assert.match(text, /f2 = mean of dtl/);
+  assert.equal(await page.locator('[data-ymode]').count(), 0, 'no variance/σ switch');
+  const fronts = await page.evaluate(() => document.querySelector('[data-testid=compare-plot]')._fullData
+    .filter((d) => d.mode === 'lines+markers').map((d) => [...d.y]));
+  for (const [j, res] of [result, other].entries()) {
+    assert.deepEqual(fronts[j], res.pareto.filter((p) => p.feasible !== false).map((p) => p.dtl_mean), `job ${j}: y is dtl_mean`);
+  }
+  con.check();
+});

@@ -8,6 +8,7 @@ import { DASH, fixed, isNum, moments, num, percent, shortId } from './format.js'
 import { statusBadge } from './joblist.js';
 import { compareFigure, plotConfig, sweepFigure } from './plots.js';
 import { loadPlotly } from './plotly.js';
+import { objectivesOf } from './outputs.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 
 const NARROW = '(max-width: 700px)';
@@ -116,7 +117,8 @@ export function renderCompare(main, params) {
 
     const susp = shown === suspension;
     const fPlot = h('div', { class: 'plot plot-main', 'data-testid': 'compare-plot' });
-    const toggle = susp ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
+    // a_w's variance/σ switch: not for jobs with their own objectives.
+    const toggle = susp && !shown.some((x) => objectivesOf(x.result).custom) ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
       [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
         type: 'button', class: m === st.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === st.yMode),
         onclick: (ev) => {

@@ -519,9 +519,16 @@ export function parcoordsFigure(result, { narrow = false, highlight = null, sele
 export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
   const layout = baseLayout(narrow);
   const data = [];
-  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const suspension = entries.every((e) => (e.result.job?.problem ?? 'suspension') === 'suspension');
-  for (const e of entries) {
+  // The jobs' objectives (robust.objectives): the axes are theirs when all
+  // share them, f1 and f2 when they differ, a_w's mean and variance (or σ)
+  // for the paper's.
+  const objsOf = entries.map((e) => objectivesOf(e.result));
+  const sig = (o) => o.list.map((x) => `${x.output}_${x.stat}`).join();
+  const custom = objsOf.some((o) => o.custom);
+  const shared = objsOf.every((o) => sig(o) === sig(objsOf[0]));
+  const yOf = (p) => (custom ? p.f2 : yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
+  for (const [ei, e] of entries.entries()) {
     const pareto = e.result.pareto ?? [];
     if (!suspension) {
       data.push({ type: 'scatter', mode: 'markers', name: escapeHtml(e.label), legendgroup: e.label,
@@ -535,7 +542,7 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       type: 'scatter', mode: 'lines+markers', name: escapeHtml(e.label), legendgroup: e.label,
       x: feas.map((i) => pareto[i].f1), y: feas.map((i) => yOf(pareto[i])),
       line: { color: e.color, width: 1, dash: 'dot' }, marker: { color: e.color, size: narrow ? 5 : 6 },
-      hovertext: feas.map((i) => designText(`${escapeHtml(e.label)}: front point ${i}`, pareto[i].design, pareto[i])),
+      hovertext: feas.map((i) => designText(`${escapeHtml(e.label)}: front point ${i}`, pareto[i].design, pareto[i], objsOf[ei])),
       hovertemplate: '%{hovertext}<extra></extra>',
     });
     for (const [key, letter, symbol] of [['robust', 'A', 'diamond'], ['deterministic', 'B', 'square']]) {
@@ -544,7 +551,7 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       data.push({
         type: 'scatter', mode: 'markers', name: `${escapeHtml(e.label)}: ${letter}`, legendgroup: e.label, showlegend: false,
         x: [pt.f1], y: [yOf(pt)], marker: { color: e.color, symbol, size: narrow ? 10 : 12, line: { color: '#fff', width: 1 } },
-        hovertext: [designText(`${escapeHtml(e.label)}: ${NAMES[key]}`, pt.design, pt)],
+        hovertext: [designText(`${escapeHtml(e.label)}: ${NAMES[key]}`, pt.design, pt, objsOf[ei])],
         hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false,
       });
     }
@@ -556,8 +563,16 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       data.push({ type: 'scatter', mode: 'markers', name: name.slice(2), x: [null], y: [null], hoverinfo: 'skip',
         marker: { color: '#6b7280', symbol, size: 10 } });
     }
-    layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
-    layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
+    if (custom && shared) {
+      layout.xaxis = axis(objectiveAxis(objsOf[0].list[0], 0));
+      layout.yaxis = axis(objectiveAxis(objsOf[0].list[1], 1));
+    } else if (custom) {
+      layout.xaxis = axis('f<sub>1</sub> (the jobs\' objectives differ)');
+      layout.yaxis = axis('f<sub>2</sub> (the jobs\' objectives differ)');
+    } else {
+      layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
+      layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
+    }
   } else {
     layout.xaxis = axis('f<sub>1</sub>');
     layout.yaxis = axis('f<sub>2</sub>');
