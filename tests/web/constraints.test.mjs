@@ -185,6 +185,8 @@ test('the statistics and Designs tables: per-constraint Pf, ride figures, ISO 26
     const hz = D[k].iso2631.health;
     assert.equal(await cell('health'), `${hz.reading} ${hz.zone[0].toFixed(2)}–${hz.zone[1].toFixed(2)} m/s²`);
   }
+  assert.equal(await page.getByTestId('settings-constraints').textContent(),
+    'ws_max ≤ 0.3 m at 0.9; dtl ≤ 0.08 at 0.9; a_w ≤ 0.5 m/s² at 0.8', 'the settings card lists the constraints');
   await page.evaluate(() => window.scrollTo(0, 0));
   await screenshot(page, 'constraints-top-1280.png', false);
   await page.getByTestId('stats-table').scrollIntoViewIfNeeded();

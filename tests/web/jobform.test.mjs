@@ -211,6 +211,7 @@ test('the default setup: a job submitted as the card stands is "recommended", ex
   await page.goto(`${base}/#/jobs/${id}`);
   await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
   assert.ok((await page.locator('[data-testid=stats-table] thead').textContent()).includes('unscented'));
+  assert.equal(await page.getByTestId('settings-preset').textContent(), 'recommended');
   for (const k of ['reference', 'deterministic', 'robust']) {
     const cell = await page.locator(`[data-testid=stats-table] tr[data-row=${k}] td[data-stat=aw_mean][data-src=taylor]`).textContent();
     assert.equal(cell, D[k].uq.aw_mean.toFixed(4), `${k}: the uq block's mean`);

@@ -93,6 +93,7 @@ test('the parallel coordinates and the front CSV name the objectives', async () 
     const row = lines[i + 1].split(',');
     assert.equal(Number(row[head.indexOf('dtl_mean')]), p.dtl_mean, `row ${i} dtl_mean`);
   });
+  assert.equal(await page.getByTestId('settings-objectives').textContent(), 'mean of aw, mean of dtl');
   await page.getByTestId('front-parcoords').scrollIntoViewIfNeeded();
   await screenshot(page, 'objectives-parcoords-1280.png', false);
   con.check();

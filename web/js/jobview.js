@@ -26,7 +26,7 @@ import { loadPlotly } from './plotly.js';
 import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
 import { constraintList, constraintSections } from './constraints.js';
-import { objectivesOf, OUTPUTS } from './outputs.js';
+import { constraintLabel, objectivesOf, OUTPUTS } from './outputs.js';
 import { rideStatsCard, statsCard } from './statstables.js';
 
 const NARROW = '(max-width: 700px)';
@@ -727,6 +727,12 @@ function settingsCard(spec, result, job) {
     ['deterministic (PSO)', `${spec.deterministic?.particles} particles, budget ${spec.deterministic?.budget?.toLocaleString('en-US')} simulations`],
     ['Monte Carlo', `${spec.monte_carlo?.samples?.toLocaleString('en-US')} samples (${spec.monte_carlo?.sampling}), ${spec.monte_carlo?.bins} bins`],
     ['utility', `weights ${pair(spec.utility_weights)}, normalisation ${spec.utility_normalisation ?? 'none'}`],
+    // The newer fields, each only when the job has it (older jobs' cards unchanged).
+    spec.preset ? ['preset', h('span', { 'data-testid': 'settings-preset' }, spec.preset)] : null,
+    Array.isArray(spec.constraints) ? ['constraints', h('span', { 'data-testid': 'settings-constraints' },
+      spec.constraints.map((c) => `${constraintLabel(c)} at ${num(c.reliability)}`).join('; '))] : null,
+    Array.isArray(spec.robust?.objectives) ? ['objectives', h('span', { 'data-testid': 'settings-objectives' },
+      spec.robust.objectives.map((o) => `${o.stat} of ${o.output}`).join(', '))] : null,
   ] : [
     ['problem', `${spec.problem} (benchmark)`],
     ['dimensions', String(spec.dimensions ?? DASH)],
