@@ -9,7 +9,7 @@
 // the page reads (page.route), since they look only at what the card sends.
 import { after, afterEach, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { api, SMALL, formReady, launchBrowser, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
+import { api, SMALL, formReady, launchBrowser, noHorizontalOverflow, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
 
 let daemon;
 let base;
@@ -116,6 +116,11 @@ test('the constraints editor and the objectives chooser make the job\'s lists', 
   await page.selectOption('[data-testid=objective-1-stat]', 'mean');
   await page.getByTestId('constraints-editor').scrollIntoViewIfNeeded();
   await screenshot(page, 'jobform-lists-1280.png', false);
+  await page.setViewportSize({ width: 400, height: 800 });
+  await noHorizontalOverflow(page, 'the card\'s lists at 400 px');
+  await page.getByTestId('constraints-editor').scrollIntoViewIfNeeded();
+  await screenshot(page, 'jobform-lists-400.png', false);
+  await page.setViewportSize({ width: 1280, height: 900 });
   await page.click('details.advanced > summary');
   await page.fill('[data-testid=advanced-editor]', JSON.stringify(SMALL));
   const body = await sent(page);
