@@ -51,7 +51,13 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs);
 json_t *qc_jobspec_to_json(const qc_job *job);
 
 /* The conventions object alone (new reference). */
-json_t *qc_jobspec_conventions(const qc_job *job);
+json_t *qc_jobspec_conventions(const qc_job *job); /* in conventions.c */
+
+/* The document's names of a problem, a uq method and design variable i
+ * ("?" outside their range). */
+const char *qc_jobspec_problem_name(int problem);
+const char *qc_jobspec_uq_name(int method);
+const char *qc_jobspec_design_name(int i);
 
 /* Record one error (path a JSON pointer, "" for the document) in errs. */
 void qc_spec_errors_add(qc_spec_errors *errs, const char *path, const char *fmt, ...)

@@ -290,3 +290,14 @@ json_t *qcd_json_real(double x)
 {
     return isfinite(x) ? json_real(x) : json_null();
 }
+
+json_t *qcd_json_pair(double a, double b)
+{
+    json_t *x = qcd_json_real(a), *y = qcd_json_real(b);
+    if (!x || !y) {
+        json_decref(x);
+        json_decref(y);
+        return NULL;
+    }
+    return json_pack("[o,o]", x, y);
+}

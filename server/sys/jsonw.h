@@ -32,4 +32,7 @@ int qcd_json_format_real_slow(double x, char out[40]);
  * reference. */
 json_t *qcd_json_real(double x);
 
+/* [a, b] of two qcd_json_real; NULL when out of memory. New reference. */
+json_t *qcd_json_pair(double a, double b);
+
 #endif
