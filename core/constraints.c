@@ -56,22 +56,6 @@ static double positive(double v)
     return v > 0 ? v : 0.0;
 }
 
-/* Moments of ride figure f of the design at points first.. of n. */
-static void ride_moments(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
-                         const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first, int f,
-                         double *mean, double *std)
-{
-    double g[QC_MAX_REALISATIONS * QC_TAYLOR_POINTS], zero[QC_TAYLOR_POINTS] = {0};
-    size_t slots = qc_ens_slots(e);
-    for (size_t k = 0; k < slots; k++)
-        for (size_t j = 0; j < QC_TAYLOR_POINTS; j++)
-            g[k * QC_TAYLOR_POINTS + j] = ride[k * n + first + j].v[f];
-    qc_moments m;
-    qc_ens_moments(e, job, mu, sd, QC_TAYLOR_POINTS, g, g, zero, 0, &m);
-    *mean = m.aw_mean;
-    *std = m.aw_std;
-}
-
 void qc_cons_output_moments(const qc_job *job, const qc_ensemble *e, const double mu[QC_NX],
                             const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first,
                             const qc_moments *m, int output, double *mean, double *std)
@@ -81,7 +65,7 @@ void qc_cons_output_moments(const qc_job *job, const qc_ensemble *e, const doubl
         *mean = m->aw_mean;
         *std = m->aw_std;
     } else if (f >= 0) {
-        ride_moments(job, e, mu, sd, n, ride, first, f, mean, std);
+        qc_ens_ride_moments(e, job, mu, sd, n, ride, first, f, mean, std);
     } else {
         *mean = m->ws_mean;
         *std = m->ws_std;

@@ -34,6 +34,8 @@ int qc_ens_init_exec(qc_ensemble *e, const qc_job *job, const qc_exec *exec, qc_
     memset(e, 0, sizeof *e);
     e->evaluation = job->evaluation;
     e->spread_seed = qc_rng_stream_seed(job->seed, QC_STREAM_ROAD_SPREAD);
+    e->ride_seed = qc_rng_stream_seed(job->seed, QC_STREAM_RIDE_SPREAD);
+    e->ride_record = job->ride_spread == 1;
     if (job->evaluation == QC_EVALUATION_SPECTRAL) {
         e->nroads = 1;
         return qc_spectral_init(&e->spec, job, err);
@@ -207,12 +209,43 @@ static int ens_run(ens_task *t, size_t units)
 
 /* ---- the interface ------------------------------------------------------- */
 
-/* The spectral ride figures of points x[0..n-1] with their a_w. */
+/* A pure function of (seed, i): the uniform of spectral sample i. */
+static double spread_uniform(uint64_t seed, long i)
+{
+    qc_rng r;
+    qc_rng_seed(&r, seed + (uint64_t)i * UINT64_C(0x9E3779B97F4A7C15));
+    return qc_rng_uniform_pos(&r);
+}
+
+/* The spectral ride figures of points x[0..n-1] with their a_w (and the
+ * road spread of their dtl into dtl_sd[n], when not NULL). */
 static void spectral_ride(const qc_ensemble *e, size_t n, const double *x, const double *aw,
-                          qc_ride *ride)
+                          qc_ride *ride, double *dtl_sd)
 {
     for (size_t i = 0; i < n; i++)
-        qc_ride_spectral(&e->spec, x + i * QC_NX, aw[i], &ride[i], NULL);
+        qc_ride_spectral(&e->spec, x + i * QC_NX, aw[i], &ride[i], NULL,
+                         dtl_sd ? &dtl_sd[i] : NULL);
+}
+
+/* Spectral Monte Carlo: sample i's dtl is that of one T-second road, drawn
+ * lognormal about the stationary value with the finite-record spread (the
+ * mean kept, its std dtl_sd), from a uniform that is a pure function of
+ * (job seed, i) as the ws_max draw is; its liftoff follows it. The two
+ * draws are independent (a rough road raises both: their joint failures are
+ * understated, each one's are not). */
+static void ride_spread(const qc_ensemble *e, long first, size_t n, const double *dtl_sd,
+                        qc_ride *ride)
+{
+    for (size_t i = 0; i < n; i++) {
+        double d = ride[i].v[QC_RIDE_DTL], r = dtl_sd[i] / d;
+        if (!(d > 0) || !(r > 0) || !isfinite(r))
+            continue;
+        double s2 = log1p(r * r);
+        double z = qc_normal_ppf(spread_uniform(e->ride_seed, first + (long)i));
+        double v = d * exp(sqrt(s2) * z - 0.5 * s2);
+        ride[i].v[QC_RIDE_DTL] = v;
+        ride[i].v[QC_RIDE_LIFTOFF] = qc_normal_cdf(-1.0 / v);
+    }
 }
 
 static int ens_all(const qc_ensemble *e, const qc_exec *exec, size_t n, const double *x, double *aw,
@@ -221,7 +254,7 @@ static int ens_all(const qc_ensemble *e, const qc_exec *exec, size_t n, const do
     if (e->evaluation == QC_EVALUATION_SPECTRAL) {
         int rc = qc_spectral_evaluate(&e->spec, exec, n, x, aw, ws, wsd);
         if (rc == QC_OK && ride)
-            spectral_ride(e, n, x, aw, ride);
+            spectral_ride(e, n, x, aw, ride, NULL);
         return rc;
     }
     if (e->nroads == 1)
@@ -237,14 +270,6 @@ static int ens_all(const qc_ensemble *e, const qc_exec *exec, size_t n, const do
     int rc = ens_run(t, t->per_road * (size_t)e->nroads);
     free(t);
     return rc;
-}
-
-/* A pure function of (seed, i): the uniform of spectral sample i. */
-static double spread_uniform(uint64_t seed, long i)
-{
-    qc_rng r;
-    qc_rng_seed(&r, seed + (uint64_t)i * UINT64_C(0x9E3779B97F4A7C15));
-    return qc_rng_uniform_pos(&r);
 }
 
 int qc_ens_all(const qc_ensemble *e, const qc_exec *exec, size_t n, const double *x, double *aw,
@@ -267,8 +292,18 @@ static int ens_samples(const qc_ensemble *e, const qc_exec *exec, long first, si
         if (!sd)
             return QC_ENOMEM;
         int rc = qc_spectral_evaluate(&e->spec, exec, n, x, aw, ws, sd);
-        if (rc == QC_OK && ride)
-            spectral_ride(e, n, x, aw, ride);
+        if (rc == QC_OK && ride && !e->ride_record) {
+            spectral_ride(e, n, x, aw, ride, NULL);
+        } else if (rc == QC_OK && ride) {
+            double *dsd = malloc((n ? n : 1) * sizeof *dsd);
+            if (!dsd) {
+                free(sd);
+                return QC_ENOMEM;
+            }
+            spectral_ride(e, n, x, aw, ride, dsd);
+            ride_spread(e, first, n, dsd, ride);
+            free(dsd);
+        }
         /* ws_max ~ Gumbel(mean, sd): location mean - gamma beta, scale beta. */
         for (size_t i = 0; rc == QC_OK && i < n; i++) {
             double beta = sd[i] * sqrt(6.0) / QCX_PI;
@@ -409,4 +444,39 @@ void qc_ens_moments(const qc_ensemble *e, const qc_job *job, const double mu[QC_
     out->ws_std = sqrt(wv / K + wb);
     out->ws_road_std = sqrt(wb);
     out->p_fail = qc_moments_p_fail(out->ws_mean, out->ws_std, job->ws_crit);
+}
+
+double qc_ens_ride_road_sd(const qc_ensemble *e, const double x[QC_NX], int f)
+{
+    if (e->evaluation != QC_EVALUATION_SPECTRAL || !e->ride_record ||
+        (f != QC_RIDE_DTL && f != QC_RIDE_LIFTOFF))
+        return 0.0;
+    qc_ride r;
+    double sd;
+    if (qc_ride_spectral(&e->spec, x, 0.0, &r, NULL, &sd) != 0 || !isfinite(sd))
+        return 0.0;
+    if (f == QC_RIDE_DTL)
+        return sd;
+    /* d liftoff / d dtl = phi(1 / dtl) / dtl^2 */
+    double d = r.v[QC_RIDE_DTL];
+    return d > 0 ? exp(-0.5 / (d * d)) / sqrt(2 * QCX_PI) / (d * d) * sd : 0.0;
+}
+
+void qc_ens_ride_moments(const qc_ensemble *e, const qc_job *job, const double mu[QC_NX],
+                         const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first, int f,
+                         double *mean, double *std)
+{
+    double g[QC_MAX_REALISATIONS * QC_TAYLOR_POINTS], road[QC_TAYLOR_POINTS];
+    size_t slots = qc_ens_slots(e);
+    for (size_t k = 0; k < slots; k++)
+        for (size_t j = 0; j < QC_TAYLOR_POINTS; j++)
+            g[k * QC_TAYLOR_POINTS + j] = ride[k * n + first + j].v[f];
+    double r = qc_ens_ride_road_sd(e, mu, f);
+    for (size_t j = 0; j < QC_TAYLOR_POINTS; j++)
+        road[j] = r;
+    qc_moments m;
+    qc_ens_moments(e, job, mu, sd, QC_TAYLOR_POINTS, g, g, road, 0, &m);
+    *mean = m.aw_mean;
+    /* ws carries the road part (spectral); without one, aw's std exactly. */
+    *std = r > 0 ? m.ws_std : m.aw_std;
 }

@@ -50,6 +50,8 @@ typedef struct qc_ensemble {
     qc_model *roads;  /* K models, each with its road (owned); NULL for spectral */
     qc_spectral spec; /* spectral only */
     uint64_t spread_seed;
+    uint64_t ride_seed; /* spectral Monte Carlo: the dtl draw (QC_STREAM_RIDE_SPREAD) */
+    int ride_record;    /* job->ride_spread "record": the ride figures' road spread */
 } qc_ensemble;
 
 /* Build the roads or the spectral lines of a validated job. On success *e
@@ -104,5 +106,23 @@ void qc_ens_point(const qc_ensemble *e, size_t n, const double *aw, const double
 void qc_ens_moments(const qc_ensemble *e, const qc_job *job, const double mu[QC_NX],
                     const double sd[QC_NX], size_t n, const double *aw, const double *ws,
                     const double *wsd, size_t first, qc_moments *out);
+
+/* The road-to-road standard deviation of ride figure f (ride.h) at the
+ * parameters x over one record: in the spectral evaluation with ride_spread
+ * "record" the
+ * finite-record spread of dtl (qc_ride_spectral's dtl_sd) and, through
+ * liftoff = Phi(-1 / dtl), of liftoff; 0 for the other figures and in the
+ * time domain (whose K roads carry it in the law of total variance). */
+double qc_ens_ride_road_sd(const qc_ensemble *e, const double x[QC_NX], int f);
+
+/* Mean and std of ride figure f of the design whose uq points are points
+ * first .. first + 14 of a qc_ens_all_ride call over n points (ride in its
+ * layout): qc_ens_moments on the figure as its own output, with its road
+ * spread at the mean parameters mu (qc_ens_ride_road_sd) added in
+ * quadrature where there is one. The one way every caller (constraints,
+ * objectives, ridetrack, evaluate) gets a figure's moments. */
+void qc_ens_ride_moments(const qc_ensemble *e, const qc_job *job, const double mu[QC_NX],
+                         const double sd[QC_NX], size_t n, const qc_ride *ride, size_t first, int f,
+                         double *mean, double *std);
 
 #endif

@@ -26,21 +26,6 @@
 #include "roadpool.h"
 #include "uq.h"
 
-/* The moments of figure f by the job's uq method over the ensemble's roads
- * (the law of total variance of qc_ens_moments, applied to one output). */
-static void ride_moments(const qc_ensemble *e, const qc_job *job, const double *mu,
-                         const double *sd, size_t npts, const qc_ride *ride, int f, double *g,
-                         double *zero, double *mean, double *std)
-{
-    size_t slots = qc_ens_slots(e);
-    for (size_t k = 0; k < slots * npts; k++)
-        g[k] = ride[k].v[f];
-    qc_moments m;
-    qc_ens_moments(e, job, mu, sd, npts, g, g, zero, 0, &m);
-    *mean = m.aw_mean;
-    *std = m.aw_std;
-}
-
 static void ride_mc(const qc_ride *ride, size_t n, qc_ride_result *out)
 {
     for (int f = 0; f < QC_RIDE_N; f++) {
@@ -127,13 +112,9 @@ int qc_evaluate_design(const qc_job *job, const qc_exec *exec, const double desi
         for (size_t k = 0; k < QC_TAYLOR_POINTS; k++)
             qc_ens_point(&e, npts, aw, ws, wsd, k, &gaw[k], &gws[k], &gsd);
         qc_importance_first_order(sd, h, gaw, gws, &out->importance);
-        /* ws and wsd are free now: scratch for the per-figure moments (npts
-         * zeros for wsd, the road-to-road spread the figures do not have). */
-        for (size_t k = 0; k < npts; k++)
-            wsd[k] = 0.0;
         for (int f = 0; f < QC_RIDE_N; f++)
-            ride_moments(&e, job, mu, sd, npts, ride, f, ws, wsd, &out->ride.mean.v[f],
-                         &out->ride.std.v[f]);
+            qc_ens_ride_moments(&e, job, mu, sd, npts, ride, 0, f, &out->ride.mean.v[f],
+                                &out->ride.std.v[f]);
         out->ride.has_moments = 1;
     }
     if (mc_samples > 0) {

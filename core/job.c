@@ -240,6 +240,8 @@ uint64_t qc_job_hash(const qc_job *j)
      * checkpoints of such jobs must not be resumed. */
     if (j->monte_carlo.roads == QC_ROADS_FRESH && (j->outputs.ride || qc_ride_needed(j)))
         qc_buf_put_i64(&b, 2);
+    if (j->ride_spread)
+        qc_buf_put_i64(&b, 3000 + j->ride_spread);
     for (int c = 0; c < j->ncons; c++) {
         qc_buf_put_i64(&b, j->cons[c].output);
         qc_buf_put_f64(&b, j->cons[c].max);

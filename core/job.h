@@ -186,6 +186,11 @@ typedef struct qc_job {
     qc_ws_reference ws_reference;
     qc_weighting weighting;
     qc_evaluation evaluation;
+    /* Spectral ride figures (ride.h): 0 "stationary" (their stationary
+     * values, the parameters' spread only), 1 "record" (also the road-to-road
+     * spread of one road.duration record: qc_ens_ride_road_sd). No effect in
+     * the time domain, whose K roads carry that spread. */
+    int ride_spread;
     uint64_t seed; /* optimizers and Monte Carlo */
 
     qc_road_spec road;

@@ -155,15 +155,56 @@ int qc_ride_tyre_transfer(const double *x, double m1, double cp1, double f, doub
     return 0;
 }
 
+static double sinc2(double x)
+{
+    if (fabs(x) < 1e-8)
+        return 1.0;
+    double q = sin(x) / x;
+    return q * q;
+}
+
+double qc_ride_ms_variance(const qc_spectral *s, const double *p)
+{
+    const size_t n = s->nlines, D = QC_SPECTRAL_KWIN;
+    const double T = s->duration;
+    double var = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t lo = i > D ? i - D : 0, hi = i + D < n ? i + D : n - 1;
+        double near = 0, tail = 0;
+        if (s->dw > 0) {
+            for (size_t j = lo; j <= hi; j++)
+                if (j != i)
+                    near += p[j] * s->kern[j > i ? j - i : i - j];
+            /* The lines beyond the window, at about line i's power. */
+            tail = s->ktail[i] + s->ktail[n - 1 - i];
+        } else {
+            for (size_t j = lo; j <= hi; j++)
+                if (j != i)
+                    near += p[j] * sinc2(0.5 * (s->om[i] - s->om[j]) * T);
+            /* sinc^2 < 4 / x^2: past the window each side adds at most
+             * about 4 / ((dw T)^2 (D + 1/2)) at the local spacing dw. */
+            double dw = hi > lo ? fabs(s->om[hi] - s->om[lo]) / (double)(hi - lo) : 0;
+            double side = dw > 0 ? 4.0 / (dw * T * dw * T * (D + 0.5)) : 0;
+            tail = (i > D ? side : 0) + (n - 1 - i > D ? side : 0);
+        }
+        var += p[i] * (near + p[i] * tail);
+    }
+    return var;
+}
+
 int qc_ride_spectral(const qc_spectral *s, const double *x, double aw, qc_ride *out,
-                     double *sigma_fd)
+                     double *sigma_fd, double *dtl_sd)
 {
     for (int i = 0; i < QC_RIDE_N; i++)
         out->v[i] = NAN;
     if (sigma_fd)
         *sigma_fd = NAN;
+    if (dtl_sd)
+        *dtl_sd = NAN;
     if (!valid_design(s->m1, s->cp1, x))
         return -1;
+    /* The lines' F_d powers, kept for the finite-record spread. */
+    double *pw = dtl_sd ? malloc((s->nlines ? s->nlines : 1) * sizeof *pw) : NULL;
     /* Spectral moments lambda_0..2 of F_d and of the weighted seat
      * acceleration y (rad/s based). */
     double f0 = 0, f1 = 0, f2 = 0, y0 = 0, y1 = 0, y2 = 0;
@@ -174,6 +215,8 @@ int qc_ride_spectral(const qc_spectral *s, const double *x, double aw, qc_ride *
         tyre_seat(x, s->m1, s->cp1, w, &fd, &zc2);
         double pf = s->c0[i] / w4 * (creal(fd) * creal(fd) + cimag(fd) * cimag(fd));
         double py = s->caw[i] * zc2;
+        if (pw)
+            pw[i] = pf;
         f0 += pf;
         f1 += pf * w;
         f2 += pf * w * w;
@@ -191,6 +234,9 @@ int qc_ride_spectral(const qc_spectral *s, const double *x, double aw, qc_ride *
     out->v[QC_RIDE_CREST] = y0 > 0 ? mean / sqrt(y0) : NAN;
     if (sigma_fd)
         *sigma_fd = sf;
+    if (pw && f0 > 0) /* sd of sqrt(M) by the delta method: sd(M) / (2 sqrt M) */
+        *dtl_sd = out->v[QC_RIDE_DTL] * sqrt(qc_ride_ms_variance(s, pw)) / (2.0 * f0);
+    free(pw);
     return 0;
 }
 

@@ -125,9 +125,22 @@ int qc_ride_from_record(const double *fd, const double *y, size_t n, double dt, 
  * liftoff, vdv (T = s->duration), dtl_max and crest by the peak factor,
  * mtvv NaN. aw is the design's spectral a_w (qc_spectral_batch). Returns 0,
  * or -1 for an invalid design (figures NaN). sigma_fd, when not NULL,
- * receives RMS(F_d) in N. */
+ * receives RMS(F_d) in N; dtl_sd, when not NULL, the road-to-road standard
+ * deviation of dtl over a record of T = s->duration (the finite-record
+ * spread, qc_ride_ms_variance, by the delta method: sd(dtl) = dtl sd(M) /
+ * (2 M)), NaN when out of memory. */
 int qc_ride_spectral(const qc_spectral *s, const double *x, double aw, qc_ride *out,
-                     double *sigma_fd);
+                     double *sigma_fd, double *dtl_sd);
+
+/* The variance over random phases of the mean square M = (1/T) int_0^T F^2
+ * of F(t) = sum_i sqrt(2 p_i) cos(omega_i t + phi_i), the lines of s with
+ * powers p[0..nlines-1] and independent uniform phases (what one road of a
+ * time-domain ensemble is): the difference-frequency terms
+ * sum_{i != j} p_i p_j sinc^2((omega_i - omega_j) T / 2), summed exactly
+ * over QC_SPECTRAL_KWIN neighbours on each side and past them at line i's
+ * own power; the sum-frequency and double-frequency terms, below
+ * 4 / ((omega_i + omega_j) T)^2 each, are left out. */
+double qc_ride_ms_variance(const qc_spectral *s, const double *p);
 
 /* The complex transfer function of the dynamic tyre force F_d / xi of design
  * x at f Hz, N/m. -1 for an invalid design. */

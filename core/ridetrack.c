@@ -60,22 +60,14 @@ void qc_ridetrack_design(qc_ridetrack *t, int d, const qc_ensemble *e, const qc_
     if (!t->on)
         return;
     qc_ride_result *r = &t->res[d];
-    size_t slots = qc_ens_slots(e), n = QC_TAYLOR_POINTS;
+    size_t n = QC_TAYLOR_POINTS;
     qc_ens_ride_point(e, n, t->pts, 0, &r->at_mean);
     r->fs = qc_ride_static_load(job->model.m1, job->model.g, mu);
     r->hours = 8.0;
     r->has = 1;
-    /* One figure at a time through the moments of the ensemble (aw = ws =
-     * the figure, no road-to-road spread). */
-    double g[QC_MAX_REALISATIONS * QC_TAYLOR_POINTS], zero[QC_TAYLOR_POINTS] = {0};
-    for (int f = 0; f < QC_RIDE_N; f++) {
-        for (size_t k = 0; k < slots * n; k++)
-            g[k] = t->pts[k].v[f];
-        qc_moments m;
-        qc_ens_moments(e, job, mu, sd, n, g, g, zero, 0, &m);
-        r->mean.v[f] = m.aw_mean;
-        r->std.v[f] = m.aw_std;
-    }
+    /* One figure at a time through the moments of the ensemble. */
+    for (int f = 0; f < QC_RIDE_N; f++)
+        qc_ens_ride_moments(e, job, mu, sd, n, t->pts, 0, f, &r->mean.v[f], &r->std.v[f]);
     r->has_moments = 1;
     /* First-order shares from the points (averaged over the roads). */
     double h[QC_NX], gp[QC_TAYLOR_POINTS];

@@ -43,7 +43,8 @@ typedef enum qc_stream {
     QC_STREAM_FRESH_ROADS = 4,   /* road seeds of the validation's fresh-road pool */
     QC_STREAM_VERIFY = 5,        /* the verification sample matrix (robust.verify) */
     QC_STREAM_VERIFY_ROADS = 6,  /* road seeds of the verification's fresh-road pool */
-    QC_NSTREAMS = 7
+    QC_STREAM_RIDE_SPREAD = 7,   /* spectral Monte Carlo: the road-to-road draw of dtl */
+    QC_NSTREAMS = 8
 } qc_stream;
 
 /* Seed of stream `which` derived from `seed`. */

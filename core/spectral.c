@@ -41,6 +41,42 @@ static double weight2(qc_weighting how, double f)
     return 0.0;
 }
 
+static double sinc2(double x)
+{
+    if (fabs(x) < 1e-8)
+        return 1.0;
+    double q = sin(x) / x;
+    return q * q;
+}
+
+/* The kernel table of qc_ride_ms_variance when the lines are equally spaced
+ * and in order (the synthesised ISO 8608 lines are; explicit lines may not
+ * be): spacing within 1e-9 of the first one. */
+static void finite_record_kernel(qc_spectral *s)
+{
+    s->dw = 0;
+    size_t n = s->nlines;
+    if (n < 2)
+        return;
+    double dw = s->om[1] - s->om[0];
+    if (!(dw > 0))
+        return;
+    for (size_t i = 1; i + 1 < n; i++)
+        if (fabs(s->om[i + 1] - s->om[i] - dw) > 1e-9 * dw)
+            return;
+    s->dw = dw;
+    double a = 0.5 * dw * s->duration;
+    s->kern[0] = 1.0;
+    for (int d = 1; d <= QC_SPECTRAL_KWIN; d++)
+        s->kern[d] = sinc2(d * a);
+    double t = 0;
+    for (size_t m = 0; m < n; m++) {
+        if (m > QC_SPECTRAL_KWIN)
+            t += sinc2((double)m * a);
+        s->ktail[m] = t;
+    }
+}
+
 int qc_spectral_init(qc_spectral *s, const qc_job *job, qc_error *err)
 {
     memset(s, 0, sizeof *s);
@@ -61,7 +97,7 @@ int qc_spectral_init(qc_spectral *s, const qc_job *job, qc_error *err)
         qc_road_synthesise(r, lines);
         src = lines;
     }
-    s->om = malloc(6 * m * sizeof(double));
+    s->om = malloc(7 * m * sizeof(double));
     if (!s->om) {
         free(lines);
         return qc_fail(err, QC_ENOMEM, NULL, "no memory for the spectral lines");
@@ -71,6 +107,7 @@ int qc_spectral_init(qc_spectral *s, const qc_job *job, qc_error *err)
     s->c0 = s->om + 3 * m;
     s->c1 = s->om + 4 * m;
     s->c2 = s->om + 5 * m;
+    s->ktail = s->om + 6 * m;
     size_t k = 0;
     for (size_t i = 0; i < m; i++) {
         double f = src[i].n * r->speed, w = 2 * QCX_PI * f,
@@ -89,6 +126,7 @@ int qc_spectral_init(qc_spectral *s, const qc_job *job, qc_error *err)
     free(lines);
     s->nlines = k;
     s->duration = job->road.duration;
+    finite_record_kernel(s);
     s->m1 = job->model.m1;
     s->cp1 = job->model.cp1;
     s->g = job->model.g;

@@ -48,6 +48,9 @@
 
 #define QC_SPECTRAL_BATCH 8
 
+/* Neighbours on each side whose finite-record kernel is summed exactly. */
+#define QC_SPECTRAL_KWIN 16
+
 typedef struct qc_spectral {
     size_t nlines;
     /* One block (owned), nlines each: omega, omega^2, and the factors of the
@@ -57,6 +60,15 @@ typedef struct qc_spectral {
     double duration; /* T of the peak factor, s */
     double m1, cp1, g;
     qc_ws_reference ws_reference;
+    /* The finite-record kernel of the ride figures' road spread (ride.h,
+     * qc_ride_ms_variance): with the lines equally spaced and in order
+     * (dw > 0, their spacing in rad/s), kern[d] = sinc^2(d dw T / 2) for
+     * d = 1..QC_SPECTRAL_KWIN, and ktail[m] = the sum of kern over
+     * d = QC_SPECTRAL_KWIN + 1 .. m (m < nlines; part of the block). dw = 0:
+     * each pair's kernel is computed from its frequencies. */
+    double dw;
+    double kern[QC_SPECTRAL_KWIN + 1];
+    double *ktail;
 } qc_spectral;
 
 /* Per-design statistics behind the outputs (for tests and diagnostics). */

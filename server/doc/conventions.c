@@ -7,6 +7,7 @@
  * numbers, not the document's rules.
  */
 #include "consdoc.h"
+#include "objectives.h"
 #include "jobspec.h"
 #include "jsonw.h"
 #include "roadpool.h"
@@ -241,6 +242,23 @@ json_t *qc_jobspec_conventions(const qc_job *j)
                        "evaluation \"time\" for shorter roads.",
                        j->road.duration, tf, tf);
         }
+        if (j->ride_spread || j->outputs.ride || qc_ride_needed(j))
+            rc |=
+                conv(o, "ride_spread", json_string(j->ride_spread ? "record" : "stationary"), "%s",
+                     j->ride_spread
+                         ? "Spectral ride figures of one road.duration record: dtl is the "
+                           "stationary RMS of F_d / F_s, and the RMS over one T-second road "
+                           "scatters about it with the variance of the mean square over T of "
+                           "the lines with random phases (the sinc^2 difference-frequency "
+                           "kernel, docs/ride.md), added to the parameters' spread of dtl "
+                           "and, through liftoff = Phi(-1 / dtl), of liftoff; the Monte Carlo "
+                           "draws each sample's dtl from it (lognormal, independent of the "
+                           "ws_max draw)."
+                         : "Spectral ride figures are their stationary values, with the "
+                           "parameters' spread only: the RMS over one T-second road scatters "
+                           "about dtl by about 8 % of it at the paper's 5 s, which a fresh-road "
+                           "validation sees; \"ride_spread\": \"record\" adds that spread "
+                           "(docs/ride.md).");
     }
 
     if (j->uq.method == QC_UQ_TAYLOR || zdt) {

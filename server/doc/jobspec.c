@@ -441,6 +441,7 @@ static const char *const ws_reference_names[] = {"unloaded", "equilibrium"};
 static const char *const weighting_names[] = {"filter", "bands"};
 static const char *const sampling_names[] = {"lhs", "random"};
 static const char *const evaluation_names[] = {"time", "spectral"};
+static const char *const ride_spread_names[] = {"stationary", "record"};
 static const char *const uq_names[] = {"taylor", "taylor_sigma", "unscented"};
 static const char *const utility_names[] = {"none", "front"};
 static const char *const roads_names[] = {"job", "fresh"};
@@ -502,6 +503,11 @@ static json_t *emit_uq_step(const void *base, const qc_job *job);
 static int omit_evaluation(const void *base)
 {
     return ((const qc_job *)base)->evaluation == QC_EVALUATION_TIME;
+}
+
+static int omit_ride_spread(const void *base)
+{
+    return ((const qc_job *)base)->ride_spread == 0;
 }
 
 static int omit_realisations(const void *base)
@@ -741,6 +747,12 @@ static const fdesc job_f[] = {
      .names = evaluation_names,
      .nnames = NELEM(evaluation_names),
      .omit = omit_evaluation},
+    {.key = "ride_spread",
+     .kind = K_ENUM,
+     .off = offsetof(qc_job, ride_spread),
+     .names = ride_spread_names,
+     .nnames = NELEM(ride_spread_names),
+     .omit = omit_ride_spread},
     INTF(K_U64, "seed", qc_job, seed, 0, MAX_SEED),
     OBJ("road", offsetof(qc_job, road), &road_d),
     OBJ("model", 0, &model_d),

@@ -9,14 +9,17 @@
  * measurements): the spectral evaluation makes the design a property of
  * the road class, not of one road realisation (the same A for every
  * road.seed, and the paper's budgets buy the paper's iterations at 7.8x the
- * speed of a time-domain simulation); the unscented moments with
+ * speed of a time-domain simulation), with the ride figures' road spread
+ * of one record ("ride_spread": "record"), so that a ride-figure
+ * constraint is held to what the fresh-road validation measures; the
+ * unscented moments with
  * robust.verify keep Pf(A) at its target where first-order Taylor misses;
  * moqpso2 has the larger hypervolume on every ZDT problem; the Monte Carlo
  * on fresh time-domain roads validates on roads no optimizer saw. */
-static const char *const recommended =
-    "{\"evaluation\": \"spectral\", \"uq\": {\"method\": \"unscented\"},"
-    " \"robust\": {\"algorithm\": \"moqpso2\", \"verify\": {}},"
-    " \"monte_carlo\": {\"roads\": \"fresh\"}}";
+static const char *const recommended = "{\"evaluation\": \"spectral\", \"ride_spread\": \"record\","
+                                       " \"uq\": {\"method\": \"unscented\"},"
+                                       " \"robust\": {\"algorithm\": \"moqpso2\", \"verify\": {}},"
+                                       " \"monte_carlo\": {\"roads\": \"fresh\"}}";
 
 static const char *const names[] = {NULL, "paper", "recommended"};
 

@@ -168,6 +168,23 @@ for d in ("reference", "robust", "deterministic"):
     assert "dtl_mean" not in ma and mb["dtl_mean"] > 0 and mb["mtvv_mean"] > 0, (d, mb)
 assert e["monte_carlo"]["dtl_mean"] == b["designs"]["reference"]["monte_carlo"]["dtl_mean"]
 PY
+# ride_spread "record" (spectral): dtl's moments gain the road spread of one
+# 5-s record (about twice the parameters' at the nominal design), and the
+# spectral Monte Carlo draws it: its dtl std agrees with the moments' within
+# 5 % (4000 samples: about 1 % sampling error), as the stationary one does.
+for rs in stationary record; do
+  "$QCAR" eval - --taylor --mc 4000 <<<"{\"evaluation\":\"spectral\",\"ride_spread\":\"$rs\"}" >"$tmp/rs-$rs.json"
+done
+python3 - "$tmp/rs-stationary.json" "$tmp/rs-record.json" <<'PY' && ok "ride_spread record: the road spread in dtl's moments and Monte Carlo" || ko "ride_spread record"
+import json, sys
+st, rec = (json.load(open(f)) for f in sys.argv[1:3])
+for d in (st, rec):
+    t, m = d["taylor"], d["monte_carlo"]
+    assert abs(m["dtl_std"] - t["dtl_std"]) < 0.05 * t["dtl_std"], (t["dtl_std"], m["dtl_std"])
+assert rec["taylor"]["dtl_mean"] == st["taylor"]["dtl_mean"]
+assert rec["taylor"]["dtl_std"] > 2 * st["taylor"]["dtl_std"], (rec["taylor"]["dtl_std"], st["taylor"]["dtl_std"])
+assert rec["conventions"]["ride_spread"]["value"] == "record"
+PY
 # exposure_hours (issue 20): the designs' Annex B reading follows the job's
 # daily exposure; the zone scales as 1/sqrt(T) (eq. B.1: 8 h -> 2 h doubles
 # it), and the job's field is shown only when it is not the default 8 h.

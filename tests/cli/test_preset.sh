@@ -25,6 +25,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["preset"] == "recommended"
 assert d["evaluation"] == "spectral", d.get("evaluation")
+assert d["ride_spread"] == "record", d.get("ride_spread")
 assert d["uq"]["method"] == "unscented", d.get("uq")
 assert d["robust"]["algorithm"] == "moqpso2"
 assert d["robust"]["verify"] == {"candidates": 8, "samples": 5000, "rounds": 1}, d["robust"].get("verify")

@@ -24,6 +24,7 @@
 #include "ensemble.h"
 #include "model.h"
 #include "qctest.h"
+#include "rng.h"
 #include "ride.h"
 #include "spectral.h"
 #include "uq.h"
@@ -252,7 +253,7 @@ static void test_spectral(void)
     double aw, wm, wsd, var = 0, sfd;
     qc_spectral_batch(&s, 1, X0, &aw, &wm, &wsd, NULL);
     qc_ride sr, tr;
-    check(qc_ride_spectral(&s, X0, aw, &sr, &sfd) == 0, "lines: spectral ride");
+    check(qc_ride_spectral(&s, X0, aw, &sr, &sfd, NULL) == 0, "lines: spectral ride");
     for (int i = 0; i < 3; i++) {
         double re, im;
         qc_ride_tyre_transfer(X0, job.model.m1, 0, lines[i].n * job.road.speed, &re, &im);
@@ -344,6 +345,99 @@ static void test_iso(void)
     check(qc_ride_index("mtvv") == QC_RIDE_MTVV && qc_ride_index("ws") == -1, "names");
 }
 
+/* The finite-record spread (qc_ride_ms_variance) against brute force: the
+ * mean square over T of F = sum_i sqrt(2 p_i) cos(w_i t + phi_i) for 1500
+ * draws of the phases, integrated by the midpoint rule on 2000 steps (the
+ * highest line has 25 steps a period: the quadrature error is far below
+ * the sampling one). The sample variance of 1500 draws has a relative
+ * standard error of about 3.7 % (M is near Gaussian); the neglected
+ * sum-frequency terms are below 0.3 % here (w T >= 60); 12 % is 3 sigma.
+ * Equally spaced lines (the kernel table) and unequal ones (each pair's
+ * kernel, the tail at the local spacing). */
+static void ms_variance_case(const char *label, int uneven)
+{
+    enum { L = 24, DRAWS = 1500, STEPS = 2000 };
+    qc_job job;
+    qc_job_defaults(&job);
+    qc_road_line lines[L];
+    double p[L];
+    for (int i = 0; i < L; i++) {
+        double n = 0.5 + 0.013 * i + (uneven ? 0.004 * sin(1.7 * i) : 0);
+        lines[i] = (qc_road_line){.n = n, .amplitude = 0.01, .phase = 0};
+        p[i] = 1.0 + 0.8 * cos(0.9 * i) + (i == 7 ? 3 : 0);
+    }
+    job.road.lines = lines;
+    job.road.nlines = L;
+    job.road.speed = 20;
+    job.road.duration = 5;
+    qc_spectral s;
+    qc_error err;
+    check(qc_spectral_init(&s, &job, &err) == QC_OK, "%s: spectral lines", label);
+    check(uneven ? s.dw == 0 : s.dw > 0, "%s: %s kernel", label, uneven ? "pairwise" : "table");
+    double want = qc_ride_ms_variance(&s, p);
+    qc_rng r;
+    qc_rng_seed(&r, 20);
+    double T = job.road.duration, h = T / STEPS, sum = 0, sum2 = 0;
+    for (int k = 0; k < DRAWS; k++) {
+        double phi[L], m = 0;
+        for (int i = 0; i < L; i++)
+            phi[i] = 2 * PI * qc_rng_uniform(&r);
+        for (int q = 0; q < STEPS; q++) {
+            double t = (q + 0.5) * h, f = 0;
+            for (int i = 0; i < L; i++)
+                f += sqrt(2 * p[i]) * cos(s.om[i] * t + phi[i]);
+            m += f * f;
+        }
+        m /= STEPS;
+        sum += m;
+        sum2 += m * m;
+    }
+    double mean = sum / DRAWS, var = (sum2 - DRAWS * mean * mean) / (DRAWS - 1), total = 0;
+    for (int i = 0; i < L; i++)
+        total += p[i];
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s: E[M] = sum p_i", label);
+    check_rel(mean, total, 0.02, buf);
+    snprintf(buf, sizeof buf, "%s: Var[M] = the phases' variance of the mean square", label);
+    check_rel(want, var, 0.12, buf);
+    qc_spectral_free(&s);
+}
+
+/* The road spread of the spectral dtl against 64 time-domain roads of 5 s
+ * (class C, 20 m/s, the nominal design at its mean parameters): the std of
+ * their dtl. 64 roads give it to about 9 % (one sigma), so 25 %. Measured:
+ * 0.00703 spectral, 0.00710 over 48 roads of qcar eval, and with the
+ * parameters' spread 0.00781 against 0.00793 over 10,000 fresh-road
+ * samples (docs/ride.md). */
+static void test_record_spread(void)
+{
+    qc_job job;
+    qc_job_defaults(&job);
+    job.road.realisations = 64;
+    qc_ensemble te, se;
+    qc_error err;
+    check(qc_ens_init(&te, &job, &err) == QC_OK, "record: 64 roads");
+    job.evaluation = QC_EVALUATION_SPECTRAL;
+    check(qc_ens_init(&se, &job, &err) == QC_OK, "record: spectral");
+    double aw[64], ws[64];
+    qc_ride tr[64];
+    check(qc_ens_all_ride(&te, NULL, 1, X0, aw, ws, NULL, tr) == QC_OK, "record: time ride");
+    double m = 0, q = 0;
+    for (int k = 0; k < 64; k++)
+        m += tr[k].v[QC_RIDE_DTL] / 64;
+    for (int k = 0; k < 64; k++)
+        q += (tr[k].v[QC_RIDE_DTL] - m) * (tr[k].v[QC_RIDE_DTL] - m) / 63;
+    check(qc_ens_ride_road_sd(&se, X0, QC_RIDE_DTL) == 0, "record: stationary by default");
+    qc_ens_free(&se);
+    job.ride_spread = 1;
+    check(qc_ens_init(&se, &job, &err) == QC_OK, "record: spectral, ride_spread record");
+    double sd = qc_ens_ride_road_sd(&se, X0, QC_RIDE_DTL);
+    check_rel(sd, sqrt(q), 0.25, "record: spectral dtl road spread = the std over 64 roads of 5 s");
+    check(qc_ens_ride_road_sd(&se, X0, QC_RIDE_VDV) == 0, "record: no model for vdv's spread");
+    qc_ens_free(&te);
+    qc_ens_free(&se);
+}
+
 int main(void)
 {
     test_records();
@@ -352,5 +446,8 @@ int main(void)
     spectral_vs_time("class C, 20 m/s, nominal", 'C', 20, X0, 0);
     spectral_vs_time("class E, 25 m/s, soft", 'E', 25, XSOFT, 0.10);
     test_iso();
+    ms_variance_case("equal spacing", 0);
+    ms_variance_case("unequal spacing", 1);
+    test_record_spread();
     return check_summary("test_ride");
 }
