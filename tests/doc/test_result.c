@@ -780,6 +780,7 @@ static void test_conventions_schema(ms_ctx *ms, json_t *rs)
     job.monte_carlo.roads = QC_ROADS_FRESH;
     job.verify.candidates = 8;
     job.road.duration = 0.5; /* below the spectral peak factor's floor */
+    job.ride_spread = 1;
     c = qc_jobspec_conventions(&job);
     check(conventions_match(props, req, c, 1),
           "spectral + unscented + fresh roads + verification: every conventions key, in order");
