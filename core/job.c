@@ -104,39 +104,73 @@ void qc_job_defaults(qc_job *j)
     j->utility_weights[1] = 0.5;
 }
 
+void qc_road_clear(qc_road_spec *r)
+{
+    free(r->lines);
+    r->lines = NULL;
+    r->nlines = 0;
+    free(r->profile.z);
+    r->profile.z = NULL;
+    r->profile.n = 0;
+}
+
 void qc_job_clear(qc_job *j)
 {
-    free(j->road.lines);
-    j->road.lines = NULL;
-    j->road.nlines = 0;
-    free(j->road.profile.z);
-    j->road.profile.z = NULL;
-    j->road.profile.n = 0;
+    qc_road_clear(&j->road);
+    for (int s = 0; s < j->nscen && j->scen; s++)
+        qc_road_clear(&j->scen[s].road);
+    free(j->scen);
+    j->scen = NULL;
+    j->nscen = 0;
+}
+
+int qc_road_copy(qc_road_spec *dst, const qc_road_spec *src)
+{
+    *dst = *src;
+    dst->lines = NULL;
+    dst->profile.z = NULL;
+    if (src->lines && src->nlines) {
+        dst->lines = malloc(src->nlines * sizeof *dst->lines);
+        if (!dst->lines)
+            goto nomem;
+        memcpy(dst->lines, src->lines, src->nlines * sizeof *dst->lines);
+    }
+    if (src->profile.z && src->profile.n) {
+        dst->profile.z = malloc(src->profile.n * sizeof(double));
+        if (!dst->profile.z)
+            goto nomem;
+        memcpy(dst->profile.z, src->profile.z, src->profile.n * sizeof(double));
+    }
+    return QC_OK;
+nomem:
+    free(dst->lines);
+    dst->lines = NULL;
+    dst->nlines = 0;
+    dst->profile.n = 0;
+    return QC_ENOMEM;
 }
 
 int qc_job_copy(qc_job *dst, const qc_job *src)
 {
     *dst = *src;
-    dst->road.lines = NULL;
-    dst->road.profile.z = NULL;
-    if (src->road.lines && src->road.nlines) {
-        dst->road.lines = malloc(src->road.nlines * sizeof *dst->road.lines);
-        if (!dst->road.lines)
+    dst->scen = NULL;
+    dst->nscen = 0;
+    if (qc_road_copy(&dst->road, &src->road) != QC_OK)
+        return QC_ENOMEM;
+    if (src->nscen > 0) {
+        dst->scen = calloc((size_t)src->nscen, sizeof *dst->scen);
+        if (!dst->scen)
             goto nomem;
-        memcpy(dst->road.lines, src->road.lines, src->road.nlines * sizeof *dst->road.lines);
-    }
-    if (src->road.profile.z && src->road.profile.n) {
-        dst->road.profile.z = malloc(src->road.profile.n * sizeof(double));
-        if (!dst->road.profile.z)
-            goto nomem;
-        memcpy(dst->road.profile.z, src->road.profile.z, src->road.profile.n * sizeof(double));
+        for (int s = 0; s < src->nscen; s++) {
+            dst->scen[s] = src->scen[s];
+            if (qc_road_copy(&dst->scen[s].road, &src->scen[s].road) != QC_OK)
+                goto nomem;
+            dst->nscen = s + 1;
+        }
     }
     return QC_OK;
 nomem:
-    free(dst->road.lines);
-    dst->road.lines = NULL;
-    dst->road.nlines = 0;
-    dst->road.profile.n = 0;
+    qc_job_clear(dst);
     return QC_ENOMEM;
 }
 
@@ -161,6 +195,28 @@ int qc_job_nvars(const qc_job *j)
         return j->dimensions > 0 ? j->dimensions : 10;
     }
     return 0;
+}
+
+/* A scenario's every field (appended to the job's hash only when the job
+ * has scenarios, so that every other job keeps its hash). */
+static void hash_scenario(qc_buf *b, const qc_scenario *sc)
+{
+    const qc_road_spec *r = &sc->road;
+    qc_buf_put(b, sc->name, strlen(sc->name));
+    const double v[] = {sc->weight,   r->duration, r->speed,    r->psd.gd_n0, r->psd.n0,
+                        r->psd.w1,    r->psd.w2,   r->psd.n_min, r->psd.n_max, sc->ms.mean,
+                        sc->ms.std,   sc->mc.mean, sc->mc.std,  sc->kp1.mean, sc->kp1.std};
+    qc_buf_put_f64s(b, v, sizeof v / sizeof v[0]);
+    const int64_t k[] = {sc->overrides,  (int64_t)r->seed, r->amplitude, r->realisations,
+                         r->road_class,  r->psd.lines,     r->psd.gd_n0_set};
+    for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
+        qc_buf_put_i64(b, k[i]);
+    if (r->lines)
+        qc_buf_put(b, r->lines, r->nlines * sizeof *r->lines);
+    if (r->profile.z) {
+        qc_buf_put_f64(b, r->profile.dx);
+        qc_buf_put_f64s(b, r->profile.z, r->profile.n);
+    }
 }
 
 uint64_t qc_job_hash(const qc_job *j)
@@ -235,6 +291,10 @@ uint64_t qc_job_hash(const qc_job *j)
         qc_buf_put_f64(&b, j->cons[c].max);
         qc_buf_put_f64(&b, j->cons[c].reliability);
     }
+    for (int s = 0; s < j->nscen; s++)
+        hash_scenario(&b, &j->scen[s]);
+    if (j->nscen)
+        qc_buf_put_i64(&b, j->scen_worst);
     uint64_t h = b.failed ? 0 : qc_hash64(b.data, b.len);
     qc_buf_free(&b);
     return h;

@@ -154,6 +154,28 @@ typedef struct qc_constraint {
     double reliability;
 } qc_constraint;
 
+/* What a scenario of "scenarios" overrides (qc_scenario.overrides; the
+ * normalised job shows exactly these). */
+enum {
+    QC_SCEN_ROAD_CLASS = 1,
+    QC_SCEN_SPEED = 2,
+    QC_SCEN_ROAD = 4,
+    QC_SCEN_MS = 8,
+    QC_SCEN_MC = 16,
+    QC_SCEN_KP1 = 32
+};
+
+/* One operating scenario (core/scenario.h): the job with another road and
+ * other means and deviations of the uncertain parameters. road is the whole
+ * road the scenario runs on (owned arrays, like the job's). */
+typedef struct qc_scenario {
+    char name[4 * QC_MAX_SCENARIO_NAME + 1]; /* UTF-8 */
+    double weight;                           /* normalised: the job's weights sum to 1 */
+    unsigned overrides;                      /* QC_SCEN_* */
+    qc_road_spec road;
+    qc_normal_spec ms, mc, kp1;
+} qc_scenario;
+
 typedef struct qc_job {
     char name[QC_MAX_NAME + 1];
     qc_problem problem;
@@ -228,18 +250,29 @@ typedef struct qc_job {
         int second_order; /* second-order means in every moment block */
         int ride;         /* the ride figures (ride.h) of the three designs (docs/ride.md) */
     } outputs;
+
+    /* "scenarios" (issue 21; nscen 0: the job's own conditions only). Owned
+     * array; scen_worst: "scenario_combine" is "worst" (else "weighted"). */
+    int nscen;
+    qc_scenario *scen;
+    int scen_worst;
 } qc_job;
 
 /* Fill *job with the paper's case (every default of ARCHITECTURE.md). */
 void qc_job_defaults(qc_job *job);
 
-/* Release the arrays the job owns and leave it as qc_job_defaults() made it
+/* Release the arrays the job owns (its scenarios too) and leave it as qc_job_defaults() made it
  * without them. Safe on a job that owns nothing. */
 void qc_job_clear(qc_job *job);
 
 /* Deep copy: *dst receives its own arrays. Returns QC_OK or QC_ENOMEM (then
  * *dst owns nothing). */
 int qc_job_copy(qc_job *dst, const qc_job *src);
+
+/* A road's own copy (dst receives its own arrays; QC_OK or QC_ENOMEM, then
+ * dst owns nothing) and its release. */
+int qc_road_copy(qc_road_spec *dst, const qc_road_spec *src);
+void qc_road_clear(qc_road_spec *r);
 
 /* Number of time steps N = round(T/dt); the record has N+1 samples. */
 long qc_job_steps(const qc_job *job);

@@ -42,6 +42,7 @@
 #include "ridetrack.h"
 #include "rng.h"
 #include "roadpool.h"
+#include "scenario.h"
 #include "uq.h"
 #include "zdt.h"
 
@@ -106,6 +107,7 @@ struct qc_pipeline {
     double *mc_aw[QC_NDESIGNS], *mc_ws[QC_NDESIGNS];
 
     qc_ridetrack ride; /* outputs.ride: the designs' ride figures (ridetrack.h) */
+    qc_scenset *scen;  /* "scenarios": every point evaluated in each (scenario.h) */
     int have_result;
     qc_result res;
 };
@@ -140,7 +142,7 @@ static void *xcalloc(size_t n, size_t sz, int *fail)
 /* Simulations one evaluation of one point costs (the budgets' unit). */
 static long point_cost(const qc_pipeline *p)
 {
-    return p->zdt ? 1 : qc_ens_cost(&p->ens);
+    return p->zdt ? 1 : p->scen ? qc_scen_cost(p->scen) : qc_ens_cost(&p->ens);
 }
 
 static qc_mo_params mo_params(const qc_pipeline *p, double *lo, double *hi)
@@ -308,6 +310,8 @@ static int mc_simulate(qc_pipeline *p, long first, long cnt, double *aw, double 
 /* Robust objectives of n designs (n x 4) -> f (n x 2), viol, aux. */
 static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error *err)
 {
+    if (p->scen)
+        return qc_scen_eval(p->scen, 0, designs, n, p->f, p->viol, p->aux, &p->sims, err);
     int rc = uq_simulate(p, designs, n, p->cride, err);
     if (rc != QC_OK)
         return rc;
@@ -393,6 +397,7 @@ void qc_pipeline_free(qc_pipeline *p)
     qc_pso_free(p->pso);
     qc_ens_free(&p->ens);
     qc_ridetrack_free(&p->ride);
+    qc_scen_free(p->scen);
     free(p->x);
     free(p->aw);
     free(p->ws);
@@ -484,6 +489,8 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
         int rc = check_validation(job, err);
         if (rc == QC_OK)
             rc = qc_ens_init_exec(&p->ens, &p->job, exec, err);
+        if (rc == QC_OK && job->nscen > 0)
+            rc = qc_scen_create(&p->job, exec, &p->scen, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;
@@ -522,7 +529,8 @@ static void plan_budget(qc_pipeline *p)
         p->budget_total += qc_pso_budget_used_max(p->pso);
     else
         p->budget_total += det_done ? p->det_sims : det_plan;
-    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost + p->job.monte_carlo.samples);
+    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost + p->job.monte_carlo.samples *
+                                                                    (p->scen ? p->job.nscen : 1));
 }
 
 int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
@@ -751,10 +759,11 @@ static int step_verify(qc_pipeline *p, qc_error *err)
     return start_deterministic(p, err);
 }
 
-static int step_deterministic(qc_pipeline *p, qc_error *err)
+/* The deterministic objective of n designs (n x 4) -> p->f, p->viol. */
+static int eval_mean(qc_pipeline *p, const double *x, size_t n, qc_error *err)
 {
-    size_t n;
-    const double *x = qc_pso_ask(p->pso, &n);
+    if (p->scen)
+        return qc_scen_eval(p->scen, 1, x, n, p->f, p->viol, NULL, &p->sims, err);
     for (size_t i = 0; i < n; i++) {
         double mu[QC_NX], sd[QC_NX];
         qc_uq_mean_std(&p->job, x + i * QC_NDESIGN, mu, sd);
@@ -777,6 +786,16 @@ static int step_deterministic(qc_pipeline *p, qc_error *err)
         p->viol[i] = qc_cons_mean_violation(&p->job, aw, ws, p->cride ? &r : NULL);
     }
     p->sims += (long)n * point_cost(p);
+    return QC_OK;
+}
+
+static int step_deterministic(qc_pipeline *p, qc_error *err)
+{
+    size_t n;
+    const double *x = qc_pso_ask(p->pso, &n);
+    int rc = eval_mean(p, x, n, err);
+    if (rc != QC_OK)
+        return rc;
     rc = qc_pso_tell(p->pso, p->f, p->viol, err);
     if (rc == QC_CONTINUE)
         return QC_CONTINUE;
@@ -797,13 +816,17 @@ static int step_deterministic(qc_pipeline *p, qc_error *err)
         return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
     p->mc_design = 0;
     p->mc_done = -1; /* -1: Taylor of this design not yet done */
-    return QC_CONTINUE;
+    return p->scen ? qc_scen_start_mc(p->scen, p->design, err) : QC_CONTINUE;
 }
 
 static int finish(qc_pipeline *p, qc_error *err);
 
 static int step_mc(qc_pipeline *p, qc_error *err)
 {
+    if (p->scen) { /* each scenario's own Monte Carlo of the three designs, in turn */
+        int rc = qc_scen_step_mc(p->scen, &p->sims, err);
+        return rc == QC_OK ? finish(p, err) : rc;
+    }
     int d = p->mc_design;
     double mu[QC_NX], sd[QC_NX];
     qc_uq_mean_std(&p->job, p->design[d], mu, sd);
@@ -932,7 +955,14 @@ static int finish(qc_pipeline *p, qc_error *err)
     r->history = p->hist;
     r->simulations = p->sims;
 
-    if (!p->zdt) {
+    if (p->scen) { /* the three designs from their scenarios' evaluations (scenario.h) */
+        r->pso_iterations = p->pso_iterations;
+        r->pso_converged = p->pso_converged;
+        int rc = qc_scen_finish(p->scen, &p->job, p->front_viol, p->nfront, p->a_index,
+                                p->pso_viol, r, err);
+        if (rc != QC_OK)
+            return rc;
+    } else if (!p->zdt) {
         r->has_designs = 1;
         r->pso_iterations = p->pso_iterations;
         r->pso_converged = p->pso_converged;
@@ -1147,6 +1177,8 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         qc_buf_put_f64s(b, p->mc_ws[d], (size_t)have);
     }
     qc_ridetrack_save(&p->ride, b, p->mc_design, p->mc_done);
+    if (p->scen && qc_scen_save(p->scen, b) != QC_OK)
+        return QC_ENOMEM;
     return b->failed ? QC_ENOMEM : QC_OK;
 }
 
@@ -1263,6 +1295,8 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     qc_ridetrack_load(&p->ride, r, p->mc_design, p->mc_done);
     if (r->failed)
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->scen && (rc = qc_scen_load(p->scen, r, err)) != QC_OK)
+        return rc;
     if (p->phase == QC_PHASE_DONE)
         return finish(p, err);
     return QC_OK;
@@ -1286,4 +1320,47 @@ int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, s
     plan_budget(p);
     *out = p;
     return QC_OK;
+}
+
+/* ---- scenarios (scenario.c drives one evaluator pipeline per scenario) ---- */
+
+int qc_pipeline_create_evaluator(const qc_job *job, const qc_exec *exec, qc_pipeline **out,
+                                 qc_error *err)
+{
+    return pipeline_base(job, exec, out, err);
+}
+
+int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n,
+                     const double **f, const double **viol, const double **aux, qc_error *err)
+{
+    int rc = at_mean ? eval_mean(p, designs, n, err) : eval_robust(p, designs, n, err);
+    *f = p->f;
+    *viol = p->viol;
+    *aux = p->aux;
+    return rc;
+}
+
+long qc_pipeline_point_cost(const qc_pipeline *p)
+{
+    return point_cost(p);
+}
+
+int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN],
+                         qc_error *err)
+{
+    memcpy(p->design, design, sizeof p->design); /* QC_NDESIGNS rows */
+    p->taylor_index = -1;
+    p->phase = QC_PHASE_MONTE_CARLO;
+    int rc = alloc_mc(p);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
+    p->mc_design = 0;
+    p->mc_done = -1;
+    return QC_CONTINUE;
+}
+
+void qc_pipeline_mc_samples(const qc_pipeline *p, int d, const double **aw, const double **ws)
+{
+    *aw = p->mc_aw[d];
+    *ws = p->mc_ws[d];
 }

@@ -139,6 +139,12 @@ typedef struct qc_result {
     qc_history_row *history;
 
     long simulations; /* model simulations (or benchmark evaluations) run */
+
+    /* "scenarios" (scenario.h): the run's scenario set (borrowed, lives as long
+     * as the pipeline; NULL without) and, per design, the scenario closest to
+     * (or furthest past) its reliability limit. */
+    const struct qc_scenset *scen;
+    int scen_binding[QC_NDESIGNS];
 } qc_result;
 
 typedef struct qc_pipeline qc_pipeline;
@@ -160,5 +166,23 @@ const qc_result *qc_pipeline_result(const qc_pipeline *p);
 int qc_pipeline_save(const qc_pipeline *p, qc_buf *b);
 int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, size_t len,
                      qc_pipeline **out, qc_error *err);
+
+/* For core/scenario.c only: a pipeline that evaluates points of its job (one
+ * scenario's) for another pipeline. create_evaluator builds it without an
+ * optimizer; eval evaluates n designs, robust (at_mean 0: f n x 2, viol,
+ * aux n x 2) or at the mean parameters (at_mean 1: f n x 1, viol), into
+ * buffers it owns (valid until the next call), and counts the simulations
+ * in its progress; point_cost is one point's cost. start_mc sets the three
+ * designs and enters the Monte Carlo phase (then qc_pipeline_step until
+ * QC_OK gives the result, and qc_pipeline_save/load work as for a run);
+ * mc_samples borrows design d's Monte Carlo outputs. */
+int qc_pipeline_create_evaluator(const qc_job *job, const qc_exec *exec, qc_pipeline **out,
+                                 qc_error *err);
+int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n,
+                     const double **f, const double **viol, const double **aux, qc_error *err);
+long qc_pipeline_point_cost(const qc_pipeline *p);
+int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN],
+                         qc_error *err);
+void qc_pipeline_mc_samples(const qc_pipeline *p, int d, const double **aw, const double **ws);
 
 #endif

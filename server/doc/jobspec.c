@@ -48,6 +48,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "consdoc.h"
+#include "scendoc.h"
 #include "jobspec.h"
 #include "jsonw.h"
 #include "ridedoc.h"
@@ -733,6 +734,9 @@ static const fdesc job_f[] = {
     ENUMF("utility_normalisation", qc_job, utility_normalise, utility_names),
     {.key = "outputs", .kind = K_OBJ, .off = 0, .sub = &outputs_d, .omit = omit_outputs},
     {.key = "constraints", .kind = K_CUSTOM, .emit = qcd_cons_emit, .present = qcd_cons_present},
+    {.key = "scenarios", .kind = K_CUSTOM, .emit = qcd_scen_emit, .present = qcd_scen_present},
+    {.key = "scenario_combine", .kind = K_CUSTOM, .emit = qcd_combine_emit,
+     .present = qcd_scen_present},
     CUSTOM("conventions", 0, parse_conventions, emit_conventions, 0),
 };
 static const odesc job_d = OD(job_f);
@@ -1548,6 +1552,7 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         parse_obj(&c, doc, &job_d, &j);
         finish(&c, &j);
         qc_consdoc_parse(doc, &j, errs);
+        qcd_scen_parse(doc, &j, errs); /* last: it parses the job with each scenario's fields */
     }
     if (errs->n || errs->dropped) {
         qc_job_clear(&j);

@@ -30,6 +30,7 @@
 #include "response.h"
 #include "consdoc.h"
 #include "ridedoc.h"
+#include "scenario.h"
 
 static const char *const design_keys[QC_NDESIGN] = {"css", "kss", "cs1", "ks1"};
 static const char *const x_keys[QC_NX] = {"ms", "mc", "kp1", "css", "kss", "cs1", "ks1"};
@@ -230,6 +231,45 @@ static json_t *hist_json(const double *edges, const long *counts, int bins)
     return jb_take(&b);
 }
 
+/* "scenarios" (docs/scenarios.md): design `which`'s block in each scenario,
+ * in the job's order, and the name of the scenario that binds it. */
+static int scenarios_json(json_t *obj, const qc_job *job, const qc_result *r, int which)
+{
+    const qc_scenset *S = r->scen;
+    json_t *a = json_array();
+    for (int s = 0; a && s < qc_scen_count(S); s++) {
+        const qc_job *js = qc_scen_job_of(S, s);
+        const qc_design_result *d = &qc_scen_result_of(S, s)->designs[which];
+        jb b = jb_new();
+        jb_set(&b, "name", json_string(job->scen[s].name));
+        jb_set(&b, "weight", qcd_json_real(job->scen[s].weight));
+        jb_set(&b, "aw", qcd_json_real(d->aw));
+        jb_set(&b, "ws_max", qcd_json_real(d->ws_max));
+        if (road_spread(js))
+            jb_set(&b, "ws_max_std", qcd_json_real(d->ws_max_std));
+        if (d->ride.has && !b.bad && qc_ridedoc_figures(b.o, &d->ride, d->aw, d->ride.hours))
+            b.bad = 1;
+        json_t *t = taylor_json(js, &d->taylor), *m = mc_json(&d->mc, d);
+        if (t && d->ride.has_moments && qc_ridedoc_moments(t, &d->ride.mean, &d->ride.std))
+            b.bad = 1;
+        if (m && d->ride.has_mc && qc_ridedoc_moments(m, &d->ride.mc_mean, &d->ride.mc_std))
+            b.bad = 1;
+        jb_set(&b, moments_key(js), t);
+        jb_set(&b, "monte_carlo", m);
+        if (!b.bad && qc_consdoc_design(b.o, js, &d->cons))
+            b.bad = 1;
+        jb_set(&b, "feasible", json_boolean(qc_scen_feasible(S, s, which)));
+        if (json_array_append_new(a, jb_take(&b))) {
+            json_decref(a);
+            a = NULL;
+        }
+    }
+    if (!a || json_object_set_new(obj, "scenarios", a))
+        return -1;
+    return json_object_set_new(obj, "binding",
+                               json_string(job->scen[r->scen_binding[which]].name));
+}
+
 /* D of the brief: design, [extras], aw, ws_max, [ws_max_std], taylor,
  * monte_carlo, histograms, [response, modes]. which selects the extras
  * (utility and front_index for the robust design, iterations and converged
@@ -281,6 +321,8 @@ static json_t *design_result_json(const qc_job *job, const qc_result *r, int whi
         jb_set(&b, "response", resp);
         jb_set(&b, "modes", modes_json(job, d->design));
     }
+    if (r->scen && !b.bad && scenarios_json(b.o, job, r, which))
+        b.bad = 1;
     return jb_take(&b);
 }
 
