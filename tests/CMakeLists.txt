@@ -27,6 +27,8 @@ set_tests_properties(core.test_mo_targets PROPERTIES LABELS slow)
 # The pipeline end to end reads its jobs and compares result bytes through the
 # document layer, and runs on the thread pool.
 target_link_libraries(test_pipeline PRIVATE qcdoc qcsys)
+# Scenarios: the same, and hand-made scenario jobs through the document layer.
+target_link_libraries(test_scenario PRIVATE qcdoc qcsys)
 # The road pool is built and simulated on the thread pool too.
 target_link_libraries(test_roadpool PRIVATE qcsys)
 # NSGA-II and the optimizer interface run pipelines on the thread pool.

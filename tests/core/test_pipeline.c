@@ -309,6 +309,23 @@ static const char *const MODES[][2] = {
      "\"monte_carlo\":{\"samples\":800,\"roads\":\"fresh\",\"road_pool\":16},"
      "\"constraints\":[{\"output\":\"ws_max\",\"max\":0.3},{\"output\":\"aw\",\"max\":0.5,"
      "\"reliability\":0.8}]}"},
+    /* "scenarios" (issue 21): every scenario's evaluator and, in the Monte
+     * Carlo phase, each scenario's own pipeline in the checkpoints. */
+    {"scenarios, 2 roads",
+     "{\"road\":{\"duration\":1,\"realisations\":2},"
+     "\"robust\":{\"particles\":10,\"budget\":9000},"
+     "\"deterministic\":{\"particles\":10,\"budget\":6000},\"monte_carlo\":{\"samples\":1500},"
+     "\"scenarios\":[{\"name\":\"city\",\"road_class\":\"C\",\"speed\":10},{\"name\":"
+     "\"laden\",\"weight\":0.5,\"uncertain\":{\"ms\":{\"mean\":880}},\"road\":{\"realisations\":1}}"
+     "]}"},
+    {"scenarios, worst, spectral, fresh roads, constraints",
+     "{\"evaluation\":\"spectral\",\"road\":{\"duration\":1},"
+     "\"robust\":{\"particles\":10,\"budget\":6000},"
+     "\"deterministic\":{\"particles\":10,\"budget\":4000},"
+     "\"monte_carlo\":{\"samples\":800,\"roads\":\"fresh\",\"road_pool\":16},"
+     "\"constraints\":[{\"output\":\"ws_max\",\"max\":0.3},{\"output\":\"aw\",\"max\":0.9}],"
+     "\"scenario_combine\":\"worst\",\"scenarios\":[{\"name\":\"motorway\",\"road_class\":\"A\","
+     "\"speed\":33},{\"name\":\"rough\",\"road_class\":\"D\",\"speed\":15}]}"},
 };
 
 /* The part of a result document after "job": the front and the designs. */
@@ -327,7 +344,9 @@ static void test_modes(void)
             continue;
         }
         test_threads_and_repeat(&job, MODES[i][0]);
-        test_checkpoints(&job, MODES[i][0], 0);
+        /* Scenarios: a checkpoint after every Monte Carlo step (each scenario's). */
+        test_checkpoints(&job, MODES[i][0],
+                         strncmp(MODES[i][0], "scenarios", 9) ? 0 : 1u << QC_PHASE_MONTE_CARLO);
         qc_job_clear(&job);
     }
     /* Spectral: no road seed enters, so another road.seed changes only the
