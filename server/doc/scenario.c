@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "jsonw.h"
+#include "qc_limits.h"
 #include "scenario.h"
 
 static const char *const scen_keys[] = {"name",  "weight", "road_class",
@@ -260,9 +261,34 @@ static int parse_overlays(const json_t *doc, const json_t *list, qc_scenario *sc
     return bad ? -1 : 0;
 }
 
+/* The total-work cap of the job (jobspec.c) for the whole set: the
+ * optimizers' budgets (shared by the scenarios: a point costs the sum) and
+ * every scenario's Taylor and Monte Carlo runs of the three designs, each
+ * simulation at the dearest scenario's unit (time steps or road lines). */
+static void check_work(const qc_job *job, const qc_scenario *sc, size_t n, qc_spec_errors *errs)
+{
+    double unit = 0, mc = 0;
+    for (size_t i = 0; i < n; i++) {
+        qc_job t = *job;
+        t.road = sc[i].road;
+        double u = job->evaluation == QC_EVALUATION_SPECTRAL
+                       ? (double)(t.road.lines ? t.road.nlines : (size_t)t.road.psd.lines)
+                       : (double)qc_job_steps(&t);
+        long k = job->evaluation == QC_EVALUATION_SPECTRAL ? 1 : t.road.realisations;
+        unit = fmax(unit, u);
+        mc += 3.0 * ((double)job->monte_carlo.samples + 15.0 * (double)k) * u;
+    }
+    double work = ((double)job->robust.budget + (double)job->deterministic.budget) * unit + mc;
+    if (work > QC_MAX_WORK_PER_SIMS)
+        qc_spec_errors_add(errs, "/scenarios",
+                           "total work of the scenarios (the budgets at the dearest scenario's "
+                           "time steps or road lines, plus 3 x (monte_carlo.samples + Taylor "
+                           "points) per scenario) = %.4g exceeds the cap of %.4g",
+                           work, (double)QC_MAX_WORK_PER_SIMS);
+}
+
 void qcd_scen_parse(const json_t *doc, qc_job *job, qc_spec_errors *errs)
 {
-    size_t errs_before = errs->n + errs->dropped;
     parse_combine(doc, job, errs);
     const json_t *list = json_object_get(doc, "scenarios");
     if (!list)
@@ -291,7 +317,11 @@ void qcd_scen_parse(const json_t *doc, qc_job *job, qc_spec_errors *errs)
     /* The overlays only for a job that is otherwise valid: an error of the
      * job's own would be reported once per scenario. */
     if (errs->n + errs->dropped > 0 || parse_overlays(doc, list, sc, errs) != 0) {
-        (void)errs_before;
+        free_scen(sc, n);
+        return;
+    }
+    check_work(job, sc, n, errs);
+    if (errs->n + errs->dropped > 0) {
         free_scen(sc, n);
         return;
     }
