@@ -48,6 +48,7 @@
  * threads at once (jansson's own note on json_object_seed applies).
  */
 #include "consdoc.h"
+#include "objdoc.h"
 #include "scendoc.h"
 #include "jobspec.h"
 #include "jsonw.h"
@@ -656,6 +657,7 @@ static const fdesc robust_f[] = {
      .parse = parse_verify,
      .emit = emit_verify,
      .present = verify_present},
+    {.key = "objectives", .kind = K_CUSTOM, .emit = qcd_obj_emit, .present = qcd_obj_present},
 };
 static const odesc robust_d = OD(robust_f);
 
@@ -1552,6 +1554,7 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         parse_obj(&c, doc, &job_d, &j);
         finish(&c, &j);
         qc_consdoc_parse(doc, &j, errs);
+        qc_objdoc_parse(doc, &j, errs);
         qcd_scen_parse(doc, &j, errs); /* last: it parses the job with each scenario's fields */
     }
     if (errs->n || errs->dropped) {
