@@ -474,6 +474,45 @@ static void add_named(qc_result *r, const char *name, const qc_warning *w)
     o->message[at + (len < room ? len : room)] = '\0';
 }
 
+/* 1 when design d breaks a constraint of scenario s: A (d robust) under
+ * the uq approximation, B (deterministic) at the mean parameters. */
+static int breaks(const qc_scenset *S, int s, int d)
+{
+    const qc_design_result *x = sd_of(S, s, d);
+    const qc_job *j = &S->jobs[s];
+    if (d == QC_DESIGN_DETERMINISTIC)
+        return qc_cons_mean_violation(j, x->aw, x->ws_max, x->ride.has ? &x->ride.at_mean : NULL) >
+               0;
+    if (j->ncons == 0)
+        return x->violation > 0;
+    for (int c = 0; c < x->cons.n; c++)
+        if (x->cons.c[c].violation > 0)
+            return 1;
+    return 0;
+}
+
+/* Append to w's message the scenarios where design d breaks a constraint. */
+static void name_breaking(const qc_scenset *S, int d, qc_warning *w)
+{
+    size_t len = strlen(w->message);
+    int first = 1;
+    for (int s = 0; s < S->n; s++) {
+        if (!breaks(S, s, d))
+            continue;
+        int k = snprintf(w->message + len, sizeof w->message - len, "%s\"%.60s\"",
+                         first ? (d == QC_DESIGN_ROBUST ? " A breaks them in scenario "
+                                                        : " B breaks them in scenario ")
+                               : ", ",
+                         S->job->scen[s].name);
+        if (k < 0 || (size_t)k >= sizeof w->message - len)
+            return;
+        len += (size_t)k;
+        first = 0;
+    }
+    if (!first && len + 1 < sizeof w->message)
+        memcpy(w->message + len, ".", 2);
+}
+
 /* The verdict: the front's and the PSO's warnings once, for the combined
  * result; design A's Monte Carlo per scenario, each warning naming it. */
 static int verdict(const qc_scenset *S, const double *front_viol, size_t nfront, long a_index,
@@ -491,8 +530,14 @@ static int verdict(const qc_scenset *S, const double *front_viol, size_t nfront,
     qc_cons_verdict(S->job, front_viol, nfront, a_index, 0, NULL, pso_viol, t);
     r->feasible = t->feasible;
     r->nwarnings = 0;
-    for (int i = 0; i < t->nwarnings; i++)
-        r->warnings[r->nwarnings++] = t->warnings[i];
+    for (int i = 0; i < t->nwarnings; i++) {
+        qc_warning *w = &r->warnings[r->nwarnings++];
+        *w = t->warnings[i];
+        if (!strcmp(w->code, "no-feasible-design"))
+            name_breaking(S, QC_DESIGN_ROBUST, w);
+        else if (!strcmp(w->code, "deterministic-design-infeasible"))
+            name_breaking(S, QC_DESIGN_DETERMINISTIC, w);
+    }
     for (int s = 0; s < S->n; s++) {
         *t = *qc_pipeline_result(S->sub[s]);
         t->nwarnings = 0;

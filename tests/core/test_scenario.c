@@ -137,14 +137,14 @@ static const char *HAND[2] = {"{" BASE ",\"road_class\":\"C\",\"speed\":10}",
 static const double W[2] = {0.75, 0.25};
 
 /* Every front point's f and violation against the hand-made jobs'. */
-static void check_front(const qc_result *r, int worst, const char *label)
+static void check_front(const qc_result *r, int worst, const char *const hand[2], const char *label)
 {
     qc_job hj[2];
     qc_pipeline *ev[2];
     qc_error err;
     int ok = 1, nonzero = 0;
     for (int s = 0; s < 2; s++) {
-        parse(HAND[s], &hj[s]);
+        parse(hand[s], &hj[s]);
         ok &= qc_pipeline_create_evaluator(&hj[s], NULL, &ev[s], &err) == QC_OK;
     }
     double maxrel = 0;
@@ -246,7 +246,7 @@ static void test_combination(void)
             const qc_result *r = qc_pipeline_result(p);
             check(job.scen[0].weight == 0.75 && job.scen[1].weight == 0.25,
                   "%s: weights 3 and 1 normalised to 0.75 and 0.25", label);
-            check_front(r, worst, label);
+            check_front(r, worst, HAND, label);
             if (!worst)
                 check_designs(&job, r, label);
             /* Every warning about A's target names its scenario. */
@@ -259,6 +259,31 @@ static void test_combination(void)
         qc_pipeline_free(p);
         qc_job_clear(&job);
     }
+}
+
+/* robust.objectives (issue 20 section 3): each scenario's own pair, combined. */
+#define OBJ_BASE                                                                                   \
+    "\"evaluation\":\"spectral\",\"road\":{\"duration\":1},\"robust\":{\"particles\":10,"          \
+    "\"budget\":3000,\"objectives\":[{\"output\":\"aw\",\"stat\":\"mean\"},{\"output\":\"dtl\","   \
+    "\"stat\":\"mean\"}]},\"deterministic\":{\"particles\":10,\"budget\":2000},"                   \
+    "\"monte_carlo\":{\"samples\":300}"
+static const char *OBJ_HAND[2] = {"{" OBJ_BASE ",\"road_class\":\"C\",\"speed\":10}",
+                                  "{" OBJ_BASE ",\"road_class\":\"D\",\"speed\":15,"
+                                  "\"uncertain\":{\"ms\":{\"mean\":880}}}"};
+
+static void test_objectives(void)
+{
+    const char *doc = "{" OBJ_BASE ",\"scenarios\":[{\"name\":\"city\",\"weight\":3,"
+                      "\"road_class\":\"C\",\"speed\":10},{\"name\":\"laden\",\"road_class\":"
+                      "\"D\",\"speed\":15,\"uncertain\":{\"ms\":{\"mean\":880}}}]}";
+    qc_job job;
+    qc_pipeline *p;
+    if (run(doc, &job, &p) == QC_OK)
+        check_front(qc_pipeline_result(p), 0, OBJ_HAND, "objectives aw mean, dtl mean");
+    else
+        check(0, "the objectives job runs");
+    qc_pipeline_free(p);
+    qc_job_clear(&job);
 }
 
 /* An infeasible laden scenario: the verdict and its warning name it. */
@@ -291,6 +316,7 @@ int main(void)
 {
     test_identity();
     test_combination();
+    test_objectives();
     test_verdict();
     return check_summary("scenario");
 }
