@@ -207,12 +207,12 @@ static void hash_scenario(qc_buf *b, const qc_scenario *sc)
 {
     const qc_road_spec *r = &sc->road;
     qc_buf_put(b, sc->name, strlen(sc->name));
-    const double v[] = {sc->weight,   r->duration, r->speed,    r->psd.gd_n0, r->psd.n0,
-                        r->psd.w1,    r->psd.w2,   r->psd.n_min, r->psd.n_max, sc->ms.mean,
-                        sc->ms.std,   sc->mc.mean, sc->mc.std,  sc->kp1.mean, sc->kp1.std};
+    const double v[] = {sc->weight, r->duration, r->speed,     r->psd.gd_n0, r->psd.n0,
+                        r->psd.w1,  r->psd.w2,   r->psd.n_min, r->psd.n_max, sc->ms.mean,
+                        sc->ms.std, sc->mc.mean, sc->mc.std,   sc->kp1.mean, sc->kp1.std};
     qc_buf_put_f64s(b, v, sizeof v / sizeof v[0]);
-    const int64_t k[] = {sc->overrides,  (int64_t)r->seed, r->amplitude, r->realisations,
-                         r->road_class,  r->psd.lines,     r->psd.gd_n0_set};
+    const int64_t k[] = {sc->overrides, (int64_t)r->seed, r->amplitude,    r->realisations,
+                         r->road_class, r->psd.lines,     r->psd.gd_n0_set};
     for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
         qc_buf_put_i64(b, k[i]);
     if (r->lines)

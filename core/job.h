@@ -178,9 +178,9 @@ enum {
  * other means and deviations of the uncertain parameters. road is the whole
  * road the scenario runs on (owned arrays, like the job's). */
 typedef struct qc_scenario {
-    char name[4 * QC_MAX_SCENARIO_NAME + 1]; /* UTF-8 */
-    double weight;                           /* normalised: the job's weights sum to 1 */
-    unsigned overrides;                      /* QC_SCEN_* */
+    char name[4 * QC_MAX_SCEN_NAME + 1]; /* UTF-8 */
+    double weight;                       /* normalised: the job's weights sum to 1 */
+    unsigned overrides;                  /* QC_SCEN_* */
     qc_road_spec road;
     qc_normal_spec ms, mc, kp1;
 } qc_scenario;

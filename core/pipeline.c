@@ -522,15 +522,16 @@ static void plan_budget(qc_pipeline *p)
     if (p->zdt)
         return;
     if (p->phase == QC_PHASE_ROBUST)
-        p->budget_total += qc_verify_planned(&p->job);
-    else if (p->phase == QC_PHASE_VERIFY && p->verify)
-        p->budget_total = p->sims + qc_verify_remaining(p->verify);
+        p->budget_total += qc_verify_planned(&p->job) * (p->scen ? p->job.nscen : 1);
+    else if (p->phase == QC_PHASE_VERIFY && (p->verify || p->scen))
+        p->budget_total = p->sims + (p->scen ? qc_scen_verify_remaining(p->scen)
+                                             : qc_verify_remaining(p->verify));
     if (p->pso)
         p->budget_total += qc_pso_budget_used_max(p->pso);
     else
         p->budget_total += det_done ? p->det_sims : det_plan;
-    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost + p->job.monte_carlo.samples *
-                                                                    (p->scen ? p->job.nscen : 1));
+    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost +
+                                      p->job.monte_carlo.samples * (p->scen ? p->job.nscen : 1));
 }
 
 int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
@@ -730,7 +731,9 @@ static int start_verify(qc_pipeline *p, qc_error *err)
         cand[i].taylor_p_fail =
             wsd > 0 ? qc_normal_cdf((wm - p->job.ws_crit) / wsd) : (wm > p->job.ws_crit);
     }
-    int rc = n ? qc_verify_create(&p->job, &p->ens, cand, n, &p->verify, err) : QC_OK;
+    int rc = !n        ? QC_OK
+             : p->scen ? qc_scen_verify_create(p->scen, cand, n, err)
+                       : qc_verify_create(&p->job, &p->ens, cand, n, &p->verify, err);
     free(ut);
     free(idx);
     free(cand);
@@ -745,10 +748,12 @@ static int start_verify(qc_pipeline *p, qc_error *err)
 
 static int step_verify(qc_pipeline *p, qc_error *err)
 {
-    int rc = qc_verify_step(p->verify, p->exec, &p->sims, err);
+    int rc = p->scen ? qc_scen_verify_step(p->scen, p->exec, &p->sims, &p->verify_res, err)
+                     : qc_verify_step(p->verify, p->exec, &p->sims, err);
     if (rc != QC_OK)
         return rc;
-    p->verify_res = *qc_verify_result_of(p->verify);
+    if (!p->scen)
+        p->verify_res = *qc_verify_result_of(p->verify);
     const qc_verify_candidate *c = &p->verify_res.cand[p->verify_res.chosen];
     p->a_index = c->front_index;
     memcpy(p->design[QC_DESIGN_ROBUST], c->design, sizeof c->design);
@@ -958,8 +963,11 @@ static int finish(qc_pipeline *p, qc_error *err)
     if (p->scen) { /* the three designs from their scenarios' evaluations (scenario.h) */
         r->pso_iterations = p->pso_iterations;
         r->pso_converged = p->pso_converged;
-        int rc = qc_scen_finish(p->scen, &p->job, p->front_viol, p->nfront, p->a_index,
-                                p->pso_viol, r, err);
+        r->has_verify = p->has_verify;
+        r->taylor_index = p->taylor_index;
+        r->verify = p->verify_res;
+        int rc = qc_scen_finish(p->scen, &p->job, p->front_viol, p->nfront, p->a_index, p->pso_viol,
+                                r, err);
         if (rc != QC_OK)
             return rc;
     } else if (!p->zdt) {
@@ -1140,7 +1148,7 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         return b->failed ? QC_ENOMEM : QC_OK;
     save_verify_outcome(p, b);
     if (p->phase == QC_PHASE_VERIFY) {
-        int rc = qc_verify_save(p->verify, b);
+        int rc = p->scen ? qc_scen_verify_save(p->scen, b) : qc_verify_save(p->verify, b);
         if (rc != QC_OK)
             return rc;
         return b->failed ? QC_ENOMEM : QC_OK;
@@ -1257,7 +1265,8 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     if (load_verify_outcome(p, r) != 0)
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
     if (p->phase == QC_PHASE_VERIFY)
-        return qc_verify_load(&p->job, &p->ens, r, &p->verify, err);
+        return p->scen ? qc_scen_verify_load(p->scen, r, err)
+                       : qc_verify_load(&p->job, &p->ens, r, &p->verify, err);
     if (p->phase == QC_PHASE_DETERMINISTIC) {
         qc_pso_params pp = pso_params(p);
         qc_reader blob;
@@ -1330,8 +1339,8 @@ int qc_pipeline_create_evaluator(const qc_job *job, const qc_exec *exec, qc_pipe
     return pipeline_base(job, exec, out, err);
 }
 
-int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n,
-                     const double **f, const double **viol, const double **aux, qc_error *err)
+int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n, const double **f,
+                     const double **viol, const double **aux, qc_error *err)
 {
     int rc = at_mean ? eval_mean(p, designs, n, err) : eval_robust(p, designs, n, err);
     *f = p->f;
@@ -1340,13 +1349,12 @@ int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t 
     return rc;
 }
 
-long qc_pipeline_point_cost(const qc_pipeline *p)
+const qc_ensemble *qc_pipeline_ensemble(const qc_pipeline *p)
 {
-    return point_cost(p);
+    return &p->ens;
 }
 
-int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN],
-                         qc_error *err)
+int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN], qc_error *err)
 {
     memcpy(p->design, design, sizeof p->design); /* QC_NDESIGNS rows */
     p->taylor_index = -1;

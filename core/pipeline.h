@@ -172,17 +172,16 @@ int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, s
  * optimizer; eval evaluates n designs, robust (at_mean 0: f n x 2, viol,
  * aux n x 2) or at the mean parameters (at_mean 1: f n x 1, viol), into
  * buffers it owns (valid until the next call), and counts the simulations
- * in its progress; point_cost is one point's cost. start_mc sets the three
+ * in its progress; ensemble is its own (borrowed). start_mc sets the three
  * designs and enters the Monte Carlo phase (then qc_pipeline_step until
  * QC_OK gives the result, and qc_pipeline_save/load work as for a run);
  * mc_samples borrows design d's Monte Carlo outputs. */
 int qc_pipeline_create_evaluator(const qc_job *job, const qc_exec *exec, qc_pipeline **out,
                                  qc_error *err);
-int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n,
-                     const double **f, const double **viol, const double **aux, qc_error *err);
-long qc_pipeline_point_cost(const qc_pipeline *p);
-int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN],
-                         qc_error *err);
+int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n, const double **f,
+                     const double **viol, const double **aux, qc_error *err);
+const qc_ensemble *qc_pipeline_ensemble(const qc_pipeline *p);
+int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN], qc_error *err);
 void qc_pipeline_mc_samples(const qc_pipeline *p, int d, const double **aw, const double **ws);
 
 #endif

@@ -28,7 +28,7 @@
 #define QC_MAX_CANDIDATES   100 /* robust.verify.candidates */
 #define QC_MAX_CONSTRAINTS  8   /* entries of "constraints" (constraints.h) */
 #define QC_MAX_SCENARIOS    16  /* entries of "scenarios" (scenario.h) */
-#define QC_MAX_SCENARIO_NAME 40 /* characters of a scenario's name */
+#define QC_MAX_SCEN_NAME    40  /* characters of a scenario's name */
 #define QC_MIN_ROAD_POOL    16  /* monte_carlo.road_pool */
 #define QC_MAX_ROAD_POOL    4096
 /* Memory of one fresh-road pool: road_pool x round(duration/dt) x 16 bytes

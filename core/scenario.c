@@ -37,6 +37,22 @@
 #include <string.h>
 
 #include "constraints.h"
+#include "verify.h"
+
+/* robust.verify over the scenarios: the candidates round by round (a round
+ * is robust.verify.candidates of them), each round verified scenario after
+ * scenario by that scenario's own qc_verify (its samples, its fresh roads),
+ * and a candidate passes when it passes in every scenario. */
+typedef struct scen_verify {
+    size_t ncand;                                /* listed, by utility */
+    qc_verify_candidate cand[QC_MAX_CANDIDATES]; /* mc: its worst scenario's */
+    size_t first, nround;                        /* the round in progress */
+    int cur_s;                                   /* its scenario in progress */
+    qc_verify *v;                                /* that scenario's verification */
+    qc_job vjob;                      /* the scenario's job, verify.candidates = nround (shallow) */
+    int passed[QC_MAX_CANDIDATES];    /* in every scenario verified so far */
+    double excess[QC_MAX_CANDIDATES]; /* max over those of Pf - (1 - reliability) */
+} scen_verify;
 
 struct qc_scenset {
     int n;
@@ -47,6 +63,7 @@ struct qc_scenset {
     qc_job jobs[QC_MAX_SCENARIOS];      /* each scenario's own job */
     qc_pipeline *sub[QC_MAX_SCENARIOS]; /* its evaluator */
     int mc_cur;                         /* scenario whose Monte Carlo is in progress */
+    scen_verify *ver;                   /* robust.verify, while it runs */
 };
 
 int qc_scen_job(const qc_job *job, int s, qc_job *out)
@@ -70,6 +87,9 @@ void qc_scen_free(qc_scenset *S)
         qc_pipeline_free(S->sub[s]);
         qc_job_clear(&S->jobs[s]);
     }
+    if (S->ver)
+        qc_verify_free(S->ver->v);
+    free(S->ver);
     free(S);
 }
 
@@ -91,10 +111,6 @@ int qc_scen_create(const qc_job *job, const qc_exec *exec, qc_scenset **out, qc_
         return qc_fail(err, QC_ELIMIT, "/scenarios", "a list of 1..%d scenarios", QC_MAX_SCENARIOS);
     if (job->problem != QC_PROBLEM_SUSPENSION)
         return qc_fail(err, QC_EINVAL, "/scenarios", "only for the suspension problem");
-    if (job->verify.candidates > 0)
-        return qc_fail(err, QC_EINVAL, "/robust/verify",
-                       "robust.verify is not available with scenarios yet "
-                       "(docs/scenarios.md)");
     qc_scenset *S = calloc(1, sizeof *S);
     if (!S)
         return qc_fail(err, QC_ENOMEM, NULL, "no memory for the scenarios");
@@ -122,7 +138,7 @@ long qc_scen_cost(const qc_scenset *S)
 {
     long c = 0;
     for (int s = 0; s < S->n; s++)
-        c += qc_pipeline_point_cost(S->sub[s]);
+        c += qc_ens_cost(qc_pipeline_ensemble(S->sub[s]));
     return c;
 }
 
@@ -491,6 +507,14 @@ static int breaks(const qc_scenset *S, int s, int d)
     return 0;
 }
 
+/* Append text to w's message (cut at its size). */
+static void append(qc_warning *w, const char *text)
+{
+    size_t len = strlen(w->message), room = sizeof w->message - len - 1, n = strlen(text);
+    memcpy(w->message + len, text, n < room ? n : room);
+    w->message[len + (n < room ? n : room)] = '\0';
+}
+
 /* Append to w's message the scenarios where design d breaks a constraint. */
 static void name_breaking(const qc_scenset *S, int d, qc_warning *w)
 {
@@ -517,6 +541,7 @@ static void name_breaking(const qc_scenset *S, int d, qc_warning *w)
  * result; design A's Monte Carlo per scenario, each warning naming it. */
 static int verdict(const qc_scenset *S, const double *front_viol, size_t nfront, long a_index,
                    double pso_viol, qc_result *r)
+
 {
     qc_result *t = malloc(sizeof *t);
     if (!t)
@@ -527,7 +552,7 @@ static int verdict(const qc_scenset *S, const double *front_viol, size_t nfront,
     for (int c = 0; c < A->cons.n; c++)
         A->cons.c[c].mc_lo = -INFINITY;
     t->nwarnings = 0;
-    qc_cons_verdict(S->job, front_viol, nfront, a_index, 0, NULL, pso_viol, t);
+    qc_cons_verdict(S->job, front_viol, nfront, a_index, r->has_verify, &r->verify, pso_viol, t);
     r->feasible = t->feasible;
     r->nwarnings = 0;
     for (int i = 0; i < t->nwarnings; i++) {
@@ -537,6 +562,8 @@ static int verdict(const qc_scenset *S, const double *front_viol, size_t nfront,
             name_breaking(S, QC_DESIGN_ROBUST, w);
         else if (!strcmp(w->code, "deterministic-design-infeasible"))
             name_breaking(S, QC_DESIGN_DETERMINISTIC, w);
+        else if (!strcmp(w->code, "verification-failed"))
+            append(w, " Each candidate's figures are those of its worst scenario.");
     }
     for (int s = 0; s < S->n; s++) {
         *t = *qc_pipeline_result(S->sub[s]);
@@ -628,4 +655,169 @@ const qc_job *qc_scen_job_of(const qc_scenset *S, int s)
 const qc_result *qc_scen_result_of(const qc_scenset *S, int s)
 {
     return qc_pipeline_result(S->sub[s]);
+}
+
+/* ---- robust.verify ------------------------------------------------------------ */
+
+/* The verification of the round in progress in scenario V->cur_s. */
+static int verify_open(qc_scenset *S, qc_error *err)
+{
+    scen_verify *V = S->ver;
+    V->vjob = S->jobs[V->cur_s]; /* shallow: borrowed while V->v lives */
+    V->vjob.verify.candidates = (int)V->nround;
+    V->vjob.verify.rounds = 1; /* the whole round, no early stop inside it */
+    int rc = qc_verify_create(&V->vjob, qc_pipeline_ensemble(S->sub[V->cur_s]), V->cand + V->first,
+                              V->nround, &V->v, err);
+    return rc == QC_OK ? QC_OK : scen_fail(err, rc, V->cur_s);
+}
+
+static int verify_round(qc_scenset *S, size_t first, qc_error *err)
+{
+    scen_verify *V = S->ver;
+    size_t per = (size_t)(S->job->verify.candidates > 0 ? S->job->verify.candidates : 1);
+    V->first = first;
+    V->nround = V->ncand - first < per ? V->ncand - first : per;
+    V->cur_s = 0;
+    return verify_open(S, err);
+}
+
+int qc_scen_verify_create(qc_scenset *S, const qc_verify_candidate *cand, size_t n, qc_error *err)
+{
+    if (n < 1 || n > QC_MAX_CANDIDATES)
+        return qc_fail(err, QC_EINVAL, "/robust/verify/candidates", "candidates must be 1..%d",
+                       QC_MAX_CANDIDATES);
+    if (S->ver)
+        qc_verify_free(S->ver->v);
+    free(S->ver);
+    S->ver = calloc(1, sizeof *S->ver);
+    if (!S->ver)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the verification");
+    S->ver->ncand = n;
+    memcpy(S->ver->cand, cand, n * sizeof *cand);
+    return verify_round(S, 0, err);
+}
+
+/* Scenario cur_s has verified the round: fold its outcome in. */
+static void verify_fold(qc_scenset *S)
+{
+    scen_verify *V = S->ver;
+    const qc_verify_result *vr = qc_verify_result_of(V->v);
+    const qc_job *j = &S->jobs[V->cur_s];
+    for (size_t i = 0; i < V->nround && i < vr->ncand; i++) {
+        size_t k = V->first + i;
+        const qc_verify_candidate *c = &vr->cand[i];
+        double ex = j->ncons ? qc_verify_excess(V->v, i) : c->mc.p_fail - (1.0 - j->reliability);
+        if (V->cur_s == 0 || ex > V->excess[k]) {
+            V->excess[k] = ex;
+            V->cand[k].mc = c->mc;
+        }
+        V->passed[k] = (V->cur_s == 0 || V->passed[k]) && c->passed;
+    }
+    qc_verify_free(V->v);
+    V->v = NULL;
+}
+
+/* Every round done or one passed: the choice, as qc_verify_choose with the
+ * worst scenario deciding (no candidate passed: the least worst miss). */
+static void verify_choose(const qc_scenset *S, qc_verify_result *out)
+{
+    const scen_verify *V = S->ver;
+    size_t done = V->first + V->nround;
+    memset(out, 0, sizeof *out);
+    out->ncand = done;
+    out->samples = S->job->verify.samples;
+    out->target = 1.0 - S->job->reliability;
+    for (size_t i = 0; i < done; i++) {
+        out->cand[i] = V->cand[i];
+        out->cand[i].passed = V->passed[i];
+    }
+    out->chosen = qc_verify_choose(out->cand, done, &out->any_passed);
+    for (size_t i = 0; !out->any_passed && i < done; i++)
+        if (i == 0 || V->excess[i] < V->excess[out->chosen])
+            out->chosen = (long)i;
+}
+
+int qc_scen_verify_step(qc_scenset *S, const qc_exec *exec, long *sims, qc_verify_result *out,
+                        qc_error *err)
+{
+    scen_verify *V = S->ver;
+    int rc = qc_verify_step(V->v, exec, sims, err);
+    if (rc != QC_OK)
+        return rc == QC_CONTINUE ? rc : scen_fail(err, rc, V->cur_s);
+    verify_fold(S);
+    if (++V->cur_s < S->n) {
+        rc = verify_open(S, err);
+        return rc == QC_OK ? QC_CONTINUE : rc;
+    }
+    size_t done = V->first + V->nround;
+    int any = 0;
+    for (size_t i = 0; i < done; i++)
+        any |= V->passed[i];
+    if (!any && done < V->ncand) {
+        rc = verify_round(S, done, err);
+        return rc == QC_OK ? QC_CONTINUE : rc;
+    }
+    verify_choose(S, out);
+    free(V);
+    S->ver = NULL;
+    return QC_OK;
+}
+
+long qc_scen_verify_remaining(const qc_scenset *S)
+{
+    const scen_verify *V = S->ver;
+    if (!V)
+        return 0;
+    long later = (long)(S->n - V->cur_s - 1) * (long)V->nround +
+                 (long)(V->ncand - V->first - V->nround) * S->n;
+    return (V->v ? qc_verify_remaining(V->v) : 0) + later * S->job->verify.samples;
+}
+
+int qc_scen_verify_save(const qc_scenset *S, qc_buf *b)
+{
+    const scen_verify *V = S->ver;
+    qc_buf_put_u64(b, V->ncand);
+    qc_buf_put(b, V->cand, V->ncand * sizeof V->cand[0]);
+    qc_buf_put_u64(b, V->first);
+    qc_buf_put_u64(b, V->nround);
+    qc_buf_put_i64(b, V->cur_s);
+    for (size_t i = 0; i < V->ncand; i++) {
+        qc_buf_put_i64(b, V->passed[i]);
+        qc_buf_put_f64(b, V->excess[i]);
+    }
+    int rc = qc_verify_save(V->v, b);
+    return rc != QC_OK ? rc : (b->failed ? QC_ENOMEM : QC_OK);
+}
+
+int qc_scen_verify_load(qc_scenset *S, qc_reader *r, qc_error *err)
+{
+    const char *bad = "the checkpoint's scenario verification is truncated or malformed";
+    scen_verify *V = calloc(1, sizeof *V);
+    if (!V)
+        return qc_fail(err, QC_ENOMEM, NULL, "no memory for the verification");
+    free(S->ver);
+    S->ver = V;
+    uint64_t n = qc_reader_u64(r);
+    if (r->failed || n < 1 || n > QC_MAX_CANDIDATES)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    V->ncand = (size_t)n;
+    qc_reader_get(r, V->cand, V->ncand * sizeof V->cand[0]);
+    uint64_t first = qc_reader_u64(r), nround = qc_reader_u64(r);
+    int64_t cur = qc_reader_i64(r);
+    if (r->failed || first >= n || nround < 1 || nround > n - first || cur < 0 || cur >= S->n)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    V->first = (size_t)first;
+    V->nround = (size_t)nround;
+    V->cur_s = (int)cur;
+    for (size_t i = 0; i < V->ncand; i++) {
+        V->passed[i] = (int)qc_reader_i64(r);
+        V->excess[i] = qc_reader_f64(r);
+    }
+    if (r->failed)
+        return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    V->vjob = S->jobs[V->cur_s];
+    V->vjob.verify.candidates = (int)V->nround;
+    V->vjob.verify.rounds = 1;
+    int rc = qc_verify_load(&V->vjob, qc_pipeline_ensemble(S->sub[V->cur_s]), r, &V->v, err);
+    return rc == QC_OK ? QC_OK : scen_fail(err, rc, V->cur_s);
 }

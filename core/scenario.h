@@ -36,6 +36,7 @@
 #include "job.h"
 #include "pipeline.h"
 #include "qc_error.h"
+#include "verify.h"
 
 typedef struct qc_scenset qc_scenset;
 
@@ -45,7 +46,8 @@ typedef struct qc_scenset qc_scenset;
 int qc_scen_job(const qc_job *job, int s, qc_job *out);
 
 /* The set for job (job->nscen >= 1; borrowed: it must outlive the set, as
- * exec). Refuses (QC_EINVAL, with the path) what scenarios cannot do. */
+ * exec). Refuses (QC_EINVAL, with the path) what scenarios cannot do: a
+ * benchmark problem. */
 int qc_scen_create(const qc_job *job, const qc_exec *exec, qc_scenset **out, qc_error *err);
 void qc_scen_free(qc_scenset *S); /* NULL is fine */
 
@@ -58,6 +60,22 @@ long qc_scen_cost(const qc_scenset *S);
  * scenario succeeded. */
 int qc_scen_eval(qc_scenset *S, int at_mean, const double *designs, size_t n, double *f,
                  double *viol, double *aux, long *sims, qc_error *err);
+
+/* robust.verify over the scenarios (the pipeline's verify phase with
+ * scenarios): create takes the n candidates (by utility, best first) as
+ * qc_verify_create; step runs one chunk of the scenario in progress
+ * (QC_CONTINUE), and once a round has run in every scenario, either the
+ * next round or QC_OK with the outcome in *out: a candidate passed when it
+ * passed in every scenario, its mc is its worst scenario's (the largest Pf
+ * - (1 - reliability)), and with none passing A is the candidate whose
+ * worst scenario misses by the least. remaining, save and load as
+ * qc_verify's. */
+int qc_scen_verify_create(qc_scenset *S, const qc_verify_candidate *cand, size_t n, qc_error *err);
+int qc_scen_verify_step(qc_scenset *S, const qc_exec *exec, long *sims, qc_verify_result *out,
+                        qc_error *err);
+long qc_scen_verify_remaining(const qc_scenset *S);
+int qc_scen_verify_save(const qc_scenset *S, qc_buf *b);
+int qc_scen_verify_load(qc_scenset *S, qc_reader *r, qc_error *err);
 
 /* Start every scenario's Monte Carlo of the three designs (QC_CONTINUE). */
 int qc_scen_start_mc(qc_scenset *S, const double (*design)[QC_NDESIGN], qc_error *err);

@@ -172,6 +172,11 @@ const qc_verify_result *qc_verify_result_of(const qc_verify *v)
     return &v->res;
 }
 
+double qc_verify_excess(const qc_verify *v, size_t i)
+{
+    return v->job->ncons && i < (size_t)v->cur ? v->excess[i] : NAN;
+}
+
 int qc_verify_step(qc_verify *v, const qc_exec *exec, long *sims, qc_error *err)
 {
     if ((size_t)v->cur >= v->res.ncand)

@@ -96,6 +96,11 @@ long qc_verify_remaining(const qc_verify *v);
 /* The candidates and, once qc_verify_step returned QC_OK, the choice. */
 const qc_verify_result *qc_verify_result_of(const qc_verify *v);
 
+/* With "constraints": verified candidate i's worst miss, the largest Monte
+ * Carlo Pf - (1 - reliability) over its constraints (NaN before it is
+ * verified, or without constraints). */
+double qc_verify_excess(const qc_verify *v, size_t i);
+
 /* Checkpoint: the candidates, their results so far and the outputs of the
  * one in progress (the sample matrix and the pool are rebuilt from their
  * seeds). load reads what save wrote (QC_EFORMAT when it cannot). */

@@ -737,7 +737,9 @@ static const fdesc job_f[] = {
     {.key = "outputs", .kind = K_OBJ, .off = 0, .sub = &outputs_d, .omit = omit_outputs},
     {.key = "constraints", .kind = K_CUSTOM, .emit = qcd_cons_emit, .present = qcd_cons_present},
     {.key = "scenarios", .kind = K_CUSTOM, .emit = qcd_scen_emit, .present = qcd_scen_present},
-    {.key = "scenario_combine", .kind = K_CUSTOM, .emit = qcd_combine_emit,
+    {.key = "scenario_combine",
+     .kind = K_CUSTOM,
+     .emit = qcd_combine_emit,
      .present = qcd_scen_present},
     CUSTOM("conventions", 0, parse_conventions, emit_conventions, 0),
 };

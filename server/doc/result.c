@@ -267,8 +267,7 @@ static int scenarios_json(json_t *obj, const qc_job *job, const qc_result *r, in
     }
     if (!a || json_object_set_new(obj, "scenarios", a))
         return -1;
-    return json_object_set_new(obj, "binding",
-                               json_string(job->scen[r->scen_binding[which]].name));
+    return json_object_set_new(obj, "binding", json_string(job->scen[r->scen_binding[which]].name));
 }
 
 /* D of the brief: design, [extras], aw, ws_max, [ws_max_std], taylor,

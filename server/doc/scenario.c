@@ -68,8 +68,8 @@ static void parse_shape(const json_t *e, size_t i, const qc_scenario *prev, qc_s
     if (!name) {
         qc_spec_errors_add(errs, p, "is required");
     } else if (!json_is_string(name) || utf8_len(json_string_value(name)) < 1 ||
-               utf8_len(json_string_value(name)) > QC_MAX_SCENARIO_NAME) {
-        qc_spec_errors_add(errs, p, "must be a string of 1 to %d characters", QC_MAX_SCENARIO_NAME);
+               utf8_len(json_string_value(name)) > QC_MAX_SCEN_NAME) {
+        qc_spec_errors_add(errs, p, "must be a string of 1 to %d characters", QC_MAX_SCEN_NAME);
     } else {
         snprintf(sc->name, sizeof sc->name, "%s", json_string_value(name));
         for (size_t k = 0; k < i; k++)
@@ -303,10 +303,6 @@ void qcd_scen_parse(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         qc_spec_errors_add(errs, "/scenarios", "only for the suspension problem");
         return;
     }
-    if (job->verify.candidates > 0)
-        qc_spec_errors_add(errs, "/robust/verify",
-                           "is not available with \"scenarios\" yet: remove one of them "
-                           "(docs/scenarios.md)");
     qc_scenario *sc = calloc(n, sizeof *sc);
     if (!sc) {
         qc_spec_errors_add(errs, "/scenarios", "out of memory");

@@ -17,7 +17,7 @@
  * list of 1 to QC_MAX_SCENARIOS objects {"name" (required, 1..40
  * characters, unique), "weight" (> 0, default 1; normalised to sum 1),
  * "road_class", "speed", "road", "uncertain": {"ms"|"mc"|"kp1": {"mean",
- * "std"}}}; only for the suspension problem; not with robust.verify. Each
+ * "std"}}}; only for the suspension problem. Each
  * scenario's overrides are laid over the job document and the result is
  * parsed as a job: its rules are the job's, and its errors are reported
  * under /scenarios/i. Nothing happens when doc has neither key. */

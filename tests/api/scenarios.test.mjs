@@ -48,7 +48,6 @@ describe('scenarios (issue 21, section 1)', () => {
         [{ problem: 'zdt1', scenarios: [{ name: 'a' }] }, '/scenarios', /suspension/],
         [{ scenario_combine: 'worst' }, '/scenario_combine', /needs "scenarios"/],
         [{ scenario_combine: 'max', scenarios: [{ name: 'a' }] }, '/scenario_combine', /weighted.*worst/],
-        [{ robust: { verify: {} }, scenarios: [{ name: 'a' }] }, '/robust/verify', /scenarios/],
         [
           { evaluation: 'spectral', scenarios: [{ name: 'a', road: { profile: { dx: 0.1, z: [0, 0.01, 0] } } }] },
           '/scenarios/0',

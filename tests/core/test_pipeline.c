@@ -318,6 +318,13 @@ static const char *const MODES[][2] = {
      "\"scenarios\":[{\"name\":\"city\",\"road_class\":\"C\",\"speed\":10},{\"name\":"
      "\"laden\",\"weight\":0.5,\"uncertain\":{\"ms\":{\"mean\":880}},\"road\":{\"realisations\":1}}"
      "]}"},
+    {"scenarios, verify, 3 rounds",
+     "{\"road\":{\"duration\":1},"
+     "\"robust\":{\"particles\":10,\"budget\":6000,\"verify\":{\"candidates\":1,\"samples\":300,"
+     "\"rounds\":3}},\"deterministic\":{\"particles\":10,\"budget\":4000},"
+     "\"monte_carlo\":{\"samples\":600,\"roads\":\"fresh\",\"road_pool\":16},"
+     "\"scenarios\":[{\"name\":\"city\",\"road_class\":\"C\",\"speed\":10},{\"name\":\"laden\","
+     "\"road_class\":\"D\",\"speed\":15,\"uncertain\":{\"ms\":{\"mean\":880}}}]}"},
     {"scenarios, worst, spectral, fresh roads, constraints",
      "{\"evaluation\":\"spectral\",\"road\":{\"duration\":1},"
      "\"robust\":{\"particles\":10,\"budget\":6000},"
@@ -344,9 +351,11 @@ static void test_modes(void)
             continue;
         }
         test_threads_and_repeat(&job, MODES[i][0]);
-        /* Scenarios: a checkpoint after every Monte Carlo step (each scenario's). */
-        test_checkpoints(&job, MODES[i][0],
-                         strncmp(MODES[i][0], "scenarios", 9) ? 0 : 1u << QC_PHASE_MONTE_CARLO);
+        /* Scenarios: a checkpoint after every verify and Monte Carlo step. */
+        unsigned dense = strncmp(MODES[i][0], "scenarios", 9) ? 0 : 1u << QC_PHASE_MONTE_CARLO;
+        if (dense && strstr(MODES[i][0], "verify"))
+            dense |= 1u << QC_PHASE_VERIFY;
+        test_checkpoints(&job, MODES[i][0], dense);
         qc_job_clear(&job);
     }
     /* Spectral: no road seed enters, so another road.seed changes only the

@@ -24,6 +24,7 @@
 #include "qctest.h"
 #include "result.h"
 #include "scenario.h"
+#include "verify.h"
 
 static int parse(const char *text, qc_job *job)
 {
@@ -286,6 +287,81 @@ static void test_objectives(void)
     qc_job_clear(&job);
 }
 
+/* robust.verify: each candidate's pass is the AND of a plain verification
+ * of the listed candidates on each hand-made job, and A the first that
+ * passes (the verification's own samples and streams). */
+#define VER_BASE                                                                                   \
+    "\"road\":{\"duration\":2},\"robust\":{\"particles\":10,\"budget\":3000,\"verify\":{"          \
+    "\"candidates\":3,\"samples\":400}},\"deterministic\":{\"particles\":10,\"budget\":2000},"     \
+    "\"monte_carlo\":{\"samples\":300}"
+static const char *VER_HAND[2] = {"{" VER_BASE ",\"road_class\":\"C\",\"speed\":10}",
+                                  "{" VER_BASE ",\"road_class\":\"D\",\"speed\":15,"
+                                  "\"uncertain\":{\"ms\":{\"mean\":880}}}"};
+
+static void test_verify(void)
+{
+    const char *doc = "{" VER_BASE ",\"scenarios\":[{\"name\":\"city\",\"road_class\":\"C\","
+                      "\"speed\":10},{\"name\":\"laden\",\"road_class\":\"D\",\"speed\":15,"
+                      "\"uncertain\":{\"ms\":{\"mean\":880}}}]}";
+    qc_job job;
+    qc_pipeline *p;
+    if (run(doc, &job, &p) != QC_OK) {
+        check(0, "the verify job runs");
+        qc_pipeline_free(p);
+        qc_job_clear(&job);
+        return;
+    }
+    const qc_verify_result *vr = &qc_pipeline_result(p)->verify;
+    int pass[QC_MAX_CANDIDATES], ok = vr->ncand > 0, differ = 0;
+    for (size_t i = 0; i < vr->ncand; i++)
+        pass[i] = 1;
+    double worst_pf[QC_MAX_CANDIDATES] = {0};
+    for (int s = 0; s < 2 && ok; s++) {
+        qc_job hj;
+        qc_pipeline *ev;
+        qc_verify *v;
+        qc_error err;
+        parse(VER_HAND[s], &hj);
+        hj.verify.candidates = (int)vr->ncand; /* all of them in one round */
+        ok &= qc_pipeline_create_evaluator(&hj, NULL, &ev, &err) == QC_OK;
+        ok &=
+            qc_verify_create(&hj, qc_pipeline_ensemble(ev), vr->cand, vr->ncand, &v, &err) == QC_OK;
+        int rc;
+        long sims = 0;
+        while (ok && (rc = qc_verify_step(v, NULL, &sims, &err)) == QC_CONTINUE)
+            ;
+        const qc_verify_result *h = qc_verify_result_of(v);
+        for (size_t i = 0; ok && i < vr->ncand; i++) {
+            pass[i] &= h->cand[i].passed;
+            differ |= h->cand[i].passed != vr->cand[i].passed;
+            worst_pf[i] = fmax(worst_pf[i], h->cand[i].mc.p_fail);
+        }
+        qc_verify_free(v);
+        qc_pipeline_free(ev);
+        qc_job_clear(&hj);
+    }
+    int same = ok;
+    long first = -1;
+    for (size_t i = 0; ok && i < vr->ncand; i++) {
+        same &= pass[i] == vr->cand[i].passed && worst_pf[i] == vr->cand[i].mc.p_fail;
+        if (first < 0 && pass[i])
+            first = (long)i;
+    }
+    check(same, "verify: every candidate passes iff it passes on each hand-made job; its Pf is "
+                "the worst scenario's");
+    check(!vr->any_passed || vr->chosen == first, "verify: A is the first that passes (%ld)",
+          vr->chosen);
+    int npass = 0;
+    for (size_t i = 0; i < vr->ncand; i++)
+        npass += vr->cand[i].passed;
+    check(npass > 0 && npass < (int)vr->ncand,
+          "verify: some candidates pass and some fail (%d of %zu; the checks above can fail)",
+          npass, vr->ncand);
+    (void)differ;
+    qc_pipeline_free(p);
+    qc_job_clear(&job);
+}
+
 /* An infeasible laden scenario: the verdict and its warning name it. */
 static void test_verdict(void)
 {
@@ -317,6 +393,7 @@ int main(void)
     test_identity();
     test_combination();
     test_objectives();
+    test_verify();
     test_verdict();
     return check_summary("scenario");
 }
