@@ -1359,7 +1359,12 @@ int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN], qc_
     memcpy(p->design, design, sizeof p->design); /* QC_NDESIGNS rows */
     p->taylor_index = -1;
     p->phase = QC_PHASE_MONTE_CARLO;
-    int rc = alloc_mc(p);
+    int fail = 0; /* an empty front, as a loaded checkpoint's: finish() copies it */
+    p->front_x = xcalloc(0, sizeof(double), &fail);
+    p->front_f = xcalloc(0, sizeof(double), &fail);
+    p->front_viol = xcalloc(0, sizeof(double), &fail);
+    p->front_aux = xcalloc(0, sizeof(double), &fail);
+    int rc = fail ? QC_ENOMEM : alloc_mc(p);
     if (rc != QC_OK)
         return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
     p->mc_design = 0;

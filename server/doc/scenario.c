@@ -144,14 +144,20 @@ static int merge(json_t *dst, const json_t *src)
     return 0;
 }
 
-/* The job document with scenario e's overrides laid over it (new). */
-static json_t *overlay(const json_t *doc, const json_t *e)
+/* The job document with scenario e's overrides laid over it (new). When
+ * the scenario changes road_class, a road.psd.gd_n0 that the job holds at
+ * its own class's value (as every normalised job does) goes first, so that
+ * the scenario's class sets the level; a level the job pinned to another
+ * value (gd_n0_set) stays, as it would in a job. */
+static json_t *overlay(const json_t *doc, const json_t *e, int gd_n0_set)
 {
     json_t *o = json_deep_copy(doc);
     if (!o)
         return NULL;
     json_object_del(o, "scenarios");
     json_object_del(o, "scenario_combine");
+    if (json_object_get(e, "road_class") && !gd_n0_set)
+        json_object_del(json_object_get(json_object_get(o, "road"), "psd"), "gd_n0");
     static const char *const top[] = {"road_class", "speed"};
     for (int k = 0; k < 2; k++) {
         const json_t *v = json_object_get(e, top[k]);
@@ -225,7 +231,7 @@ static void parse_combine(const json_t *doc, qc_job *job, qc_spec_errors *errs)
 
 /* Each scenario's road and uncertain parameters from its overlaid job;
  * 0, or -1 with errs filled. */
-static int parse_overlays(const json_t *doc, const json_t *list, qc_scenario *sc,
+static int parse_overlays(const json_t *doc, const json_t *list, const qc_job *job, qc_scenario *sc,
                           qc_spec_errors *errs)
 {
     int bad = 0;
@@ -235,7 +241,7 @@ static int parse_overlays(const json_t *doc, const json_t *list, qc_scenario *sc
         return -1;
     }
     for (size_t i = 0; i < json_array_size(list); i++) {
-        json_t *o = overlay(doc, json_array_get(list, i));
+        json_t *o = overlay(doc, json_array_get(list, i), job->road.psd.gd_n0_set);
         qc_job sj;
         if (!o) {
             qc_spec_errors_add(errs, "/scenarios", "out of memory");
@@ -312,7 +318,7 @@ void qcd_scen_parse(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         parse_shape(json_array_get(list, i), i, sc, &sc[i], errs);
     /* The overlays only for a job that is otherwise valid: an error of the
      * job's own would be reported once per scenario. */
-    if (errs->n + errs->dropped > 0 || parse_overlays(doc, list, sc, errs) != 0) {
+    if (errs->n + errs->dropped > 0 || parse_overlays(doc, list, job, sc, errs) != 0) {
         free_scen(sc, n);
         return;
     }

@@ -388,8 +388,52 @@ static void test_verdict(void)
     qc_job_clear(&job);
 }
 
+/* The normalised job: weights normalised, only the overrides shown, and
+ * parsing it back gives the same bytes (the job spec's round trip). */
+static void test_normalised(void)
+{
+    const char *doc =
+        "{\"scenarios\":[{\"name\":\"a\",\"weight\":1},{\"name\":\"b\",\"weight\":2,"
+        "\"road\":{\"duration\":50,\"psd\":{\"lines\":500}},\"uncertain\":{\"kp1\":{\"std\":2000}}}"
+        ","
+        "{\"name\":\"c\",\"road_class\":\"E\",\"speed\":7}],\"scenario_combine\":\"worst\"}";
+    qc_job j1, j2;
+    if (parse(doc, &j1) != 0) {
+        check(0, "the scenarios job parses");
+        return;
+    }
+    json_t *n1 = qc_jobspec_to_json(&j1);
+    char *t1 = qcd_json_dump(n1);
+    check(parse(t1, &j2) == 0, "the normalised job parses");
+    json_t *n2 = qc_jobspec_to_json(&j2);
+    char *t2 = qcd_json_dump(n2);
+    json_decref(n1);
+    json_decref(n2);
+    check(!strcmp(t1, t2), "and renders to the same bytes");
+    check(fabs(j1.scen[0].weight + j1.scen[1].weight + j1.scen[2].weight - 1) < 1e-15 &&
+              j1.scen[1].weight == 0.5,
+          "weights normalised (1, 2, 1 -> 0.25, 0.5, 0.25)");
+    check(j1.scen_worst == 1 && j1.scen[1].road.duration == 50 &&
+              j1.scen[1].road.psd.lines == 500 && j1.scen[1].kp1.std == 2000 &&
+              j1.scen[1].kp1.mean == j1.kp1.mean && j1.scen[2].road.road_class == 'E' &&
+              j1.scen[2].road.speed == 7 && j1.scen[2].road.duration == j1.road.duration,
+          "each scenario's road and parameters: its overrides over the job's");
+    check(strstr(t1, "{\"name\":\"a\",\"weight\":0.25}") != NULL,
+          "a scenario without overrides shows only its name and weight");
+    check(qc_job_hash(&j1) == qc_job_hash(&j2), "the same hash after the round trip");
+    check(j2.scen[2].road.psd.gd_n0 == qc_road_class_gd('E') && !j2.scen[2].road.psd.gd_n0_set,
+          "a class override keeps its class's level through the normalised job's gd_n0");
+    j2.scen[2].road.speed = 8;
+    check(qc_job_hash(&j1) != qc_job_hash(&j2), "a scenario's speed enters the hash");
+    free(t1);
+    free(t2);
+    qc_job_clear(&j1);
+    qc_job_clear(&j2);
+}
+
 int main(void)
 {
+    test_normalised();
     test_identity();
     test_combination();
     test_objectives();
