@@ -110,4 +110,50 @@ describe('scenarios (issue 21, section 1)', () => {
       assert.equal((await d.stop()).code, 0, d.stderr);
     }
   });
+
+  it('with the ride figures, constraints, unscented moments and NSGA-II: the blocks fit the schema', async () => {
+    const d = await startDaemon({});
+    const c = client(d);
+    try {
+      const job = {
+        evaluation: 'spectral',
+        uq: { method: 'unscented' },
+        road: { duration: 1 },
+        robust: { particles: 10, budget: 3000, algorithm: 'nsga2' },
+        deterministic: { particles: 10, budget: 2000 },
+        monte_carlo: { samples: 300 },
+        outputs: { ride: true },
+        constraints: [
+          { output: 'ws_max', max: 0.3, reliability: 0.9 },
+          { output: 'dtl', max: 0.3, reliability: 0.9 },
+        ],
+        scenario_combine: 'worst',
+        scenarios: [SCENARIOS[0], SCENARIOS[2]],
+      };
+      const r = await c.post('/api/v1/jobs', { json: job });
+      assert.equal(r.status, 202, r.text.slice(0, 300));
+      const done = await waitFor(c, r.body.id, terminal, 120000);
+      assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+      const res = await c.get(`/api/v1/jobs/${r.body.id}/result`);
+      assert.equal(res.status, 200);
+      assert.equal(res.body.job.scenario_combine, 'worst');
+      for (const name of ['reference', 'robust', 'deterministic']) {
+        const dz = res.body.designs[name];
+        assert.equal(dz.scenarios.length, 2);
+        for (const s of dz.scenarios) {
+          assert.equal(typeof s.dtl, 'number', `${name} ${s.name}: ride figures`);
+          assert.equal(s.uq.method, 'unscented', `${name} ${s.name}: the uq block`);
+          assert.equal(typeof s.uq.dtl_mean, 'number', `${name} ${s.name}: ride moments`);
+          assert.equal(s.constraints.length, 2);
+          assert.equal(s.constraints[1].output, 'dtl');
+        }
+        // Each design-level constraint entry is its binding scenario's.
+        dz.constraints.forEach((k, i) => {
+          assert.equal(k.mc_p_fail, Math.max(...dz.scenarios.map((s) => s.constraints[i].mc_p_fail)), `${name} ${k.output}`);
+        });
+      }
+    } finally {
+      assert.equal((await d.stop()).code, 0, d.stderr);
+    }
+  });
 });
