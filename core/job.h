@@ -185,8 +185,13 @@ typedef struct qc_scenario {
     qc_normal_spec ms, mc, kp1;
 } qc_scenario;
 
+/* "preset" (server/doc/preset.h): which one the document named, a record
+ * only (the fields it expanded into are the job's). */
+enum { QC_PRESET_NONE = 0, QC_PRESET_PAPER = 1, QC_PRESET_RECOMMENDED = 2 };
+
 typedef struct qc_job {
     char name[QC_MAX_NAME + 1];
+    int preset; /* QC_PRESET_*; rendering only, not in the job's hash */
     qc_problem problem;
     int dimensions; /* benchmark problems: decision variables (0 = standard) */
 
@@ -255,6 +260,10 @@ typedef struct qc_job {
      * on the raw objectives (as printed; reproduces Table 2), 1 = each
      * objective first scaled to [0, 1] over the front. */
     int utility_normalise;
+
+    /* The daily exposure of the designs' ISO 2631-1 Annex B reading, h
+     * (rendering only: not in the job's hash). */
+    double exposure_hours;
 
     /* Extra outputs of the result document (rendering only, opt-in so that
      * the paper's document keeps its bytes). */
