@@ -56,5 +56,10 @@
  * for zdt problems the steps factor is 1, for evaluation "spectral" the road's
  * lines. server/doc/jobspec.c refuses a job past it. */
 #define QC_MAX_WORK_PER_SIMS 1.0e11
+/* Road samples of all the scenarios' ensembles together (sum over the
+ * time-domain scenarios of realisations x (steps + 1)): each scenario keeps
+ * its own roads in memory, so 16 scenarios at the one-job cap would hold
+ * 16 x QC_MAX_ROAD_SAMPLES. server/doc/scenario.c refuses a job past it. */
+#define QC_MAX_SCEN_ROAD_SAMPLES (4.0 * QC_MAX_ROAD_SAMPLES)
 
 #endif

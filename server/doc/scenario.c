@@ -19,6 +19,7 @@
 #include "jsonw.h"
 #include "qc_limits.h"
 #include "scenario.h"
+#include "verify.h"
 
 static const char *const scen_keys[] = {"name",  "weight", "road_class",
                                         "speed", "road",   "uncertain"};
@@ -267,29 +268,57 @@ static int parse_overlays(const json_t *doc, const json_t *list, const qc_job *j
     return bad ? -1 : 0;
 }
 
-/* The total-work cap of the job (jobspec.c) for the whole set: the
+/* The caps of the whole set: the scenarios' road samples together
+ * (QC_MAX_SCEN_ROAD_SAMPLES), and the total-work cap of the job (jobspec.c): the
  * optimizers' budgets (shared by the scenarios: a point costs the sum) and
  * every scenario's Taylor and Monte Carlo runs of the three designs, each
  * simulation at the dearest scenario's unit (time steps or road lines). */
 static void check_work(const qc_job *job, const qc_scenario *sc, size_t n, qc_spec_errors *errs)
 {
-    double unit = 0, mc = 0;
+    double unit = 0, mc = 0, road = 0;
+    long cost = 0; /* simulations of one point in every scenario */
     for (size_t i = 0; i < n; i++) {
         qc_job t = *job;
         t.road = sc[i].road;
+        if (job->evaluation == QC_EVALUATION_TIME && !t.road.profile.z)
+            road += (double)t.road.realisations * (double)(qc_job_steps(&t) + 1);
         double u = job->evaluation == QC_EVALUATION_SPECTRAL
                        ? (double)(t.road.lines ? t.road.nlines : (size_t)t.road.psd.lines)
                        : (double)qc_job_steps(&t);
         long k = job->evaluation == QC_EVALUATION_SPECTRAL ? 1 : t.road.realisations;
         unit = fmax(unit, u);
-        mc += 3.0 * ((double)job->monte_carlo.samples + 15.0 * (double)k) * u;
+        cost += k;
+        mc += (3.0 * ((double)job->monte_carlo.samples + 15.0 * (double)k) +
+               (double)qc_verify_planned(job)) *
+              u;
     }
+    /* The job's own rule, 2 swarm evaluations in the budget, at a point's
+     * cost in every scenario. */
+    long rmin = 2L * job->robust.particles * 15 * cost,
+         dmin = 2L * job->deterministic.particles * cost;
+    if (job->robust.budget < rmin)
+        qc_spec_errors_add(errs, "/robust/budget",
+                           "robust.budget must be >= %ld with these scenarios: 2 swarm evaluations "
+                           "of %d particles x 15 simulations x %ld (a point in every scenario)",
+                           rmin, job->robust.particles, cost);
+    if (job->deterministic.budget < dmin)
+        qc_spec_errors_add(errs, "/deterministic/budget",
+                           "deterministic.budget must be >= %ld with these scenarios: 2 swarm "
+                           "evaluations of %d particles x %ld (a point in every scenario)",
+                           dmin, job->deterministic.particles, cost);
+    if (road > QC_MAX_SCEN_ROAD_SAMPLES)
+        qc_spec_errors_add(errs, "/scenarios",
+                           "the scenarios' roads hold %.4g samples in all (sum of realisations x "
+                           "(time steps + 1)), past the cap of %.4g: fewer scenarios, shorter "
+                           "roads or fewer realisations",
+                           road, (double)QC_MAX_SCEN_ROAD_SAMPLES);
     double work = ((double)job->robust.budget + (double)job->deterministic.budget) * unit + mc;
     if (work > QC_MAX_WORK_PER_SIMS)
         qc_spec_errors_add(errs, "/scenarios",
                            "total work of the scenarios (the budgets at the dearest scenario's "
                            "time steps or road lines, plus 3 x (monte_carlo.samples + Taylor "
-                           "points) per scenario) = %.4g exceeds the cap of %.4g",
+                           "points) and robust.verify's samples per scenario) = %.4g exceeds the "
+                           "cap of %.4g",
                            work, (double)QC_MAX_WORK_PER_SIMS);
 }
 

@@ -46,6 +46,17 @@ describe('scenarios (issue 21, section 1)', () => {
         [{ scenarios: [{ name: 'a', uncertain: { css: { std: 1 } } }] }, '/scenarios/0/uncertain/css', /ms, mc and kp1/],
         [{ scenarios: [{ name: 'a', uncertain: { ms: { mean: -5 } } }] }, '/scenarios/0/uncertain/ms/mean', /./],
         [{ problem: 'zdt1', scenarios: [{ name: 'a' }] }, '/scenarios', /suspension/],
+        [
+          { robust: { particles: 10, budget: 600 }, scenarios: [{ name: 'a' }, { name: 'b' }, { name: 'c' }] },
+          '/robust/budget',
+          />= 900 with these scenarios/,
+        ],
+        [
+          { road: { duration: 50, realisations: 40 }, robust: { budget: 432000 }, deterministic: { budget: 72000 },
+            scenarios: ['a', 'b', 'c', 'd', 'e', 'f', 'g', 'h', 'i'].map((name) => ({ name })) },
+          '/scenarios',
+          /road samples|samples in all/,
+        ],
         [{ scenario_combine: 'worst' }, '/scenario_combine', /needs "scenarios"/],
         [{ scenario_combine: 'max', scenarios: [{ name: 'a' }] }, '/scenario_combine', /weighted.*worst/],
         [
