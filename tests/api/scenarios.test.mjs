@@ -127,7 +127,6 @@ describe('scenarios (issue 21, section 1)', () => {
     const c = client(d);
     try {
       const job = {
-        evaluation: 'spectral',
         uq: { method: 'unscented' },
         road: { duration: 1 },
         robust: { particles: 10, budget: 3000, algorithm: 'nsga2' },
