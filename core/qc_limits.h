@@ -27,6 +27,8 @@
 #define QC_MAX_ROAD_WORK    2.0e10
 #define QC_MAX_CANDIDATES   100 /* robust.verify.candidates */
 #define QC_MAX_CONSTRAINTS  8   /* entries of "constraints" (constraints.h) */
+#define QC_MAX_SCENARIOS    16  /* entries of "scenarios" (scenario.h) */
+#define QC_MAX_SCEN_NAME    40  /* characters of a scenario's name */
 #define QC_MIN_ROAD_POOL    16  /* monte_carlo.road_pool */
 #define QC_MAX_ROAD_POOL    4096
 /* Memory of one fresh-road pool: road_pool x round(duration/dt) x 16 bytes
@@ -54,5 +56,10 @@
  * for zdt problems the steps factor is 1, for evaluation "spectral" the road's
  * lines. server/doc/jobspec.c refuses a job past it. */
 #define QC_MAX_WORK_PER_SIMS 1.0e11
+/* Road samples of all the scenarios' ensembles together (sum over the
+ * time-domain scenarios of realisations x (steps + 1)): each scenario keeps
+ * its own roads in memory, so 16 scenarios at the one-job cap would hold
+ * 16 x QC_MAX_ROAD_SAMPLES. server/doc/scenario.c refuses a job past it. */
+#define QC_MAX_SCEN_ROAD_SAMPLES (4.0 * QC_MAX_ROAD_SAMPLES)
 
 #endif

@@ -50,6 +50,7 @@
 #include "consdoc.h"
 #include "objdoc.h"
 #include "preset.h"
+#include "scendoc.h"
 #include "jobspec.h"
 #include "jsonw.h"
 #include "ridedoc.h"
@@ -774,6 +775,11 @@ static const fdesc job_f[] = {
      .unit = "h",
      .present = qc_ride_hours_present},
     {.key = "constraints", .kind = K_CUSTOM, .emit = qcd_cons_emit, .present = qcd_cons_present},
+    {.key = "scenarios", .kind = K_CUSTOM, .emit = qcd_scen_emit, .present = qcd_scen_present},
+    {.key = "scenario_combine",
+     .kind = K_CUSTOM,
+     .emit = qcd_combine_emit,
+     .present = qcd_scen_present},
     CUSTOM("conventions", 0, parse_conventions, emit_conventions, 0),
 };
 static const odesc job_d = OD(job_f);
@@ -1590,6 +1596,7 @@ int qc_jobspec_from_json(const json_t *doc, qc_job *job, qc_spec_errors *errs)
         finish(&c, &j);
         qc_consdoc_parse(doc, &j, errs);
         qc_objdoc_parse(doc, &j, errs);
+        qcd_scen_parse(doc, &j, errs); /* last: it parses the job with each scenario's fields */
     }
     json_decref(expanded);
     if (errs->n || errs->dropped) {
