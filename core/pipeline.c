@@ -43,6 +43,7 @@
 #include "ridetrack.h"
 #include "rng.h"
 #include "roadpool.h"
+#include "scenario.h"
 #include "uq.h"
 #include "zdt.h"
 
@@ -107,6 +108,7 @@ struct qc_pipeline {
     double *mc_aw[QC_NDESIGNS], *mc_ws[QC_NDESIGNS];
 
     qc_ridetrack ride; /* outputs.ride: the designs' ride figures (ridetrack.h) */
+    qc_scenset *scen;  /* "scenarios": every point evaluated in each (scenario.h) */
     int have_result;
     qc_result res;
 };
@@ -141,7 +143,7 @@ static void *xcalloc(size_t n, size_t sz, int *fail)
 /* Simulations one evaluation of one point costs (the budgets' unit). */
 static long point_cost(const qc_pipeline *p)
 {
-    return p->zdt ? 1 : qc_ens_cost(&p->ens);
+    return p->zdt ? 1 : p->scen ? qc_scen_cost(p->scen) : qc_ens_cost(&p->ens);
 }
 
 static qc_mo_params mo_params(const qc_pipeline *p, double *lo, double *hi)
@@ -309,6 +311,8 @@ static int mc_simulate(qc_pipeline *p, long first, long cnt, double *aw, double 
 /* Robust objectives of n designs (n x 4) -> f (n x 2), viol, aux. */
 static int eval_robust(qc_pipeline *p, const double *designs, size_t n, qc_error *err)
 {
+    if (p->scen)
+        return qc_scen_eval(p->scen, 0, designs, n, p->f, p->viol, p->aux, &p->sims, err);
     int rc = uq_simulate(p, designs, n, p->cride, err);
     if (rc != QC_OK)
         return rc;
@@ -393,6 +397,7 @@ void qc_pipeline_free(qc_pipeline *p)
     qc_pso_free(p->pso);
     qc_ens_free(&p->ens);
     qc_ridetrack_free(&p->ride);
+    qc_scen_free(p->scen);
     free(p->x);
     free(p->aw);
     free(p->ws);
@@ -484,6 +489,8 @@ static int pipeline_base(const qc_job *job, const qc_exec *exec, qc_pipeline **o
         int rc = check_validation(job, err);
         if (rc == QC_OK)
             rc = qc_ens_init_exec(&p->ens, &p->job, exec, err);
+        if (rc == QC_OK && job->nscen > 0)
+            rc = qc_scen_create(&p->job, exec, &p->scen, err);
         if (rc != QC_OK) {
             qc_pipeline_free(p);
             return rc;
@@ -515,14 +522,16 @@ static void plan_budget(qc_pipeline *p)
     if (p->zdt)
         return;
     if (p->phase == QC_PHASE_ROBUST)
-        p->budget_total += qc_verify_planned(&p->job);
-    else if (p->phase == QC_PHASE_VERIFY && p->verify)
-        p->budget_total = p->sims + qc_verify_remaining(p->verify);
+        p->budget_total += qc_verify_planned(&p->job) * (p->scen ? p->job.nscen : 1);
+    else if (p->phase == QC_PHASE_VERIFY && (p->verify || p->scen))
+        p->budget_total = p->sims + (p->scen ? qc_scen_verify_remaining(p->scen)
+                                             : qc_verify_remaining(p->verify));
     if (p->pso)
         p->budget_total += qc_pso_budget_used_max(p->pso);
     else
         p->budget_total += det_done ? p->det_sims : det_plan;
-    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost + p->job.monte_carlo.samples);
+    p->budget_total += QC_NDESIGNS * (QC_TAYLOR_POINTS * cost +
+                                      p->job.monte_carlo.samples * (p->scen ? p->job.nscen : 1));
 }
 
 int qc_pipeline_create(const qc_job *job, const qc_exec *exec, qc_pipeline **out, qc_error *err)
@@ -722,7 +731,9 @@ static int start_verify(qc_pipeline *p, qc_error *err)
         cand[i].taylor_p_fail =
             wsd > 0 ? qc_normal_cdf((wm - p->job.ws_crit) / wsd) : (wm > p->job.ws_crit);
     }
-    int rc = n ? qc_verify_create(&p->job, &p->ens, cand, n, &p->verify, err) : QC_OK;
+    int rc = !n        ? QC_OK
+             : p->scen ? qc_scen_verify_create(p->scen, cand, n, err)
+                       : qc_verify_create(&p->job, &p->ens, cand, n, &p->verify, err);
     free(ut);
     free(idx);
     free(cand);
@@ -737,10 +748,12 @@ static int start_verify(qc_pipeline *p, qc_error *err)
 
 static int step_verify(qc_pipeline *p, qc_error *err)
 {
-    int rc = qc_verify_step(p->verify, p->exec, &p->sims, err);
+    int rc = p->scen ? qc_scen_verify_step(p->scen, p->exec, &p->sims, &p->verify_res, err)
+                     : qc_verify_step(p->verify, p->exec, &p->sims, err);
     if (rc != QC_OK)
         return rc;
-    p->verify_res = *qc_verify_result_of(p->verify);
+    if (!p->scen)
+        p->verify_res = *qc_verify_result_of(p->verify);
     const qc_verify_candidate *c = &p->verify_res.cand[p->verify_res.chosen];
     p->a_index = c->front_index;
     memcpy(p->design[QC_DESIGN_ROBUST], c->design, sizeof c->design);
@@ -751,10 +764,11 @@ static int step_verify(qc_pipeline *p, qc_error *err)
     return start_deterministic(p, err);
 }
 
-static int step_deterministic(qc_pipeline *p, qc_error *err)
+/* The deterministic objective of n designs (n x 4) -> p->f, p->viol. */
+static int eval_mean(qc_pipeline *p, const double *x, size_t n, qc_error *err)
 {
-    size_t n;
-    const double *x = qc_pso_ask(p->pso, &n);
+    if (p->scen)
+        return qc_scen_eval(p->scen, 1, x, n, p->f, p->viol, NULL, &p->sims, err);
     for (size_t i = 0; i < n; i++) {
         double mu[QC_NX], sd[QC_NX];
         qc_uq_mean_std(&p->job, x + i * QC_NDESIGN, mu, sd);
@@ -777,6 +791,16 @@ static int step_deterministic(qc_pipeline *p, qc_error *err)
         p->viol[i] = qc_cons_mean_violation(&p->job, aw, ws, p->cride ? &r : NULL);
     }
     p->sims += (long)n * point_cost(p);
+    return QC_OK;
+}
+
+static int step_deterministic(qc_pipeline *p, qc_error *err)
+{
+    size_t n;
+    const double *x = qc_pso_ask(p->pso, &n);
+    int rc = eval_mean(p, x, n, err);
+    if (rc != QC_OK)
+        return rc;
     rc = qc_pso_tell(p->pso, p->f, p->viol, err);
     if (rc == QC_CONTINUE)
         return QC_CONTINUE;
@@ -797,13 +821,17 @@ static int step_deterministic(qc_pipeline *p, qc_error *err)
         return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
     p->mc_design = 0;
     p->mc_done = -1; /* -1: Taylor of this design not yet done */
-    return QC_CONTINUE;
+    return p->scen ? qc_scen_start_mc(p->scen, p->design, err) : QC_CONTINUE;
 }
 
 static int finish(qc_pipeline *p, qc_error *err);
 
 static int step_mc(qc_pipeline *p, qc_error *err)
 {
+    if (p->scen) { /* each scenario's own Monte Carlo of the three designs, in turn */
+        int rc = qc_scen_step_mc(p->scen, &p->sims, err);
+        return rc == QC_OK ? finish(p, err) : rc;
+    }
     int d = p->mc_design;
     double mu[QC_NX], sd[QC_NX];
     qc_uq_mean_std(&p->job, p->design[d], mu, sd);
@@ -933,7 +961,17 @@ static int finish(qc_pipeline *p, qc_error *err)
     r->history = p->hist;
     r->simulations = p->sims;
 
-    if (!p->zdt) {
+    if (p->scen) { /* the three designs from their scenarios' evaluations (scenario.h) */
+        r->pso_iterations = p->pso_iterations;
+        r->pso_converged = p->pso_converged;
+        r->has_verify = p->has_verify;
+        r->taylor_index = p->taylor_index;
+        r->verify = p->verify_res;
+        int rc = qc_scen_finish(p->scen, &p->job, p->front_viol, p->nfront, p->a_index, p->pso_viol,
+                                r, err);
+        if (rc != QC_OK)
+            return rc;
+    } else if (!p->zdt) {
         r->has_designs = 1;
         r->pso_iterations = p->pso_iterations;
         r->pso_converged = p->pso_converged;
@@ -1111,7 +1149,7 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         return b->failed ? QC_ENOMEM : QC_OK;
     save_verify_outcome(p, b);
     if (p->phase == QC_PHASE_VERIFY) {
-        int rc = qc_verify_save(p->verify, b);
+        int rc = p->scen ? qc_scen_verify_save(p->scen, b) : qc_verify_save(p->verify, b);
         if (rc != QC_OK)
             return rc;
         return b->failed ? QC_ENOMEM : QC_OK;
@@ -1148,6 +1186,8 @@ int qc_pipeline_save(const qc_pipeline *p, qc_buf *b)
         qc_buf_put_f64s(b, p->mc_ws[d], (size_t)have);
     }
     qc_ridetrack_save(&p->ride, b, p->mc_design, p->mc_done);
+    if (p->scen && qc_scen_save(p->scen, b) != QC_OK)
+        return QC_ENOMEM;
     return b->failed ? QC_ENOMEM : QC_OK;
 }
 
@@ -1226,7 +1266,8 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     if (load_verify_outcome(p, r) != 0)
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
     if (p->phase == QC_PHASE_VERIFY)
-        return qc_verify_load(&p->job, &p->ens, r, &p->verify, err);
+        return p->scen ? qc_scen_verify_load(p->scen, r, err)
+                       : qc_verify_load(&p->job, &p->ens, r, &p->verify, err);
     if (p->phase == QC_PHASE_DETERMINISTIC) {
         qc_pso_params pp = pso_params(p);
         qc_reader blob;
@@ -1264,6 +1305,8 @@ static int load_body(qc_pipeline *p, qc_reader *r, qc_error *err)
     qc_ridetrack_load(&p->ride, r, p->mc_design, p->mc_done);
     if (r->failed)
         return qc_fail(err, QC_EFORMAT, NULL, "%s", bad);
+    if (p->scen && (rc = qc_scen_load(p->scen, r, err)) != QC_OK)
+        return rc;
     if (p->phase == QC_PHASE_DONE)
         return finish(p, err);
     return QC_OK;
@@ -1287,4 +1330,51 @@ int qc_pipeline_load(const qc_job *job, const qc_exec *exec, const void *data, s
     plan_budget(p);
     *out = p;
     return QC_OK;
+}
+
+/* ---- scenarios (scenario.c drives one evaluator pipeline per scenario) ---- */
+
+int qc_pipeline_create_evaluator(const qc_job *job, const qc_exec *exec, qc_pipeline **out,
+                                 qc_error *err)
+{
+    return pipeline_base(job, exec, out, err);
+}
+
+int qc_pipeline_eval(qc_pipeline *p, int at_mean, const double *designs, size_t n, const double **f,
+                     const double **viol, const double **aux, qc_error *err)
+{
+    int rc = at_mean ? eval_mean(p, designs, n, err) : eval_robust(p, designs, n, err);
+    *f = p->f;
+    *viol = p->viol;
+    *aux = p->aux;
+    return rc;
+}
+
+const qc_ensemble *qc_pipeline_ensemble(const qc_pipeline *p)
+{
+    return &p->ens;
+}
+
+int qc_pipeline_start_mc(qc_pipeline *p, const double (*design)[QC_NDESIGN], qc_error *err)
+{
+    memcpy(p->design, design, sizeof p->design); /* QC_NDESIGNS rows */
+    p->taylor_index = -1;
+    p->phase = QC_PHASE_MONTE_CARLO;
+    int fail = 0; /* an empty front, as a loaded checkpoint's: finish() copies it */
+    p->front_x = xcalloc(0, sizeof(double), &fail);
+    p->front_f = xcalloc(0, sizeof(double), &fail);
+    p->front_viol = xcalloc(0, sizeof(double), &fail);
+    p->front_aux = xcalloc(0, sizeof(double), &fail);
+    int rc = fail ? QC_ENOMEM : alloc_mc(p);
+    if (rc != QC_OK)
+        return qc_fail(err, rc, NULL, "no memory for the Monte Carlo samples");
+    p->mc_design = 0;
+    p->mc_done = -1;
+    return QC_CONTINUE;
+}
+
+void qc_pipeline_mc_samples(const qc_pipeline *p, int d, const double **aw, const double **ws)
+{
+    *aw = p->mc_aw[d];
+    *ws = p->mc_ws[d];
 }
