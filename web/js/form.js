@@ -4,7 +4,7 @@
 import { api, ApiError, getToken, setToken } from './api.js';
 import { h } from './dom.js';
 import { shortId } from './format.js';
-import { constraintsEditor, objectivesChooser, presetField } from './jobfields.js';
+import { constraintsEditor, objectivesChooser, presetField, scenariosEditor } from './jobfields.js';
 import { OUTPUT_KEYS } from './outputs.js';
 
 // Built-in copy of schema/job.schema.json's defaults, used only when
@@ -73,6 +73,7 @@ async function loadDefaults() {
       consOutputs: P.constraints ? P.constraints.items?.properties?.output?.enum ?? OUTPUT_KEYS : null,
       objOutputs: P.robust.properties.objectives ? O?.output?.enum ?? OUTPUT_KEYS : null,
       objStats: O?.stat?.enum ?? ['mean', 'std', 'variance'],
+      scenarios: Boolean(P.scenarios),
     };
     return { problem: P.problem.enum, road_class: P.road_class.enum, algorithm: A.enum, defaults: d, lists, schema: s, from: 'schema' };
   } catch {
@@ -103,7 +104,7 @@ const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 // the schema, everything the form does not hold.
 export function specRest(spec, schema) {
   const onForm = new Set(['name', 'problem', 'cv', 'road_class', 'speed', 'ws_crit', 'reliability', 'seed', 'conventions',
-    'constraints', 'preset']);
+    'constraints', 'preset', 'scenarios', 'scenario_combine']);
   const walk = (v, node, top) => {
     const out = {};
     for (const [k, x] of Object.entries(v)) {
@@ -230,7 +231,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
   // says which of them this qcard knows.
   const presetBox = h('div', { class: 'preset-box' });
   const listsBox = h('div', { class: 'lists-box' });
-  const lists = { preset: null, constraints: null, objectives: null };
+  const lists = { preset: null, constraints: null, objectives: null, scenarios: null };
   const consNote = h('div', { class: 'hint', 'data-testid': 'ws-fields-note', hidden: true },
     'ws_crit and Reliability are left out: the constraints list below decides them.');
   const syncWsFields = (n) => {
@@ -266,6 +267,7 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     lists.preset?.set(d.preset ?? 'recommended');
     lists.constraints?.set(d.constraints);
     lists.objectives?.set(d.objectives);
+    lists.scenarios?.set(d.scenarios, d.scenario_combine);
   }
   loadDefaults().then(async (c) => {
     cfg = c;
@@ -288,6 +290,10 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       lists.objectives = objectivesChooser(L.objOutputs, L.objStats, (ctl) => errSlot('/robust/objectives', ctl));
       listsBox.append(lists.objectives.el);
     }
+    if (L.scenarios) {
+      lists.scenarios = scenariosEditor(c.road_class, (ctl) => errSlot('/scenarios', ctl));
+      listsBox.append(lists.scenarios.el);
+    }
     fill(c.defaults);
     if (cloneOf) await cloneFrom(cloneOf);
     controls().forEach((ctl) => { ctl.disabled = false; });
@@ -301,7 +307,8 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
       if (!job.spec) throw new Error('the job carries no spec');
       // The normalised job holds what its preset expanded into: the clone
       // keeps those fields and adds no preset ("paper" adds nothing).
-      fill({ ...formValues(job.spec, cfg.defaults), preset: 'paper', constraints: job.spec.constraints, objectives: job.spec.robust?.objectives });
+      fill({ ...formValues(job.spec, cfg.defaults), preset: 'paper', constraints: job.spec.constraints, objectives: job.spec.robust?.objectives,
+        scenarios: job.spec.scenarios, scenario_combine: job.spec.scenario_combine });
       const rest = specRest(job.spec, cfg.schema);
       advanced.value = JSON.stringify(rest, null, 2);
       if (Object.keys(rest).length) advancedBox.open = true;
@@ -387,6 +394,8 @@ export function mountSubmitForm(container, { onSubmitted, cloneOf = null }) {
     if (inputs.algorithm.value && (lists.preset || inputs.algorithm.value !== cfg?.defaults.algorithm)) doc.robust = { algorithm: inputs.algorithm.value };
     const objectives = lists.objectives?.value();
     if (objectives) doc.robust = { ...doc.robust, objectives };
+    const scen = lists.scenarios?.value();
+    if (scen) Object.assign(doc, scen);
     return doc;
   }
 

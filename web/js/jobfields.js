@@ -119,3 +119,94 @@ export function objectivesChooser(outputs, stats, errBox) {
 }
 
 export const ALL_OUTPUTS = OUTPUT_KEYS;
+
+// The operating scenarios (issue 21): rows of name, weight and the overrides
+// the card holds (road class, speed, the means of ms, mc and kp1; empty: the
+// job's), and how their objectives combine. A row filled from a cloned job
+// keeps the fields the card does not show (its road, the stds) as they were.
+// value(): { scenarios, scenario_combine } or undefined without rows.
+const MEANS = [['ms', 'ms mean (kg)'], ['mc', 'mc mean (kg)'], ['kp1', 'kp1 mean (N/m)']];
+export function scenariosEditor(roadClasses, errBox) {
+  const list = h('div', { class: 'scen-rows', 'data-testid': 'scenario-rows' });
+  const rows = [];
+  const combine = h('select', { 'aria-label': 'how the scenarios combine', 'data-testid': 'scenario-combine' },
+    h('option', { value: 'weighted' }, 'weighted: Σ w·f over the scenarios'), h('option', { value: 'worst' }, 'worst: the largest over the scenarios'));
+  const combineRow = h('label', { class: 'scen-combine' }, h('span', { class: 'sub-label' }, 'objectives combine'), combine);
+  const changed = () => {
+    rows.forEach((r, i) => { r.el.dataset.index = String(i); });
+    empty.hidden = rows.length > 0;
+    combineRow.hidden = rows.length === 0;
+    add.disabled = rows.length >= 16;
+  };
+  const input = (label, field, value, mode = 'decimal') => {
+    const el = h('input', { type: 'text', inputmode: mode, autocomplete: 'off', 'aria-label': label, 'data-field': field, placeholder: 'job\'s' });
+    el.value = value === undefined || value === null ? '' : String(value);
+    return el;
+  };
+  const addRow = (s = {}) => {
+    const { name, weight, road_class: rc, speed, uncertain, ...rest } = s;
+    const r = { rest, uncertain: uncertain ?? {} };
+    r.name = input('scenario name', 'name', name ?? `scenario ${rows.length + 1}`, 'text');
+    r.name.placeholder = 'name';
+    r.weight = input('weight', 'weight', weight ?? 1);
+    r.weight.placeholder = '1';
+    r.rc = h('select', { 'aria-label': 'road class', 'data-field': 'road_class' },
+      h('option', { value: '' }, 'job\'s'), roadClasses.map((c) => h('option', { value: c }, c)));
+    r.rc.value = rc ?? '';
+    r.speed = input('speed (m/s)', 'speed', speed);
+    r.means = Object.fromEntries(MEANS.map(([k, l]) => [k, input(l, `${k}_mean`, uncertain?.[k]?.mean)]));
+    const remove = h('button', { type: 'button', class: 'small secondary', 'data-action': 'remove-scenario', 'aria-label': 'remove this scenario',
+      onclick: () => { rows.splice(rows.indexOf(r), 1); r.el.remove(); changed(); } }, 'Remove');
+    const cell = (label, ctl) => h('label', null, h('span', { class: 'sub-label' }, label), ctl);
+    r.el = h('div', { class: 'scen-row', 'data-testid': 'scenario-row' },
+      cell('name', r.name), cell('weight', r.weight), cell('road class', r.rc), cell('speed (m/s)', r.speed),
+      MEANS.map(([k, l]) => cell(l, r.means[k])), remove);
+    rows.push(r);
+    list.append(r.el);
+    changed();
+  };
+  const add = h('button', { type: 'button', class: 'small secondary', 'data-testid': 'add-scenario', onclick: () => addRow() }, 'Add a scenario');
+  const empty = h('p', { class: 'hint' }, 'None: the one road, speed and load of the fields above.');
+  const el = h('fieldset', { class: 'cons scen', 'data-path': '/scenarios', 'data-testid': 'scenarios-editor' },
+    h('legend', null, 'Operating scenarios: every design in every one'), empty, list,
+    h('div', { class: 'row-buttons' }, add), combineRow,
+    h('div', { class: 'hint' }, 'Empty fields take the job\'s value. Every constraint must hold in every scenario; a point costs one evaluation per scenario. ',
+      'Other overrides (a scenario\'s road) go in the advanced editor as "scenarios": [...], which then replaces these rows.'),
+    errBox([]));
+  const numOr = (s) => {
+    const t = s.trim();
+    if (t === '') return undefined;
+    return /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/.test(t) ? Number(t) : t; // the API names what is wrong
+  };
+  changed();
+  return {
+    el,
+    value: () => {
+      if (!rows.length) return undefined;
+      const scenarios = rows.map((r) => {
+        const s = { ...r.rest, name: r.name.value.trim() };
+        const w = numOr(r.weight.value);
+        if (w !== undefined) s.weight = w;
+        if (r.rc.value) s.road_class = r.rc.value;
+        const v = numOr(r.speed.value);
+        if (v !== undefined) s.speed = v;
+        const u = structuredClone(r.uncertain);
+        for (const [k] of MEANS) {
+          const m = numOr(r.means[k].value);
+          if (m !== undefined) u[k] = { ...u[k], mean: m };
+          else if (u[k]) delete u[k].mean;
+          if (u[k] && !Object.keys(u[k]).length) delete u[k];
+        }
+        if (Object.keys(u).length) s.uncertain = u;
+        return s;
+      });
+      return { scenarios, scenario_combine: combine.value };
+    },
+    set: (v, how) => {
+      while (rows.length) rows.pop().el.remove();
+      for (const s of Array.isArray(v) ? v : []) addRow(s);
+      combine.value = how === 'worst' ? 'worst' : 'weighted';
+      changed();
+    },
+  };
+}

@@ -28,6 +28,7 @@ import { tokenMessage, tokenPrompt } from './token.js';
 import { constraintList, constraintSections } from './constraints.js';
 import { objectivesOf, OUTPUTS } from './outputs.js';
 import { rideStatsCard, statsCard } from './statstables.js';
+import { scenarioSections } from './scenarios.js';
 
 const NARROW = '(max-width: 700px)';
 const VARS = [['css', 'N·s/m'], ['kss', 'N/m'], ['cs1', 'N·s/m'], ['ks1', 'N/m']];
@@ -46,6 +47,7 @@ const SECTIONS = [
   { id: 'front', build: frontSection },
   { id: 'parcoords', build: parcoordsSection },
   { id: 'constraints', build: constraintSections },
+  { id: 'scenarios', build: scenarioSections },
   { id: 'histograms', build: histogramSections },
   { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? [statsCard(ctx.D, ctx.spec, ctx.result), rideStatsCard(ctx.D, ctx.spec)] : null) },
   { id: 'importance', build: importanceSection },
