@@ -9,7 +9,7 @@
 // the page reads (page.route), since they look only at what the card sends.
 import { after, afterEach, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { api, SMALL, formReady, launchBrowser, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
+import { api, SMALL, formReady, launchBrowser, noHorizontalOverflow, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
 
 let daemon;
 let base;
@@ -116,6 +116,11 @@ test('the constraints editor and the objectives chooser make the job\'s lists', 
   await page.selectOption('[data-testid=objective-1-stat]', 'mean');
   await page.getByTestId('constraints-editor').scrollIntoViewIfNeeded();
   await screenshot(page, 'jobform-lists-1280.png', false);
+  await page.setViewportSize({ width: 400, height: 800 });
+  await noHorizontalOverflow(page, 'the card\'s lists at 400 px');
+  await page.getByTestId('constraints-editor').scrollIntoViewIfNeeded();
+  await screenshot(page, 'jobform-lists-400.png', false);
+  await page.setViewportSize({ width: 1280, height: 900 });
   await page.click('details.advanced > summary');
   await page.fill('[data-testid=advanced-editor]', JSON.stringify(SMALL));
   const body = await sent(page);
@@ -211,6 +216,7 @@ test('the default setup: a job submitted as the card stands is "recommended", ex
   await page.goto(`${base}/#/jobs/${id}`);
   await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
   assert.ok((await page.locator('[data-testid=stats-table] thead').textContent()).includes('unscented'));
+  assert.equal(await page.getByTestId('settings-preset').textContent(), 'recommended');
   for (const k of ['reference', 'deterministic', 'robust']) {
     const cell = await page.locator(`[data-testid=stats-table] tr[data-row=${k}] td[data-stat=aw_mean][data-src=taylor]`).textContent();
     assert.equal(cell, D[k].uq.aw_mean.toFixed(4), `${k}: the uq block's mean`);
