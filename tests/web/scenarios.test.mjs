@@ -8,7 +8,9 @@
 // Skipped when this qcard's job schema has no scenarios.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { api, SMALL, assertPlotDrawn, assertShown, formReady, launchBrowser, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
+import {
+  api, SMALL, assertPlotDrawn, assertShown, formReady, launchBrowser, noHorizontalOverflow, plotsFit, screenshot, startDaemon, waitJob, watchConsole,
+} from './lib.mjs';
 
 const SCEN = [
   { name: 'city', weight: 2, road_class: 'C', speed: 10 },
@@ -103,6 +105,11 @@ test('per-scenario table and grouped bars of Ref., B and A; the binding scenario
   assert.deepEqual(fig.ann.find((a) => a[0] === 'binds A'), ['binds A', D.robust.binding]);
   await page.getByTestId('scenarios-card').scrollIntoViewIfNeeded();
   await screenshot(page, 'scenarios-card-1280.png', false);
+  await page.setViewportSize({ width: 400, height: 800 });
+  await plotsFit(page);
+  await noHorizontalOverflow(page, 'scenarios at 400 px');
+  await page.getByTestId('scenarios-card').scrollIntoViewIfNeeded();
+  await screenshot(page, 'scenarios-card-400.png', false);
   con.check();
   await page.close();
 });

@@ -84,6 +84,10 @@ export function scenarioFigure(result, { narrow = false } = {}) {
     const last = p === F.length - 1;
     layout[`xaxis${p + 2}`] = axis(last ? 'scenario' : '', { anchor: `y${p + 2}`, matches: 'x', showticklabels: last, type: 'category' });
     layout[`yaxis${p + 2}`] = axis(`P<sub>f</sub> ${narrow ? '' : `(${f.html}) `}(%)`, { domain: dom(p + 1), rangemode: 'tozero' });
+    if (narrow) {
+      layout.annotations.push({ xref: `x${p + 2} domain`, yref: `y${p + 2} domain`, x: 0.01, y: 0.99, xanchor: 'left', yanchor: 'top',
+        showarrow: false, text: f.html, font: { size: 10, color: '#333' }, bgcolor: 'rgba(255,255,255,0.8)' });
+    }
     if (isNum(f.allowed)) {
       layout.shapes.push({ type: 'line', xref: `x${p + 2} domain`, yref: `y${p + 2}`, x0: 0, x1: 1, y0: f.allowed * 100, y1: f.allowed * 100,
         line: { color: '#111', width: 1.2, dash: 'dash' } });
