@@ -5,7 +5,6 @@
 // binds each design is marked; the New-job card's scenario editor makes the
 // job's scenarios (and Clone fills them back in), and a job without a
 // constraints list shows the paper's ws Pf per scenario.
-// Skipped when this qcard's job schema has no scenarios.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
@@ -51,8 +50,8 @@ async function openJob(id) {
   return { page, con };
 }
 
-test('per-scenario table and grouped bars of Ref., B and A; the binding scenario marked', { skip: false }, async (t) => {
-  if (!has) { t.skip('this qcard has no scenarios'); return; }
+test('per-scenario table and grouped bars of Ref., B and A; the binding scenario marked', async () => {
+  assert.ok(has, 'the job schema has scenarios');
   const r = await api(base, 'POST', '/api/v1/jobs', JOB);
   assert.equal(r.status, 202, JSON.stringify(r.body));
   assert.equal((await waitJob(base, r.body.id, undefined, 180000)).status, 'succeeded');
@@ -114,8 +113,7 @@ test('per-scenario table and grouped bars of Ref., B and A; the binding scenario
   await page.close();
 });
 
-test('the New-job card\'s scenario editor makes the job\'s scenarios; Clone fills them back in', async (t) => {
-  if (!has) { t.skip('this qcard has no scenarios'); return; }
+test('the New-job card\'s scenario editor makes the job\'s scenarios; Clone fills them back in', async () => {
   const page = await context.newPage();
   await page.setViewportSize({ width: 1280, height: 900 });
   const con = watchConsole(page);
