@@ -24,11 +24,11 @@ export const scenarioList = (result) => {
 function failures(result) {
   const cons = result.job?.constraints;
   if (Array.isArray(cons) && cons.length) {
-    return cons.map((c, i) => ({ key: `c${i}`, label: constraintLabel(c), html: constraintLabel(c, { html: true }), allowed: 1 - c.reliability,
+    return cons.map((c, i) => ({ key: `c${i}`, short: `#${i + 1}`, label: constraintLabel(c), html: constraintLabel(c, { html: true }), allowed: 1 - c.reliability,
       mc: (s) => s?.constraints?.[i]?.mc_p_fail, ci: (s) => s?.constraints?.[i]?.mc_p_fail_ci }));
   }
   const rel = result.job?.reliability;
-  return [{ key: 'ws', label: `ws_max ≤ ${num(result.job?.ws_crit)} m`, html: `ws<sub>max</sub> ≤ ${num(result.job?.ws_crit)} m`,
+  return [{ key: 'ws', short: 'ws', label: `ws_max ≤ ${num(result.job?.ws_crit)} m`, html: `ws<sub>max</sub> ≤ ${num(result.job?.ws_crit)} m`,
     allowed: isNum(rel) ? 1 - rel : null, mc: (s) => s?.monte_carlo?.p_fail, ci: (s) => s?.monte_carlo?.p_fail_ci }];
 }
 
@@ -107,14 +107,14 @@ function scenarioTable(result, spec) {
   const list = scenarioList(result);
   const F = failures(result);
   const cols = [
-    { key: 'aw', label: 'a_w at mean', fmt: (s) => fixed(s.aw, 4) },
-    { key: 'aw_mean', label: 'μ(a_w) MC', fmt: (s) => fixed(s.monte_carlo?.aw_mean, 4) },
-    ...F.map((f) => ({ key: `${f.key}_p_fail`, label: `P_f ${f.label} (%)`, fmt: (s) => percent(f.mc(s), 2) })),
+    { key: 'aw', label: 'a_w', title: 'a_w at the mean parameters (m/s²)', fmt: (s) => fixed(s.aw, 4) },
+    { key: 'aw_mean', label: 'μ(a_w) MC', title: 'Monte Carlo mean of a_w (m/s²)', fmt: (s) => fixed(s.monte_carlo?.aw_mean, 4) },
+    ...F.map((f) => ({ key: `${f.key}_p_fail`, label: `P_f ${f.short} (%)`, title: `Monte Carlo P(not ${f.label})`, fmt: (s) => percent(f.mc(s), 2) })),
   ];
   const head1 = h('tr', null, h('th', { rowspan: 2, scope: 'col', class: 'corner' }, 'scenario'),
     h('th', { rowspan: 2, scope: 'col' }, 'weight'), h('th', { rowspan: 2, scope: 'col', class: 'corner' }, 'conditions'),
     DESIGNS.map(([k, l]) => h('th', { colspan: cols.length, scope: 'colgroup', class: 'group' }, h('span', { class: `swatch sw-${k}` }), l)));
-  const head2 = h('tr', null, DESIGNS.map(() => cols.map((c) => h('th', { scope: 'col', class: 'src' }, c.label))));
+  const head2 = h('tr', null, DESIGNS.map(() => cols.map((c) => h('th', { scope: 'col', class: 'src', title: c.title }, c.label))));
   const rows = list.map((s0, i) => h('tr', { 'data-scenario': s0.name },
     h('th', { scope: 'row' }, s0.name),
     h('td', { 'data-stat': 'weight' }, fixed(s0.weight, 3)),
@@ -149,5 +149,6 @@ export function scenarioSections(ctx) {
     h('p', { class: 'scroll-hint' }, 'The table scrolls sideways.'),
     h('div', { class: 'table-wrap' }, scenarioTable(result, spec)),
     h('p', { class: 'caption' }, `Monte Carlo: ${D.reference?.scenarios?.[0]?.monte_carlo?.samples ?? '?'} samples per design and scenario. `,
+      `P_f ${failures(result).map((f) => `${f.short}: ${f.label}`).join('; ')}. `,
       '◆ marks the scenario that binds each design; the bars\' whiskers are the 95 % intervals; dashed: the allowed P_f.'));
 }
