@@ -278,7 +278,8 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const text = bad
       ? (narrow ? `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates<br>the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %);<br>deterministic optimum, not on the front`
         : `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %).<br>` +
-          'The deterministic optimum, at its Taylor moments:<br>its lower a<sub>w</sub> breaks the constraint, so it is not on the front.')
+          (objs.custom ? 'The deterministic optimum (lowest a<sub>w</sub> at the mean), at its moments:<br>it breaks the constraint, so it is not on the front.'
+            : 'The deterministic optimum, at its Taylor moments:<br>its lower a<sub>w</sub> breaks the constraint, so it is not on the front.'))
       : `${sq}: P<sub>f</sub> ≈ ${round(pf)} %, within the target${narrow ? '' : '<br>(the deterministic optimum, at its Taylor moments)'}`;
     layout.annotations.push({
       xref: 'x domain', yref: 'y domain', x: 0.995, y: 0.99, xanchor: 'right', yanchor: 'top', align: 'right', showarrow: false, text,
