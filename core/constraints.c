@@ -300,6 +300,14 @@ static void verdict_constraints(const qc_job *job, int any, long a_index, const 
  *                               least violating.
  * feasible = neither of the first two. With "constraints" the same codes,
  * per constraint where it is one constraint's (verdict_constraints). */
+/* The approximation the job's uq.method makes, as the warnings name it. */
+static const char *uq_label(const qc_job *job)
+{
+    return job->uq.method == QC_UQ_UNSCENTED      ? "unscented"
+           : job->uq.method == QC_UQ_TAYLOR_SIGMA ? "Taylor (k sigma)"
+                                                  : "Taylor";
+}
+
 void qc_cons_verdict(const qc_job *job, const double *front_viol, size_t nfront, long a_index,
                      int has_verify, const qc_verify_result *vr, double pso_viol, qc_result *r)
 {
@@ -318,10 +326,10 @@ void qc_cons_verdict(const qc_job *job, const double *front_viol, size_t nfront,
         r->feasible = 0;
         add_warning(r, "no-feasible-design",
                     "no design on the robust front meets the reliability constraint "
-                    "(P(ws_max <= %.4g m) >= %.4g under the Taylor approximation); design A is "
+                    "(P(ws_max <= %.4g m) >= %.4g under the %s approximation); design A is "
                     "the least violating one (by %.4g m)%s. Widen the bounds, or relax ws_crit "
                     "or reliability.",
-                    job->ws_crit, job->reliability, a_index >= 0 ? front_viol[a_index] : NAN,
+                    job->ws_crit, job->reliability, uq_label(job), a_index >= 0 ? front_viol[a_index] : NAN,
                     has_verify ? "; verification had no feasible candidate to check" : "");
     }
     const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
@@ -334,9 +342,10 @@ void qc_cons_verdict(const qc_job *job, const double *front_viol, size_t nfront,
         add_warning(r, "robust-design-misses-target",
                     "design A fails in %.2f %% of the Monte Carlo samples%s (95 %% interval "
                     "%.2f-%.2f %%, %ld samples%s) against a target of at most %.2f %%; the "
-                    "Taylor approximation it was chosen by promised %.2f %%.%s",
+                    "%s approximation it was chosen by promised %.2f %%.%s",
                     100 * A->mc.p_fail, roads, 100 * lo, 100 * hi, A->mc.samples,
                     fresh ? ", the samples on one road counted as a cluster" : "", 100 * target,
+                    uq_label(job),
                     100 * A->taylor.p_fail,
                     has_verify || !any ? ""
                                        : " Turn on robust.verify to check the best front designs "
