@@ -25,28 +25,17 @@ import {
 import { loadPlotly } from './plotly.js';
 import { dynamicsContext, frfSections, importanceSection, timeSections } from './dynamics.js';
 import { tokenMessage, tokenPrompt } from './token.js';
+import { constraintList, constraintSections } from './constraints.js';
+import { constraintLabel, objectivesOf, OUTPUTS } from './outputs.js';
+import { rideStatsCard, statsCard } from './statstables.js';
+import { scenarioSections } from './scenarios.js';
 
 const NARROW = '(max-width: 700px)';
-const ROWS = [['reference', 'Reference values'], ['deterministic', 'Deterministic (B)'], ['robust', 'Robust (A)']];
-const STATS = [
-  { key: 'p_fail', label: 'Failure probability', unit: '%', fmt: (v) => percent(v, 2), ci: true },
-  { key: 'aw_mean', label: 'μ(a_w)', unit: 'm/s²', fmt: (v) => fixed(v, 4) },
-  { key: 'aw_std', label: 'σ(a_w)', unit: 'm/s²', fmt: (v) => fixed(v, 4) },
-  { key: 'ws_mean', label: 'μ(ws)', unit: 'm', fmt: (v) => fixed(v, 4) },
-  { key: 'ws_std', label: 'σ(ws)', unit: 'm', fmt: (v) => fixed(v, 4) },
-];
 const VARS = [['css', 'N·s/m'], ['kss', 'N/m'], ['cs1', 'N·s/m'], ['ks1', 'N/m']];
 // POST /api/v1/evaluate's caps (schema/openapi.yaml): Monte Carlo samples, and
 // simulated time steps ((1 + 15 with Taylor + mc) x the job's steps).
 const EVAL_MAX_MC = 2000;
 const EVAL_MAX_WORK = 1.2e7;
-
-const sub = (base, s) => [base, h('sub', null, s)];
-const labelNode = (label) => {
-  const m = /^(.*)\((a_w|ws)\)$/.exec(label);
-  if (!m) return label;
-  return m[2] === 'a_w' ? [m[1], '(', sub('a', 'w'), ')'] : label;
-};
 
 // The sections of a succeeded job's view, in page order. Each takes the view's
 // context and returns grid items (or nothing when the result has no data for
@@ -57,8 +46,10 @@ const labelNode = (label) => {
 const SECTIONS = [
   { id: 'front', build: frontSection },
   { id: 'parcoords', build: parcoordsSection },
+  { id: 'constraints', build: constraintSections },
+  { id: 'scenarios', build: scenarioSections },
   { id: 'histograms', build: histogramSections },
-  { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? statsCard(ctx.D, ctx.spec) : null) },
+  { id: 'statistics', build: (ctx) => (ctx.suspension && ctx.D ? [statsCard(ctx.D, ctx.spec, ctx.result), rideStatsCard(ctx.D, ctx.spec)] : null) },
   { id: 'importance', build: importanceSection },
   { id: 'frf', build: frfSections },
   { id: 'time', build: timeSections },
@@ -378,7 +369,10 @@ function frontSection(ctx) {
   });
   F.redraw = () => ctx.draw(pPlot, (narrow) => paretoFigure(result, { yMode: F.yMode, narrow, highlight: F.highlight, evaluated: F.evaluated }),
     `qcar-${job.id}-pareto`, suspension ? onDrawn : undefined);
-  const toggle = suspension ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
+  // The job's own objectives (robust.objectives): the axes are theirs, and
+  // the variance/σ switch (a_w's) has no meaning.
+  const objs = objectivesOf(result);
+  const toggle = suspension && !objs.custom ? h('div', { class: 'seg', role: 'group', 'aria-label': 'vertical axis' },
     [['var', 'variance'], ['std', 'σ']].map(([m, l]) => h('button', {
       type: 'button', class: m === F.yMode ? 'on' : '', 'data-ymode': m, 'aria-pressed': String(m === F.yMode),
       onclick: (ev) => {
@@ -402,11 +396,14 @@ function frontSection(ctx) {
     h('div', { class: 'card-head' }, h('h3', null, suspension ? 'Robust Pareto front' : `Front of ${spec.problem}`), toggle),
     pPlot,
     h('p', { class: 'caption' }, suspension
-      ? ['Above: the Taylor moments of a', h('sub', null, 'w'), ' of each design on the final archive. Below: each design\'s reliability ',
+      ? [objs.custom ? h('span', { 'data-testid': 'objectives-caption' }, `Above: the job's two objectives, f1 = ${objs.list[0].text}${objs.list[0].unit ? ` (${objs.list[0].unit})` : ''} and `,
+        `f2 = ${objs.list[1].text}${objs.list[1].unit ? ` (${objs.list[1].unit})` : ''}, of each design on the final archive, by the job's uq approximation. Below: each design's reliability `)
+        : ['Above: the Taylor moments of a', h('sub', null, 'w'), ' of each design on the final archive. Below: each design\'s reliability '],
         `P(ws_max ≤ ${num(spec.ws_crit)} m) against the required ${rel} % (dashed); hollow points miss it. `,
         `A is chosen on the front by the utility (weights ${spec.utility_weights?.join(', ')}). `,
-        'B, the deterministic optimum, is plotted at its Taylor moments: its lower a', h('sub', null, 'w'),
-        ' is bought by breaking the reliability constraint, so it is no point of the robust front. ',
+        objs.custom ? 'B, the deterministic optimum, is plotted at its moments: it is no point of the robust front. '
+          : ['B, the deterministic optimum, is plotted at its Taylor moments: its lower a', h('sub', null, 'w'),
+            ' is bought by breaking the reliability constraint, so it is no point of the robust front. '],
         'Drag to zoom, double-click to reset; hover a point for its design.']
       : ['A benchmark of the optimizer alone: no designs and no Monte Carlo. The dashed line is the true front.']),
     indicators,
@@ -486,23 +483,44 @@ function parcoordsSection(ctx) {
     h('p', { class: 'caption' }, status));
 }
 
-// The histograms of a_w and ws_max for the three designs.
+// The histograms of a_w and ws_max for the three designs, and of every other
+// output the job constrains (constraints.js), each with its constraints' max.
 function histogramSections(ctx) {
-  const { job, spec, suspension, D } = ctx;
+  const { job, spec, suspension, D, result } = ctx;
   if (!suspension || !D) return null;
+  const cons = constraintList(result);
+  const limitsOf = (output) => cons.map((c, i) => [c, i]).filter(([c]) => c.output === output)
+    .map(([c, i]) => ({ x: c.max, text: `${cons.length > 1 ? `#${i + 1}: ` : ''}max ${num(c.max)}${OUTPUTS[output]?.unit ? ` ${OUTPUTS[output].unit}` : ''}` }));
   const hAw = h('div', { class: 'plot', 'data-testid': 'hist-aw' });
   const hWs = h('div', { class: 'plot', 'data-testid': 'hist-ws' });
   const n = D.reference?.monte_carlo?.samples;
-  ctx.later.push(() => ctx.drawWhenVisible(hAw, (narrow) => histogramFigure(D, 'aw', { narrow }), `qcar-${job.id}-hist-aw`));
-  ctx.later.push(() => ctx.drawWhenVisible(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow }), `qcar-${job.id}-hist-ws`));
-  return [
+  const awLimits = cons.length ? limitsOf('aw') : null;
+  const wsLimits = cons.length ? limitsOf('ws_max') : null;
+  ctx.later.push(() => ctx.drawWhenVisible(hAw, (narrow) => histogramFigure(D, 'aw', { narrow, limits: awLimits }), `qcar-${job.id}-hist-aw`));
+  ctx.later.push(() => ctx.drawWhenVisible(hWs, (narrow) => histogramFigure(D, 'ws', { wsCrit: spec.ws_crit, narrow, limits: wsLimits }), `qcar-${job.id}-hist-ws`));
+  const limitCaption = (list) => (list.length ? `The dashed line${list.length > 1 ? 's are the constraints' : ' is the constraint\'s'} max: samples right of it fail.`
+    : 'The job does not constrain this output.');
+  const items = [
     h('section', { class: 'card span-6' },
       h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: a', h('sub', null, 'w'))), hAw,
-      h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`)),
+      h('p', { class: 'caption' }, `${n ?? '?'} ${spec.monte_carlo?.sampling ?? ''} samples per design, on shared bins.`,
+        awLimits?.length ? ` ${limitCaption(awLimits)}` : '')),
     h('section', { class: 'card span-6' },
       h('div', { class: 'card-head' }, h('h3', null, 'Monte Carlo: working space')), hWs,
-      h('p', { class: 'caption' }, `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)),
+      h('p', { class: 'caption' }, wsLimits ? limitCaption(wsLimits) : `The dashed line is ws_crit = ${num(spec.ws_crit)} m: samples right of it fail.`)),
   ];
+  const others = [...new Set(cons.map((c) => c.output))].filter((o) => o !== 'aw' && o !== 'ws_max');
+  for (const o of others) {
+    const el = h('div', { class: 'plot', 'data-testid': `hist-${o}` });
+    const lim = limitsOf(o);
+    const has = ['reference', 'deterministic', 'robust'].some((k) => Array.isArray(D[k]?.histograms?.[o]?.counts));
+    if (has) ctx.later.push(() => ctx.drawWhenVisible(el, (narrow) => histogramFigure(D, o, { narrow, limits: lim }), `qcar-${job.id}-hist-${o}`));
+    else el.append(h('p', { class: 'muted plot-message' }, 'The result has no Monte Carlo histogram of this output.'));
+    items.push(h('section', { class: 'card span-6', 'data-hist': o },
+      h('div', { class: 'card-head' }, h('h3', null, `Monte Carlo: ${OUTPUTS[o]?.text ?? o}`)), el,
+      h('p', { class: 'caption' }, `${o}: ${OUTPUTS[o]?.what ?? o}. ${limitCaption(lim)}`)));
+  }
+  return items;
 }
 
 // One design against the job's settings (POST /api/v1/evaluate), beside A, B
@@ -667,7 +685,12 @@ function designsCard(D) {
     ...(D.robust?.iso2631 ? [
       [['dynamic tyre load RMS(F', h('sub', null, 'd'), ')/F', h('sub', null, 's')], (d) => fixed(d.dtl, 4), 'dtl'],
       ['wheel off the road (% of the time)', (d) => percent(d.liftoff, 2), 'liftoff'],
+      [['peak tyre load max|F', h('sub', null, 'd'), '|/F', h('sub', null, 's')], (d) => fixed(d.dtl_max, 4), 'dtl_max'],
+      ['VDV (m/s^1.75)', (d) => fixed(d.vdv, 3), 'vdv'],
+      ['MTVV (m/s²)', (d) => fixed(d.mtvv, 4), 'mtvv'],
+      ['crest factor', (d) => fixed(d.crest, 2), 'crest'],
       [['comfort (ISO 2631-1 C) for a', h('sub', null, 'w')], (d) => d.iso2631?.comfort?.join(' / ') || DASH, 'comfort'],
+      [`health (ISO 2631-1 B, ${num(D.robust.iso2631.health?.exposure_hours ?? 8)} h)`, healthText, 'health'],
     ] : []),
   ];
   const table = h('table', { class: 'data designs', 'data-testid': 'designs-table' },
@@ -685,41 +708,9 @@ function designsCard(D) {
       `B: ${B.iterations ?? '?'} PSO iterations, ${B.converged ? 'stopped by its tolerance' : 'budget spent'}.`));
 }
 
-function statsCard(D, spec) {
-  const head1 = h('tr', null, h('th', { rowspan: 2, scope: 'col', class: 'corner' }, 'solution'),
-    STATS.map((s) => h('th', { colspan: s.ci ? 3 : 2, scope: 'colgroup', class: 'group' }, labelNode(s.label), ` [${s.unit}]`)));
-  const head2 = h('tr', null, STATS.map((s) => [
-    h('th', { scope: 'col', class: 'src' }, 'MC'),
-    s.ci ? h('th', { scope: 'col', class: 'src' }, '95 % interval') : null,
-    h('th', { scope: 'col', class: 'src taylor' }, 'Taylor'),
-  ]));
-  const rows = ROWS.map(([key, label]) => {
-    const d = D[key];
-    const mc = d?.monte_carlo ?? {};
-    const ty = moments(d) ?? {};
-    return h('tr', { 'data-row': key }, h('th', { scope: 'row' }, h('span', { class: `swatch sw-${key}` }), label),
-      STATS.map((s) => {
-        const cells = [h('td', { 'data-stat': s.key, 'data-src': 'mc', title: isNum(mc[s.key]) ? String(mc[s.key]) : 'not finite' },
-          s.fmt(mc[s.key]))];
-        if (s.ci) {
-          const [lo, hi] = Array.isArray(mc.p_fail_ci) ? mc.p_fail_ci : [null, null];
-          cells.push(h('td', { 'data-stat': 'p_fail_ci', 'data-src': 'mc', class: 'ci', title: `${mc.failures ?? '?'} of ${mc.samples ?? '?'} samples fail (Wilson interval)` },
-            h('span', { 'data-bound': 'lo' }, percent(lo, 2)), '–', h('span', { 'data-bound': 'hi' }, percent(hi, 2))));
-        }
-        cells.push(h('td', { 'data-stat': s.key, 'data-src': 'taylor', class: 'taylor', title: isNum(ty[s.key]) ? String(ty[s.key]) : 'not finite' },
-          s.fmt(ty[s.key])));
-        return cells;
-      }));
-  });
-  const n = D.reference?.monte_carlo?.samples;
-  return h('section', { class: 'card span-12' },
-    h('div', { class: 'card-head' }, h('h3', null, 'Statistics of the solutions')),
-    h('p', { class: 'scroll-hint' }, 'The table scrolls sideways.'),
-    h('div', { class: 'table-wrap' }, h('table', { class: 'data stats', 'data-testid': 'stats-table' },
-      h('thead', null, head1, head2), h('tbody', null, rows))),
-    h('p', { class: 'caption' }, `Monte Carlo (MC): ${n ?? '?'} ${spec.monte_carlo?.sampling === 'random' ? 'random' : 'Latin-hypercube'} samples per design, with the 95 % (Wilson) interval of the failure probability; `,
-      `Taylor: the first-order estimate (failure probability by the normal approximation). Failure: ws_max > ws_crit = ${num(spec.ws_crit)} m; required reliability ${percent(spec.reliability, 2)} %. The layout of the paper's Table 2.`));
-}
+// The Annex B reading of a design: "within 0.43–0.86 m/s²".
+const healthText = (d) => (d.iso2631?.health?.reading
+  ? `${d.iso2631.health.reading} ${fixed(d.iso2631.health.zone[0], 2)}–${fixed(d.iso2631.health.zone[1], 2)} m/s²` : DASH);
 
 function settingsCard(spec, result, job) {
   const pair = (a) => (Array.isArray(a) ? `[${a.map((v) => num(v)).join(', ')}]` : DASH);
@@ -738,6 +729,12 @@ function settingsCard(spec, result, job) {
     ['deterministic (PSO)', `${spec.deterministic?.particles} particles, budget ${spec.deterministic?.budget?.toLocaleString('en-US')} simulations`],
     ['Monte Carlo', `${spec.monte_carlo?.samples?.toLocaleString('en-US')} samples (${spec.monte_carlo?.sampling}), ${spec.monte_carlo?.bins} bins`],
     ['utility', `weights ${pair(spec.utility_weights)}, normalisation ${spec.utility_normalisation ?? 'none'}`],
+    // The newer fields, each only when the job has it (older jobs' cards unchanged).
+    spec.preset ? ['preset', h('span', { 'data-testid': 'settings-preset' }, spec.preset)] : null,
+    Array.isArray(spec.constraints) ? ['constraints', h('span', { 'data-testid': 'settings-constraints' },
+      spec.constraints.map((c) => `${constraintLabel(c)} at ${num(c.reliability)}`).join('; '))] : null,
+    Array.isArray(spec.robust?.objectives) ? ['objectives', h('span', { 'data-testid': 'settings-objectives' },
+      spec.robust.objectives.map((o) => `${o.stat} of ${o.output}`).join(', '))] : null,
   ] : [
     ['problem', `${spec.problem} (benchmark)`],
     ['dimensions', String(spec.dimensions ?? DASH)],

@@ -1,6 +1,7 @@
 // plots.js - the Plotly figures: the Pareto front (paper Fig. 2), the Monte
 // Carlo histograms with the ws_crit line (Fig. 3) and the convergence.
 import { isNum, num, fixed, expo, moments, percent } from './format.js';
+import { objectiveAxis, objectiveOfDesign, objectivesOf } from './outputs.js';
 
 export const COLORS = {
   front: '#4c78a8', infeasible: '#9aa3ad', A: '#1f4e9c', B: '#d62728', reference: '#6b6b6b',
@@ -44,12 +45,18 @@ export function baseLayout(narrow) {
 // Hover text of one design with its Taylor moments. m is a front point (f1,
 // f2, aw_std, ws_*, reliability) or a design's Taylor block mapped onto it
 // (aw_mean, aw_std, ...): μ(a_w) is f1 on the front, aw_mean elsewhere.
-export function designText(title, d, m) {
+// objs: a job's own objectives (outputs.js objectivesOf, custom): their values
+// f1, f2 instead of a_w's mean and variance.
+export function designText(title, d, m, objs = null) {
   const mean = isNum(m.aw_mean) ? m.aw_mean : m.f1;
   const variance = isNum(m.f2) ? m.f2 : sq(m.aw_std);
-  const lines = [`<b>${title}</b>`,
-    `μ(a<sub>w</sub>) = ${fixed(mean, 4)} m/s²`,
-    `var(a<sub>w</sub>) = ${expo(variance, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`];
+  const lines = [`<b>${title}</b>`];
+  if (objs?.custom) {
+    objs.list.forEach((o, i) => lines.push(`f<sub>${i + 1}</sub> = ${o.html} = ${objValue(i ? m.f2 : m.f1)}${o.unit ? ` ${o.unit}` : ''}`));
+  } else {
+    lines.push(`μ(a<sub>w</sub>) = ${fixed(mean, 4)} m/s²`,
+      `var(a<sub>w</sub>) = ${expo(variance, 3)} (m/s²)²,  σ = ${fixed(m.aw_std, 4)} m/s²`);
+  }
   if (d) for (const k of ['css', 'kss', 'cs1', 'ks1']) lines.push(`${k} = ${num(d[k])} ${UNITS[k]}`);
   lines.push(`ws: μ = ${fixed(m.ws_mean, 4)} m, σ = ${fixed(m.ws_std, 4)} m`);
   if (m.reliability !== undefined) lines.push(`reliability = ${percent(m.reliability, 2)} %`);
@@ -57,6 +64,9 @@ export function designText(title, d, m) {
   return lines.join('<br>');
 }
 const sq = (v) => (isNum(v) ? v * v : null);
+// An objective's value in hover text: 4 decimals, or 3 significant digits
+// in exponent form for small values (a variance, a lift-off fraction).
+export const objValue = (v) => (!isNum(v) ? '—' : v !== 0 && Math.abs(v) < 0.01 ? expo(v, 3) : fixed(v, 4));
 
 // The zdt true fronts (core/zdt.c), for the benchmark view.
 const ZDT3_PARTS = [[0, 0.0830015349], [0.182228780, 0.2577623634], [0.4093136748, 0.4538821041],
@@ -107,15 +117,24 @@ export function paretoFigure(result, { yMode = 'var', narrow = false, highlight 
 
 // The design of a result's designs (A, B, reference) as a point with its
 // Taylor moments and reliability; A takes its front point when it has one.
+// With the job's own objectives, f1 and f2 are those objectives' values from
+// the design's moments (A on the front: its front point's).
 export function designPoint(result, key) {
   const d = result.designs?.[key];
   if (!d) return null;
   const t = moments(d) ?? {};
   const ai = d.front_index;
+  const objs = objectivesOf(result);
   const fp = key === 'robust' && Number.isInteger(ai) ? result.pareto?.[ai] : null;
-  if (fp) return { ...fp, aw_mean: fp.f1, design: d.design, onFront: true };
-  return { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
+  if (fp) return { ...fp, aw_mean: objs.custom ? undefined : fp.f1, design: d.design, onFront: true };
+  const pt = { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
     reliability: isNum(t.p_fail) ? 1 - t.p_fail : null, design: d.design, onFront: false };
+  if (objs.custom) {
+    pt.f1 = objectiveOfDesign(d, objs.list[0]);
+    pt.f2 = objectiveOfDesign(d, objs.list[1]);
+    pt.aw_mean = undefined;
+  }
+  return pt;
 }
 
 const pct = (v) => (isNum(v) ? v * 100 : null);
@@ -130,8 +149,12 @@ const round = (v) => (Math.abs(v) >= 10 ? Math.round(v) : Number(v.toPrecision(2
 function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }) {
   const pareto = result.pareto ?? [];
   const job = result.job ?? {};
-  const target = isNum(job.reliability) ? job.reliability : null;
-  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
+  // The panel reads P(ws_max <= ws_crit): a target only when ws_max is
+  // constrained (always, without a constraints list).
+  const wsFree = Array.isArray(job.constraints) && !job.constraints.some((c) => c.output === 'ws_max');
+  const target = isNum(job.reliability) && !wsFree ? job.reliability : null;
+  const objs = objectivesOf(result);
+  const yOf = objs.custom ? (p) => p.f2 : (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const idx = pareto.map((_, i) => i);
   const feasible = idx.filter((i) => pareto[i].feasible !== false);
   const infeasible = idx.filter((i) => pareto[i].feasible === false);
@@ -144,7 +167,7 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const base = {
       type: 'scatter', mode: 'markers', name, legendgroup: group, customdata: which, marker,
       hovertext: which.map((i) => designText(`front point ${i}${pareto[i].feasible === false ? ' (infeasible)' : ''}`, pareto[i].design,
-        { ...pareto[i], extra: [reliabilityVerdict(pareto[i].reliability, target)] })),
+        { ...pareto[i], extra: [reliabilityVerdict(pareto[i].reliability, target)] }, objs)),
       hovertemplate: '%{hovertext}<extra></extra>',
       selectedpoints: sel, selected: { marker: { opacity: 1 } }, unselected: { marker: { opacity: 0.15 } },
     };
@@ -164,7 +187,7 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     if (!pt || !isNum(pt.f1) || !isNum(yOf(pt))) return null;
     const d = result.designs[key];
     const lines = [...extra(d, pt), reliabilityVerdict(pt.reliability, target)];
-    const hover = designText(NAMES[key], d.design, { ...pt, extra: lines });
+    const hover = designText(NAMES[key], d.design, { ...pt, extra: lines }, objs);
     const visible = key === 'reference' ? 'legendonly' : true;
     const marker = { color, symbol, size: narrow ? 11 : 13, line: { color: '#fff', width: 1 } };
     top.push({
@@ -191,7 +214,12 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const t = moments(evaluated);
     ePt = { f1: t.aw_mean, aw_mean: t.aw_mean, f2: sq(t.aw_std), aw_std: t.aw_std, ws_mean: t.ws_mean, ws_std: t.ws_std,
       reliability: isNum(t.p_fail) ? 1 - t.p_fail : null };
-    const hover = designText('E (evaluated design)', evaluated.design, { ...ePt, extra: [reliabilityVerdict(ePt.reliability, target)] });
+    if (objs.custom) {
+      ePt.f1 = objectiveOfDesign(evaluated, objs.list[0]);
+      ePt.f2 = objectiveOfDesign(evaluated, objs.list[1]);
+      ePt.aw_mean = undefined;
+    }
+    const hover = designText('E (evaluated design)', evaluated.design, { ...ePt, extra: [reliabilityVerdict(ePt.reliability, target)] }, objs);
     const marker = { color: COLORS.E, symbol: 'star', size: narrow ? 13 : 15, line: { color: '#fff', width: 1 } };
     top.push({ type: 'scatter', mode: 'markers+text', name: 'E (evaluated)', legendgroup: 'E', x: [ePt.f1], y: [yOf(ePt)],
       text: ['E'], textposition: 'top left', textfont: { color: COLORS.E, size: narrow ? 13 : 15 }, marker,
@@ -218,14 +246,16 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
   // The two panels: objectives above, reliability below; one zoom for both.
   const split = narrow ? 0.36 : 0.32;
   layout.xaxis = axis('', { anchor: 'y', showticklabels: false, domain: [0, 1] });
-  layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)',
-    { domain: [split + 0.06, 1] });
-  layout.xaxis2 = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)', { anchor: 'y2', matches: 'x', domain: [0, 1] });
+  layout.yaxis = axis(objs.custom ? objectiveAxis(objs.list[1], 1)
+    : yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)',
+  { domain: [split + 0.06, 1] });
+  layout.xaxis2 = axis(objs.custom ? objectiveAxis(objs.list[0], 0) : 'f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)',
+    { anchor: 'y2', matches: 'x', domain: [0, 1] });
   const rels = [...bottom.flatMap((t) => t.y), target !== null ? target * 100 : null].filter(isNum);
   const rlo = Math.min(...rels);
   const rhi = Math.max(100, ...rels);
   const pad = Math.max(2, (rhi - rlo) * 0.12);
-  layout.yaxis2 = axis(narrow ? 'reliability (%)' : 'reliability<br>P(ws ≤ ws<sub>crit</sub>) (%)',
+  layout.yaxis2 = axis(narrow ? 'reliability (%)' : `reliability<br>P(ws ≤ ${wsFree ? num(job.ws_crit) + ' m' : 'ws<sub>crit</sub>'}) (%)`,
     { domain: [0, split], range: [Math.max(-2, rlo - pad), rhi + pad], anchor: 'x2' });
   if (narrow) layout.legend = { ...layout.legend, entrywidth: 0, entrywidthmode: 'pixels' };
   layout.shapes = [];
@@ -248,7 +278,8 @@ function suspensionFront(result, { yMode, narrow, highlight, evaluated, layout }
     const text = bad
       ? (narrow ? `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates<br>the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %);<br>deterministic optimum, not on the front`
         : `${sq}: P<sub>f</sub> ≈ ${round(pf)} % — violates the reliability target (P<sub>f</sub> ≤ ${num(allowed)} %).<br>` +
-          'The deterministic optimum, at its Taylor moments:<br>its lower a<sub>w</sub> breaks the constraint, so it is not on the front.')
+          (objs.custom ? 'The deterministic optimum (lowest a<sub>w</sub> at the mean), at its moments:<br>it breaks the constraint, so it is not on the front.'
+            : 'The deterministic optimum, at its Taylor moments:<br>its lower a<sub>w</sub> breaks the constraint, so it is not on the front.'))
       : `${sq}: P<sub>f</sub> ≈ ${round(pf)} %, within the target${narrow ? '' : '<br>(the deterministic optimum, at its Taylor moments)'}`;
     layout.annotations.push({
       xref: 'x domain', yref: 'y domain', x: 0.995, y: 0.99, xanchor: 'right', yanchor: 'top', align: 'right', showarrow: false, text,
@@ -266,10 +297,24 @@ function reliabilityVerdict(rel, target) {
     : `<b>violates</b> the reliability target (≥ ${num(target * 100)} %)`;
 }
 
-// Pre-binned histogram of key ('aw' or 'ws') for the three designs, on their shared edges.
-export function histogramFigure(designs, key, { wsCrit, narrow = false } = {}) {
+// Pre-binned histogram of key ('aw', 'ws', or a ride figure: dtl, dtl_max,
+// liftoff, vdv, crest, mtvv) for the three designs, on their shared edges.
+// wsCrit: the ws_crit line of the paper's constraint; limits: the max lines
+// of a job's constraints on this output [{x, text}] (instead of wsCrit).
+const HIST_AXES = {
+  aw: ['a<sub>w</sub>, weighted RMS seat acceleration (m/s²)', 'm/s²'],
+  ws: ['ws<sub>max</sub>, maximum working space (m)', 'm'],
+  dtl: ['dtl, dynamic tyre load RMS(F<sub>d</sub>)/F<sub>s</sub>', ''],
+  dtl_max: ['dtl<sub>max</sub>, peak dynamic tyre load max|F<sub>d</sub>|/F<sub>s</sub>', ''],
+  liftoff: ['lift-off, fraction of the time off the road', ''],
+  vdv: ['VDV, vibration dose value (m/s<sup>1.75</sup>)', 'm/s^1.75'],
+  crest: ['crest factor of the weighted acceleration', ''],
+  mtvv: ['MTVV, maximum transient vibration value (m/s²)', 'm/s²'],
+};
+export function histogramFigure(designs, key, { wsCrit, limits = null, narrow = false } = {}) {
   const layout = baseLayout(narrow);
-  const unit = key === 'aw' ? 'm/s²' : 'm';
+  const [title, unit] = HIST_AXES[key] ?? [key, ''];
+  const edge = key === 'aw' || key === 'ws' ? (v) => fixed(v, 4) : (v) => num(v, 4);
   const data = [];
   let lo = Infinity;
   let hi = -Infinity;
@@ -287,29 +332,35 @@ export function histogramFigure(designs, key, { wsCrit, narrow = false } = {}) {
       x.push((e[i] + e[i + 1]) / 2);
       w.push(e[i + 1] - e[i]);
       y.push(c);
-      cd.push([fixed(e[i], 4), fixed(e[i + 1], 4)]);
+      cd.push([edge(e[i]), edge(e[i + 1])]);
       if (c > 0) { lo = Math.min(lo, e[i]); hi = Math.max(hi, e[i + 1]); }
     });
     const n = designs[name].monte_carlo?.samples;
     data.push({
       type: 'bar', name: NAMES[name], x, y, width: w, customdata: cd,
       marker: { color: color, opacity: 0.42, line: { color, width: 1.2 } },
-      hovertemplate: `<b>${NAMES[name]}</b><br>%{customdata[0]} – %{customdata[1]} ${unit}<br>%{y} of ${n ?? '?'} samples<extra></extra>`,
+      hovertemplate: `<b>${NAMES[name]}</b><br>%{customdata[0]} – %{customdata[1]}${unit ? ` ${unit}` : ''}<br>%{y} of ${n ?? '?'} samples<extra></extra>`,
     });
   }
   layout.barmode = 'overlay';
   layout.bargap = 0;
-  layout.xaxis = axis(key === 'aw' ? 'a<sub>w</sub>, weighted RMS seat acceleration (m/s²)' : 'ws<sub>max</sub>, maximum working space (m)');
+  layout.xaxis = axis(title);
   layout.yaxis = axis('samples per bin', { rangemode: 'tozero' });
-  if (key === 'ws' && isNum(wsCrit)) {
-    lo = Math.min(lo, wsCrit);
-    hi = Math.max(hi, wsCrit);
-    layout.shapes = [{ type: 'line', xref: 'x', yref: 'paper', x0: wsCrit, x1: wsCrit, y0: 0, y1: 1,
-      line: { color: '#111', width: 2, dash: 'dash' } }];
-    layout.annotations = [{ x: wsCrit, xref: 'x', y: 0.98, yref: 'paper', xanchor: 'left', yanchor: 'top', xshift: 4,
-      text: `ws<sub>crit</sub> = ${num(wsCrit)} m`, showarrow: false, font: { size: narrow ? 11 : 12 },
-      bgcolor: 'rgba(255,255,255,0.8)' }];
-  }
+  const lines = limits ?? (key === 'ws' && isNum(wsCrit) ? [{ x: wsCrit, text: `ws<sub>crit</sub> = ${num(wsCrit)} m` }] : []);
+  layout.shapes = [];
+  layout.annotations = [];
+  const shown = lines.filter((l) => isNum(l.x));
+  for (const l of shown) { lo = Math.min(lo, l.x); hi = Math.max(hi, l.x); }
+  shown.forEach((l, j) => {
+    // A constraint's label goes left of its line in the right part of the
+    // plot (it would run off the plot there); ws_crit's stays as it was.
+    const left = limits && hi > lo && (l.x - lo) / (hi - lo) > 0.6;
+    layout.shapes.push({ type: 'line', xref: 'x', yref: 'paper', x0: l.x, x1: l.x, y0: 0, y1: 1,
+      line: { color: '#111', width: 2, dash: 'dash' } });
+    layout.annotations.push({ x: l.x, xref: 'x', y: 0.98 - 0.09 * j, yref: 'paper', xanchor: left ? 'right' : 'left', yanchor: 'top',
+      xshift: left ? -4 : 4, text: l.text, showarrow: false, font: { size: narrow ? 11 : 12 }, bgcolor: 'rgba(255,255,255,0.8)' });
+  });
+  if (!layout.shapes.length) { delete layout.shapes; delete layout.annotations; }
   if (Number.isFinite(lo) && Number.isFinite(hi) && hi > lo) {
     const pad = (hi - lo) * 0.03;
     layout.xaxis.range = [lo - pad, hi + pad];
@@ -377,8 +428,23 @@ export const PARCOORDS_DIMS = [
   { key: 'ws_mean', label: 'μ(ws)', unit: 'm', get: (p) => p.ws_mean, fmt: (v) => v.toFixed(4) },
   { key: 'reliability', label: 'reliability', short: 'reliab.', unit: '%', get: (p) => pct(p.reliability), fmt: (v) => v.toFixed(1) },
 ];
+// The dimensions of a result's parallel coordinates: f1 and f2 named by the
+// job's objectives.
+export function parcoordsDims(result) {
+  const objs = objectivesOf(result);
+  if (!objs.custom) return PARCOORDS_DIMS;
+  return PARCOORDS_DIMS.map((d) => {
+    const i = d.key === 'f1' ? 0 : d.key === 'f2' ? 1 : -1;
+    if (i < 0) return d;
+    const o = objs.list[i];
+    return { ...d, label: `f<sub>${i + 1}</sub> = ${o.html}`, short: o.html, unit: o.unit || '1',
+      fmt: (v) => (v !== 0 && Math.abs(v) < 0.01 ? v.toExponential(2) : v.toFixed(4)) };
+  });
+}
 export function parcoordsFigure(result, { narrow = false, highlight = null, selections = null } = {}) {
   const pareto = result.pareto ?? [];
+  const PARCOORDS_DIMS = parcoordsDims(result);
+  const objs = objectivesOf(result);
   const ai = result.designs?.robust?.front_index;
   const layout = baseLayout(narrow);
   const n = PARCOORDS_DIMS.length;
@@ -416,7 +482,7 @@ export function parcoordsFigure(result, { narrow = false, highlight = null, sele
   const text = [];
   const color = [];
   pareto.forEach((p, i) => {
-    const hover = designText(`front point ${i}${i === ai ? ' (A)' : ''}${p.feasible === false ? ' (infeasible)' : ''}`, p.design, p);
+    const hover = designText(`front point ${i}${i === ai ? ' (A)' : ''}${p.feasible === false ? ' (infeasible)' : ''}`, p.design, p, objs);
     PARCOORDS_DIMS.forEach((d, k) => {
       mx.push(k); my.push(y(k, d.get(p))); cd.push([i, k]); text.push(hover);
       color.push(i === ai ? COLORS.A : p.feasible === false ? COLORS.infeasible : COLORS.front);
@@ -454,9 +520,16 @@ export function parcoordsFigure(result, { narrow = false, highlight = null, sele
 export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
   const layout = baseLayout(narrow);
   const data = [];
-  const yOf = (p) => (yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
   const suspension = entries.every((e) => (e.result.job?.problem ?? 'suspension') === 'suspension');
-  for (const e of entries) {
+  // The jobs' objectives (robust.objectives): the axes are theirs when all
+  // share them, f1 and f2 when they differ, a_w's mean and variance (or σ)
+  // for the paper's.
+  const objsOf = entries.map((e) => objectivesOf(e.result));
+  const sig = (o) => o.list.map((x) => `${x.output}_${x.stat}`).join();
+  const custom = objsOf.some((o) => o.custom);
+  const shared = objsOf.every((o) => sig(o) === sig(objsOf[0]));
+  const yOf = (p) => (custom ? p.f2 : yMode === 'std' ? p.aw_std : (isNum(p.f2) ? p.f2 : sq(p.aw_std)));
+  for (const [ei, e] of entries.entries()) {
     const pareto = e.result.pareto ?? [];
     if (!suspension) {
       data.push({ type: 'scatter', mode: 'markers', name: escapeHtml(e.label), legendgroup: e.label,
@@ -470,7 +543,7 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       type: 'scatter', mode: 'lines+markers', name: escapeHtml(e.label), legendgroup: e.label,
       x: feas.map((i) => pareto[i].f1), y: feas.map((i) => yOf(pareto[i])),
       line: { color: e.color, width: 1, dash: 'dot' }, marker: { color: e.color, size: narrow ? 5 : 6 },
-      hovertext: feas.map((i) => designText(`${escapeHtml(e.label)}: front point ${i}`, pareto[i].design, pareto[i])),
+      hovertext: feas.map((i) => designText(`${escapeHtml(e.label)}: front point ${i}`, pareto[i].design, pareto[i], objsOf[ei])),
       hovertemplate: '%{hovertext}<extra></extra>',
     });
     for (const [key, letter, symbol] of [['robust', 'A', 'diamond'], ['deterministic', 'B', 'square']]) {
@@ -479,7 +552,7 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       data.push({
         type: 'scatter', mode: 'markers', name: `${escapeHtml(e.label)}: ${letter}`, legendgroup: e.label, showlegend: false,
         x: [pt.f1], y: [yOf(pt)], marker: { color: e.color, symbol, size: narrow ? 10 : 12, line: { color: '#fff', width: 1 } },
-        hovertext: [designText(`${escapeHtml(e.label)}: ${NAMES[key]}`, pt.design, pt)],
+        hovertext: [designText(`${escapeHtml(e.label)}: ${NAMES[key]}`, pt.design, pt, objsOf[ei])],
         hovertemplate: '%{hovertext}<extra></extra>', cliponaxis: false,
       });
     }
@@ -491,8 +564,16 @@ export function compareFigure(entries, { yMode = 'var', narrow = false } = {}) {
       data.push({ type: 'scatter', mode: 'markers', name: name.slice(2), x: [null], y: [null], hoverinfo: 'skip',
         marker: { color: '#6b7280', symbol, size: 10 } });
     }
-    layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
-    layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
+    if (custom && shared) {
+      layout.xaxis = axis(objectiveAxis(objsOf[0].list[0], 0));
+      layout.yaxis = axis(objectiveAxis(objsOf[0].list[1], 1));
+    } else if (custom) {
+      layout.xaxis = axis('f<sub>1</sub> (the jobs\' objectives differ)');
+      layout.yaxis = axis('f<sub>2</sub> (the jobs\' objectives differ)');
+    } else {
+      layout.xaxis = axis('f<sub>1</sub> = mean of a<sub>w</sub> (m/s²)');
+      layout.yaxis = axis(yMode === 'std' ? 'σ of a<sub>w</sub> (m/s²)' : 'f<sub>2</sub> = variance of a<sub>w</sub> ((m/s²)²)');
+    }
   } else {
     layout.xaxis = axis('f<sub>1</sub>');
     layout.yaxis = axis('f<sub>2</sub>');
