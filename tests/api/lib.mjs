@@ -292,3 +292,16 @@ export function withoutCost(r) {
   }
   return c;
 }
+
+// Each [job, path, rule] is refused: a 400 problem+json with an error at
+// path whose message matches rule (the tests of the job fields' rules).
+export async function expectRefusals(c, cases) {
+  for (const [job, path, rule] of cases) {
+    const r = await c.post('/api/v1/jobs', { json: job });
+    assert.equal(r.status, 400, JSON.stringify(job));
+    assert.match(r.headers.get('content-type'), /problem\+json/);
+    const e = r.body.errors.find((x) => x.path === path);
+    assert.ok(e, `${JSON.stringify(job)}: ${JSON.stringify(r.body.errors)}`);
+    assert.match(e.message, rule);
+  }
+}

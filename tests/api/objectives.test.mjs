@@ -7,7 +7,7 @@
 // front's numbers. About 5 s. Run with tests/api/run.sh [build/qcard].
 import { describe, it } from 'node:test';
 import assert from 'node:assert/strict';
-import { startDaemon, client, waitFor, terminal } from './lib.mjs';
+import { startDaemon, client, waitFor, terminal, expectRefusals } from './lib.mjs';
 
 const objectives = [
   { output: 'aw', stat: 'mean' },
@@ -32,14 +32,7 @@ describe('objectives (issue 20, section 3)', () => {
         [{ robust: { objectives: [{ output: 'aw', stat: 'p95' }, { output: 'dtl' }] } }, '/robust/objectives/0/stat', /must be one of/],
         [{ robust: { objectives: [{ output: 'dtl' }, { output: 'dtl' }] } }, '/robust/objectives/1', /must differ/],
       ];
-      for (const [job, path, rule] of cases) {
-        const r = await c.post('/api/v1/jobs', { json: job });
-        assert.equal(r.status, 400, JSON.stringify(job));
-        assert.match(r.headers.get('content-type'), /problem\+json/);
-        const e = r.body.errors.find((x) => x.path === path);
-        assert.ok(e, `${JSON.stringify(job)}: ${JSON.stringify(r.body.errors)}`);
-        assert.match(e.message, rule);
-      }
+      await expectRefusals(c, cases);
 
       const r = await c.post('/api/v1/jobs', { json: SMALL });
       assert.equal(r.status, 202, r.text.slice(0, 300));

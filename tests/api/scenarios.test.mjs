@@ -10,7 +10,7 @@
 // Run with tests/api/run.sh [build/qcard].
 import { describe, it } from 'node:test';
 import assert from 'node:assert/strict';
-import { startDaemon, client, waitFor, terminal } from './lib.mjs';
+import { startDaemon, client, waitFor, terminal, expectRefusals } from './lib.mjs';
 
 const SMALL = {
   road: { duration: 2 },
@@ -65,14 +65,7 @@ describe('scenarios (issue 21, section 1)', () => {
           /overrides, \/evaluation/,
         ],
       ];
-      for (const [job, path, rule] of cases) {
-        const r = await c.post('/api/v1/jobs', { json: job });
-        assert.equal(r.status, 400, JSON.stringify(job));
-        assert.match(r.headers.get('content-type'), /problem\+json/);
-        const e = r.body.errors.find((x) => x.path === path);
-        assert.ok(e, `${JSON.stringify(job)}: ${JSON.stringify(r.body.errors)}`);
-        assert.match(e.message, rule);
-      }
+      await expectRefusals(c, cases);
     } finally {
       assert.equal((await d.stop()).code, 0, d.stderr);
     }

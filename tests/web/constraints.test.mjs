@@ -8,10 +8,7 @@
 // and ISO 2631-1 labels; the ride statistics table.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import {
-  api, assertPlotDrawn, assertShown, barsDrawn, launchBrowser, noHorizontalOverflow, plotsFit, plotText, screenshot, startDaemon, waitJob,
-  watchConsole,
-} from './lib.mjs';
+import { api, assertPlotDrawn, assertShown, barsDrawn, noHorizontalOverflow, plotsFit, plotText, screenshot, openJobPage, closeJobPage } from './lib.mjs';
 
 const CONS = [
   { output: 'ws_max', max: 0.3, reliability: 0.9 },
@@ -23,33 +20,18 @@ const JOB = {
   robust: { particles: 10, budget: 4000 }, deterministic: { particles: 10, budget: 2000 }, monte_carlo: { samples: 400 },
 };
 
-let daemon;
+let fx;
 let base;
-let context;
 let page;
 let con;
 let id;
 let result;
 
 before(async () => {
-  daemon = await startDaemon({ args: ['--workers', '1', '--threads', '2', '--log-level', 'warn'] });
-  base = daemon.url;
-  const r = await api(base, 'POST', '/api/v1/jobs', JOB);
-  assert.equal(r.status, 202, JSON.stringify(r.body));
-  id = r.body.id;
-  context = await launchBrowser();
-  page = await context.newPage();
-  await page.setViewportSize({ width: 1280, height: 800 });
-  con = watchConsole(page);
-  assert.equal((await waitJob(base, id, undefined, 120000)).status, 'succeeded');
-  result = (await api(base, 'GET', `/api/v1/jobs/${id}/result`)).body;
-  await page.goto(`${base}/#/jobs/${id}`);
-  await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
+  fx = await openJobPage(JOB);
+  ({ base, page, con, id, result } = fx);
 });
-after(async () => {
-  await context?.close();
-  await daemon?.stop();
-});
+after(() => closeJobPage(fx));
 
 const KEYS = ['reference', 'deterministic', 'robust'];
 const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(b)), `${what}: plotted ${a}, the API says ${b}`);

@@ -259,3 +259,28 @@ export async function noHorizontalOverflow(page, what) {
   assert.deepEqual(m.wide, [], `${what}: elements past the right edge`);
 }
 
+// One job on a fresh daemon, run to success, its result read and its page
+// open at 1280 x 800 (the fixture of the tests that read one job's page):
+// { daemon, base, context, page, con, id, result }; close with closeJobPage.
+export async function openJobPage(job, ms = 120000) {
+  const daemon = await startDaemon({ args: ['--workers', '1', '--threads', '2', '--log-level', 'warn'] });
+  const base = daemon.url;
+  const r = await api(base, 'POST', '/api/v1/jobs', job);
+  if (r.status !== 202) throw new Error(`submit: ${r.status} ${JSON.stringify(r.body)}`);
+  const id = r.body.id;
+  const context = await launchBrowser();
+  const page = await context.newPage();
+  await page.setViewportSize({ width: 1280, height: 800 });
+  const con = watchConsole(page);
+  const done = await waitJob(base, id, undefined, ms);
+  if (done.status !== 'succeeded') throw new Error(`job ${id}: ${done.status} ${JSON.stringify(done.error)}`);
+  const result = (await api(base, 'GET', `/api/v1/jobs/${id}/result`)).body;
+  await page.goto(`${base}/#/jobs/${id}`);
+  await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
+  return { daemon, base, context, page, con, id, result };
+}
+
+export async function closeJobPage(f) {
+  await f?.context?.close();
+  await f?.daemon?.stop();
+}

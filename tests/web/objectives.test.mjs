@@ -8,7 +8,7 @@
 // keeps the paper's axes (page.test.mjs).
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { api, assertPlotDrawn, hoverPoint, launchBrowser, plotText, screenshot, startDaemon, waitJob, watchConsole } from './lib.mjs';
+import { api, assertPlotDrawn, hoverPoint, plotText, screenshot, waitJob, openJobPage, closeJobPage } from './lib.mjs';
 
 const OBJ = [{ output: 'aw', stat: 'mean' }, { output: 'dtl', stat: 'mean' }];
 const JOB = {
@@ -16,33 +16,18 @@ const JOB = {
   robust: { particles: 10, budget: 4000, objectives: OBJ }, deterministic: { particles: 10, budget: 2000 }, monte_carlo: { samples: 400 },
 };
 
-let daemon;
+let fx;
 let base;
-let context;
 let page;
 let con;
 let id;
 let result;
 
 before(async () => {
-  daemon = await startDaemon({ args: ['--workers', '1', '--threads', '2', '--log-level', 'warn'] });
-  base = daemon.url;
-  const r = await api(base, 'POST', '/api/v1/jobs', JOB);
-  assert.equal(r.status, 202, JSON.stringify(r.body));
-  id = r.body.id;
-  context = await launchBrowser();
-  page = await context.newPage();
-  await page.setViewportSize({ width: 1280, height: 800 });
-  con = watchConsole(page);
-  assert.equal((await waitJob(base, id, undefined, 120000)).status, 'succeeded');
-  result = (await api(base, 'GET', `/api/v1/jobs/${id}/result`)).body;
-  await page.goto(`${base}/#/jobs/${id}`);
-  await page.waitForSelector(`[data-testid=job-view][data-id="${id}"][data-rendered=true]`, { timeout: 60000 });
+  fx = await openJobPage(JOB);
+  ({ base, page, con, id, result } = fx);
 });
-after(async () => {
-  await context?.close();
-  await daemon?.stop();
-});
+after(() => closeJobPage(fx));
 
 const four = (v) => (v !== 0 && Math.abs(v) < 0.01 ? v.toExponential(3) : v.toFixed(4));
 
