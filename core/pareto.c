@@ -231,3 +231,44 @@ void qc_pareto_crowding(const double *f, size_t n, double *out)
         }
     }
 }
+
+double qc_pareto_hypervolume_scaled(const double *f, const double *viol, size_t n,
+                                    const double lo[2], const double scale[2], const double ref[2])
+{
+    double *g = malloc((n ? n : 1) * 2 * sizeof *g);
+    if (!g)
+        return NAN;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (viol[i] > 0)
+            continue;
+        g[2 * k] = (f[2 * i] - lo[0]) / scale[0];
+        g[2 * k + 1] = (f[2 * i + 1] - lo[1]) / scale[1];
+        k++;
+    }
+    double hv = qc_pareto_hypervolume(g, k, ref);
+    free(g);
+    return hv;
+}
+
+void qc_pareto_feasible_range(const double *f, const double *viol, size_t n, double lo[2],
+                              double scale[2], int *any)
+{
+    double hi[2] = {-INFINITY, -INFINITY};
+    lo[0] = lo[1] = INFINITY;
+    *any = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (viol[i] > 0)
+            continue;
+        *any = 1;
+        for (int o = 0; o < 2; o++) {
+            lo[o] = fmin(lo[o], f[2 * i + o]);
+            hi[o] = fmax(hi[o], f[2 * i + o]);
+        }
+    }
+    for (int o = 0; o < 2; o++) {
+        scale[o] = hi[o] - lo[o];
+        if (!(scale[o] > 0))
+            scale[o] = fabs(lo[o]) > 0 ? fabs(lo[o]) : 1.0;
+    }
+}

@@ -33,4 +33,15 @@ void qc_pareto_crowding(const double *f, size_t n, double *out);
 /* The same with a caller workspace idx[n]: no allocation, O(n log n). */
 void qc_pareto_crowding_ws(const double *f, size_t n, double *out, size_t *idx);
 
+/* The hypervolume of the feasible points of f (n x 2; viol[i] = 0) after
+ * (f - lo) / scale, against ref: the pipeline's indicator on a front
+ * normalised to its feasible range. NaN when out of memory. */
+double qc_pareto_hypervolume_scaled(const double *f, const double *viol, size_t n,
+                                    const double lo[2], const double scale[2], const double ref[2]);
+
+/* The range of the feasible points of f: lo[o] their minimum, scale[o]
+ * max - min (or |lo| or 1 when that is 0); *any = 1 when there is one. */
+void qc_pareto_feasible_range(const double *f, const double *viol, size_t n, double lo[2],
+                              double scale[2], int *any);
+
 #endif

@@ -186,49 +186,6 @@ static void history_push(qc_pipeline *p, const qc_history_row *row)
     p->hist[p->nhist++] = *row;
 }
 
-/* Hypervolume of the feasible points of f (n x 2) after (f - lo) / scale,
- * against ref. */
-static double normalised_hv(const double *f, const double *viol, size_t n, const double lo[2],
-                            const double scale[2], const double ref[2])
-{
-    double *g = malloc((n ? n : 1) * 2 * sizeof *g);
-    if (!g)
-        return NAN;
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (viol[i] > 0)
-            continue;
-        g[2 * k] = (f[2 * i] - lo[0]) / scale[0];
-        g[2 * k + 1] = (f[2 * i + 1] - lo[1]) / scale[1];
-        k++;
-    }
-    double hv = qc_pareto_hypervolume(g, k, ref);
-    free(g);
-    return hv;
-}
-
-static void feasible_range(const double *f, const double *viol, size_t n, double lo[2],
-                           double scale[2], int *any)
-{
-    double hi[2] = {-INFINITY, -INFINITY};
-    lo[0] = lo[1] = INFINITY;
-    *any = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (viol[i] > 0)
-            continue;
-        *any = 1;
-        for (int o = 0; o < 2; o++) {
-            lo[o] = fmin(lo[o], f[2 * i + o]);
-            hi[o] = fmax(hi[o], f[2 * i + o]);
-        }
-    }
-    for (int o = 0; o < 2; o++) {
-        scale[o] = hi[o] - lo[o];
-        if (!(scale[o] > 0))
-            scale[o] = fabs(lo[o]) > 0 ? fabs(lo[o]) : 1.0;
-    }
-}
-
 static void record_history(qc_pipeline *p)
 {
     size_t k = qc_mo_archive_size(p->mo);
@@ -239,15 +196,16 @@ static void record_history(qc_pipeline *p)
     if (p->zdt) {
         const double lo[2] = {0, 0}, sc[2] = {1, 1};
         ref[0] = ref[1] = 1.0;
-        row.hypervolume = normalised_hv(f, v, k, lo, sc, ref);
+        row.hypervolume = qc_pareto_hypervolume_scaled(f, v, k, lo, sc, ref);
     } else {
         if (!p->hv_set) {
             int any;
-            feasible_range(f, v, k, p->hv_lo, p->hv_scale, &any);
+            qc_pareto_feasible_range(f, v, k, p->hv_lo, p->hv_scale, &any);
             p->hv_set = any;
         }
         ref[0] = ref[1] = 1.1;
-        row.hypervolume = p->hv_set ? normalised_hv(f, v, k, p->hv_lo, p->hv_scale, ref) : 0.0;
+        row.hypervolume =
+            p->hv_set ? qc_pareto_hypervolume_scaled(f, v, k, p->hv_lo, p->hv_scale, ref) : 0.0;
     }
     history_push(p, &row);
 }
@@ -564,10 +522,10 @@ static void front_utilities(const qc_pipeline *p, double *u, int *any)
     size_t k = p->nfront;
     double lo[2] = {0, 0}, sc[2] = {1, 1};
     if (p->job.utility_normalise) {
-        feasible_range(p->front_f, p->front_viol, k, lo, sc, any);
+        qc_pareto_feasible_range(p->front_f, p->front_viol, k, lo, sc, any);
     } else {
         double l2[2], s2[2];
-        feasible_range(p->front_f, p->front_viol, k, l2, s2, any);
+        qc_pareto_feasible_range(p->front_f, p->front_viol, k, l2, s2, any);
     }
     for (size_t i = 0; i < k; i++)
         u[i] = p->front_viol[i] > 0
@@ -943,7 +901,8 @@ static int finish(qc_pipeline *p, qc_error *err)
     r->igd = NAN;
     if (p->zdt) {
         const double lo[2] = {0, 0}, sc[2] = {1, 1};
-        r->hypervolume = normalised_hv(p->front_f, p->front_viol, k, lo, sc, r->hypervolume_ref);
+        r->hypervolume =
+            qc_pareto_hypervolume_scaled(p->front_f, p->front_viol, k, lo, sc, r->hypervolume_ref);
         double *tf = xcalloc(1000 * 2, sizeof(double), &fail);
         if (tf) {
             qc_zdt_front(p->job.problem, 1000, tf);
@@ -953,9 +912,10 @@ static int finish(qc_pipeline *p, qc_error *err)
     } else {
         double lo[2], sc[2];
         int any;
-        feasible_range(p->front_f, p->front_viol, k, lo, sc, &any);
-        r->hypervolume =
-            any ? normalised_hv(p->front_f, p->front_viol, k, lo, sc, r->hypervolume_ref) : 0;
+        qc_pareto_feasible_range(p->front_f, p->front_viol, k, lo, sc, &any);
+        r->hypervolume = any ? qc_pareto_hypervolume_scaled(p->front_f, p->front_viol, k, lo, sc,
+                                                            r->hypervolume_ref)
+                             : 0;
     }
     r->nhistory = p->nhist;
     r->history = p->hist;

@@ -177,8 +177,29 @@ static void test_crowding(void)
     }
 }
 
+/* The pipeline's indicator: the feasible points' range, and the hypervolume
+ * after scaling to it, against the plain hypervolume of points scaled by
+ * hand (an infeasible point outside the range must change neither). */
+static void test_scaled(void)
+{
+    const double f[] = {1, 9, 3, 5, 7, 1, 0, 0}, viol[] = {0, 0, 0, 0.5};
+    double lo[2], sc[2];
+    int any;
+    qc_pareto_feasible_range(f, viol, 4, lo, sc, &any);
+    check(any && lo[0] == 1 && lo[1] == 1 && sc[0] == 6 && sc[1] == 8,
+          "feasible range: lo (1, 1), scale (6, 8), the infeasible (0, 0) left out");
+    const double g[] = {0, 1, 2.0 / 6, 0.5, 1, 0}, ref[] = {1.1, 1.1};
+    check_rel(qc_pareto_hypervolume_scaled(f, viol, 4, lo, sc, ref),
+              qc_pareto_hypervolume(g, 3, ref), 1e-15,
+              "scaled hypervolume = that of the scaled points");
+    const double none[] = {0.5, 0.5};
+    qc_pareto_feasible_range(f, none, 2, lo, sc, &any);
+    check(!any, "no feasible point: any = 0");
+}
+
 int main(void)
 {
+    test_scaled();
     test_dominates();
     test_hypervolume_small();
     test_hypervolume_large();
