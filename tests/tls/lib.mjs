@@ -110,9 +110,9 @@ export function startTLS({ cert, key, args = [], env = {} }) {
 }
 
 // Run qcard to its exit (a start that must fail): { code, out, err }.
-export function runToExit(argv, { uid, gid } = {}) {
+export function runToExit(argv, { uid, gid, bin = QCARD } = {}) {
   return new Promise((resolve) => {
-    const proc = spawn(QCARD, argv, { stdio: ['ignore', 'pipe', 'pipe'], uid, gid });
+    const proc = spawn(bin, argv, { stdio: ['ignore', 'pipe', 'pipe'], uid, gid });
     let out = '';
     let err = '';
     proc.stdout.on('data', (d) => { out += d; });

@@ -9,7 +9,7 @@ import fs from 'node:fs';
 import https from 'node:https';
 import net from 'node:net';
 import path from 'node:path';
-import { makeCA, makeChain, runToExit, startTLS, tmpdir } from './lib.mjs';
+import { QCARD, makeCA, makeChain, runToExit, startTLS, tmpdir } from './lib.mjs';
 
 const HEADER_TIMEOUT = 2; // s: --header-timeout of the daemon under test
 let dir;
@@ -283,11 +283,16 @@ describe('refused at start, exit 1, a clear message', () => {
     fs.chmodSync(un, 0o600);
     if (process.getuid() === 0) {
       // As nobody: root reads any file. The database in a folder nobody may write.
+      // The binary is copied there too: the checkout may sit below a folder
+      // nobody may not enter (a mktemp -d clone is 0700).
       const nd = tmpdir('nobody');
       fs.chmodSync(nd, 0o777);
       fs.chmodSync(dir, 0o755);
+      const bin = path.join(nd, 'qcard');
+      fs.copyFileSync(QCARD, bin);
+      fs.chmodSync(bin, 0o755);
       const r = await runToExit(['--listen', '127.0.0.1:0', '--db', path.join(nd, 'q.db'), '--tls-cert', A.cert, '--tls-key', un],
-        { uid: 65534, gid: 65534 });
+        { uid: 65534, gid: 65534, bin });
       refused(r, /unreadable\.key: Permission denied/);
     } else {
       fs.chmodSync(un, 0o000);
