@@ -329,7 +329,8 @@ void qc_cons_verdict(const qc_job *job, const double *front_viol, size_t nfront,
                     "(P(ws_max <= %.4g m) >= %.4g under the %s approximation); design A is "
                     "the least violating one (by %.4g m)%s. Widen the bounds, or relax ws_crit "
                     "or reliability.",
-                    job->ws_crit, job->reliability, uq_label(job), a_index >= 0 ? front_viol[a_index] : NAN,
+                    job->ws_crit, job->reliability, uq_label(job),
+                    a_index >= 0 ? front_viol[a_index] : NAN,
                     has_verify ? "; verification had no feasible candidate to check" : "");
     }
     const qc_design_result *A = &r->designs[QC_DESIGN_ROBUST];
@@ -345,8 +346,7 @@ void qc_cons_verdict(const qc_job *job, const double *front_viol, size_t nfront,
                     "%s approximation it was chosen by promised %.2f %%.%s",
                     100 * A->mc.p_fail, roads, 100 * lo, 100 * hi, A->mc.samples,
                     fresh ? ", the samples on one road counted as a cluster" : "", 100 * target,
-                    uq_label(job),
-                    100 * A->taylor.p_fail,
+                    uq_label(job), 100 * A->taylor.p_fail,
                     has_verify || !any ? ""
                                        : " Turn on robust.verify to check the best front designs "
                                          "by Monte Carlo before A is chosen.");

@@ -726,11 +726,11 @@ static void test_constraints(void)
     job.cons[0] = (qc_constraint){QC_OUT_WS_MAX, 0.3, 0.9};
     job.cons[1] = (qc_constraint){QC_OUT_AW, 0.55, 0.95};
     double v1 = 0.28 + z * 0.02 - 0.3, v2 = 0.5 + qc_normal_ppf(0.95) * 0.1 - 0.55;
-    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z),
-              v1 + v2, 1e-15, "two constraints: the sum of the violations");
+    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z), v1 + v2, 1e-15,
+              "two constraints: the sum of the violations");
     job.cons[0].max = 0.4;
-    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z),
-              v2, 1e-15, "a constraint that holds adds nothing");
+    check_rel(qc_cons_robust_violation(&job, NULL, NULL, NULL, 0, NULL, 0, &m, z), v2, 1e-15,
+              "a constraint that holds adds nothing");
     qc_ride r = {{0}};
     r.v[QC_RIDE_DTL] = 0.12;
     job.cons[0] = (qc_constraint){QC_OUT_DTL, 0.1, 0.9};
