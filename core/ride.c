@@ -155,14 +155,6 @@ int qc_ride_tyre_transfer(const double *x, double m1, double cp1, double f, doub
     return 0;
 }
 
-static double sinc2(double x)
-{
-    if (fabs(x) < 1e-8)
-        return 1.0;
-    double q = sin(x) / x;
-    return q * q;
-}
-
 double qc_ride_ms_variance(const qc_spectral *s, const double *p)
 {
     const size_t n = s->nlines, D = QC_SPECTRAL_KWIN;
@@ -180,7 +172,7 @@ double qc_ride_ms_variance(const qc_spectral *s, const double *p)
         } else {
             for (size_t j = lo; j <= hi; j++)
                 if (j != i)
-                    near += p[j] * sinc2(0.5 * (s->om[i] - s->om[j]) * T);
+                    near += p[j] * qc_spectral_sinc2(0.5 * (s->om[i] - s->om[j]) * T);
             /* sinc^2 < 4 / x^2: past the window each side adds at most
              * about 4 / ((dw T)^2 (D + 1/2)) at the local spacing dw. */
             double dw = hi > lo ? fabs(s->om[hi] - s->om[lo]) / (double)(hi - lo) : 0;

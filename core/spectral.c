@@ -41,7 +41,7 @@ static double weight2(qc_weighting how, double f)
     return 0.0;
 }
 
-static double sinc2(double x)
+double qc_spectral_sinc2(double x)
 {
     if (fabs(x) < 1e-8)
         return 1.0;
@@ -68,11 +68,11 @@ static void finite_record_kernel(qc_spectral *s)
     double a = 0.5 * dw * s->duration;
     s->kern[0] = 1.0;
     for (int d = 1; d <= QC_SPECTRAL_KWIN; d++)
-        s->kern[d] = sinc2(d * a);
+        s->kern[d] = qc_spectral_sinc2(d * a);
     double t = 0;
     for (size_t m = 0; m < n; m++) {
         if (m > QC_SPECTRAL_KWIN)
-            t += sinc2((double)m * a);
+            t += qc_spectral_sinc2((double)m * a);
         s->ktail[m] = t;
     }
 }

@@ -48,6 +48,10 @@
 
 #define QC_SPECTRAL_BATCH 8
 
+/* (sin x / x)^2, 1 at x = 0: the finite-record kernel's shape (the table
+ * below, and ride.c's pairwise kernel). */
+double qc_spectral_sinc2(double x);
+
 /* Neighbours on each side whose finite-record kernel is summed exactly. */
 #define QC_SPECTRAL_KWIN 16
 
